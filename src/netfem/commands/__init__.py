@@ -1,0 +1,1 @@
+"""Sub-commands of the ``netfem`` CLI; each module defines ``register(subparsers)``."""
