@@ -1,0 +1,66 @@
+# The paper's whole study (Lai et al. 2013), run by `snakemake -j2`.
+# Validated against workflow/schemas/config.schema.yaml (defaults filled there).
+
+# Pool seeds: one pool of networks per seed; each network case runs once per
+# seed (n = 3 in the paper). Continuum cases are deterministic: first seed only.
+seeds: [1, 2, 3]
+
+loading:               # paper §2.1: 0.5 % stretch per step, 20 steps to 10 %
+  final_stretch: 1.10
+  n_steps: 20
+
+continuum:             # Eqs. (8)-(9)
+  G_m_kPa: 4.2
+  nu_m: 0.3
+
+fiber:                 # Eqs. (3)-(4) and the RVE's physical scale (DESIGN §3)
+  A_nN: 340.0
+  B: 2.5
+  radius_nm: 100.0
+  volume_fraction: 0.04
+
+network:
+  pool_size: 100
+  seed_density: 21.0   # Voronoi seeds per unit volume, ~350 fibers per network
+
+# Mesh resolutions: n divisions along block edges, m radially inside the cell,
+# k radially in the matrix (FACTS.md; coarse ≈ paper's 608 elements).
+resolutions:
+  coarse: {n: 4, m: 1, k: 10}
+  fine: {n: 6, m: 1, k: 14}
+
+meshes:
+  cell05: {cell_fraction: 0.05, resolution: coarse}
+  cell10: {cell_fraction: 0.10, resolution: coarse}
+  cell15: {cell_fraction: 0.15, resolution: coarse}
+  cell10_fine: {cell_fraction: 0.10, resolution: fine}
+
+# Every case of the paper. `cell: none` = no cell: for continuum matrices the
+# constitutive law itself (paper §2.2.1), for the network the given mesh with
+# every element ECM.
+cases:
+  rigid_linear_00: {matrix: linear, cell: none}
+  rigid_linear_05: {matrix: linear, cell: rigid, mesh: cell05}
+  rigid_linear_10: {matrix: linear, cell: rigid, mesh: cell10}
+  rigid_linear_15: {matrix: linear, cell: rigid, mesh: cell15}
+  rigid_neohookean_00: {matrix: neohookean, cell: none}
+  rigid_neohookean_05: {matrix: neohookean, cell: rigid, mesh: cell05}
+  rigid_neohookean_10: {matrix: neohookean, cell: rigid, mesh: cell10}
+  rigid_neohookean_15: {matrix: neohookean, cell: rigid, mesh: cell15}
+  rigid_network_00: {matrix: network, cell: none, mesh: cell05}
+  rigid_network_05: {matrix: network, cell: rigid, mesh: cell05}
+  rigid_network_10: {matrix: network, cell: rigid, mesh: cell10}
+  rigid_network_15: {matrix: network, cell: rigid, mesh: cell15}
+  # §2.2.2 (a)-(c): A_cell / A_matrix
+  cell_stiffer_matrix_compressible: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 3400.0, A_cell_nN: 340.0, cell_pressure: none}
+  cell_stiffer_matrix_incompressible: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 3400.0, A_cell_nN: 340.0, cell_pressure: incompressible}
+  cell_stiffer_cell_compressible: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 3400.0, cell_pressure: none}
+  cell_stiffer_cell_incompressible: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 3400.0, cell_pressure: incompressible}
+  cell_equal_compressible: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 340.0, cell_pressure: none}
+  cell_equal_incompressible: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 340.0, cell_pressure: incompressible}
+  # Mesh refinement check (§2.2.2): case (c) compressible on the fine mesh
+  cell_equal_compressible_fine: {matrix: network, cell: network, mesh: cell10_fine, A_matrix_nN: 340.0, A_cell_nN: 340.0, cell_pressure: none}
+  # Beyond the paper: a moderately compressible cell, p = -K_c (V/V0 - 1)
+  cell_stiffer_matrix_bulk: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 3400.0, A_cell_nN: 340.0, cell_pressure: bulk, K_cell_kPa: 1.0}
+  cell_stiffer_cell_bulk: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 3400.0, cell_pressure: bulk, K_cell_kPa: 1.0}
+  cell_equal_bulk: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 340.0, cell_pressure: bulk, K_cell_kPa: 1.0}

@@ -1,0 +1,144 @@
+"""From a validated configuration to fully resolved case and mesh specifications.
+
+A ``CaseSpec`` carries every number a run needs, so a run depends on nothing
+but its spec (and, for network cases, its pool and seed). Snakemake passes the
+spec to ``netfem run`` as JSON, which also makes a changed parameter rerun the
+case.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+
+from netfem.study.config import ConfigError
+
+MATRIX_MODELS = ("linear", "neohookean", "network")
+CELL_MODELS = ("none", "rigid", "network")
+
+#: (matrix, cell) combinations whose solver exists in this version; ``snakemake all``
+#: requests only these (the others are described in the config, run when they land).
+RUNNABLE = {
+    ("linear", "none"), ("linear", "rigid"),
+    ("neohookean", "none"), ("neohookean", "rigid"),
+}
+
+
+@dataclass(frozen=True)
+class MeshSpec:
+    """A mesh of the cell-in-box geometry: cell volume fraction and block divisions."""
+
+    name: str
+    cell_fraction: float
+    n: int
+    m: int
+    k: int
+
+
+@dataclass(frozen=True)
+class CaseSpec:
+    """Everything one simulation needs. Units: kPa, nN, nm; stretch dimensionless."""
+
+    name: str
+    matrix: str                  # "linear" | "neohookean" | "network"
+    cell: str                    # "none" | "rigid" | "network"
+    mesh: str | None             # mesh name; None: continuum constitutive law only
+    final_stretch: float
+    n_steps: int
+    G_m_kPa: float
+    nu_m: float
+    A_matrix_nN: float
+    A_cell_nN: float
+    B: float
+    fiber_radius_nm: float
+    fiber_volume_fraction: float
+    cell_pressure: str = "none"  # "none" | "incompressible" | "bulk"
+    K_cell_kPa: float | None = None
+    eq5_correction: bool = False
+    threads: int = 1
+
+    @property
+    def is_network(self) -> bool:
+        return self.matrix == "network"
+
+    @property
+    def deterministic(self) -> bool:
+        """Continuum cases have no random input: one seed suffices."""
+        return not self.is_network
+
+    @property
+    def runnable(self) -> bool:
+        return (self.matrix, self.cell) in RUNNABLE
+
+    def stretches(self):
+        """Applied stretch λ1 at steps 0..n_steps (step 0 undeformed), equal increments."""
+        import numpy as np
+
+        return 1.0 + (self.final_stretch - 1.0) * np.arange(self.n_steps + 1) / self.n_steps
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self), sort_keys=True)
+
+    @classmethod
+    def from_json(cls, text: str) -> "CaseSpec":
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as err:
+            raise ConfigError(f"case spec is not valid JSON: {err}") from err
+        try:
+            return cls(**data)
+        except TypeError as err:
+            raise ConfigError(f"case spec: {err}") from err
+
+
+def mesh_spec(config: dict, name: str) -> MeshSpec:
+    if name not in config["meshes"]:
+        raise ConfigError(f"unknown mesh '{name}' (known: {', '.join(sorted(config['meshes']))})")
+    m = config["meshes"][name]
+    res = config["resolutions"][m["resolution"]]
+    return MeshSpec(name=name, cell_fraction=float(m["cell_fraction"]), n=res["n"], m=res["m"], k=res["k"])
+
+
+def case_spec(config: dict, name: str) -> CaseSpec:
+    """Resolve case ``name`` of a validated ``config`` into a ``CaseSpec``."""
+    if name not in config["cases"]:
+        raise ConfigError(f"unknown case '{name}' (known: {', '.join(sorted(config['cases']))})")
+    c = config["cases"][name]
+    fiber = config["fiber"]
+    return CaseSpec(
+        name=name,
+        matrix=c["matrix"],
+        cell=c["cell"],
+        mesh=c.get("mesh"),
+        final_stretch=float(config["loading"]["final_stretch"]),
+        n_steps=int(config["loading"]["n_steps"]),
+        G_m_kPa=float(config["continuum"]["G_m_kPa"]),
+        nu_m=float(config["continuum"]["nu_m"]),
+        A_matrix_nN=float(c.get("A_matrix_nN", fiber["A_nN"])),
+        A_cell_nN=float(c.get("A_cell_nN", fiber["A_nN"])),
+        B=float(fiber["B"]),
+        fiber_radius_nm=float(fiber["radius_nm"]),
+        fiber_volume_fraction=float(fiber["volume_fraction"]),
+        cell_pressure=c.get("cell_pressure", "none"),
+        K_cell_kPa=c.get("K_cell_kPa"),
+        eq5_correction=bool(c.get("eq5_correction", False)),
+        threads=int(config["run"]["threads"]),
+    )
+
+
+def case_seeds(config: dict, name: str) -> list[int]:
+    """Seeds a case runs with: all pool seeds for network cases, the first for continuum."""
+    spec = case_spec(config, name)
+    return list(config["seeds"][:1]) if spec.deterministic else list(config["seeds"])
+
+
+def requested_cases(config: dict, runnable_only: bool = True) -> list[str]:
+    """Case names ``snakemake all`` builds: ``request`` if given, else every case; runnable ones only."""
+    names = config.get("request") or list(config["cases"])
+    if runnable_only:
+        names = [n for n in names if case_spec(config, n).runnable]
+    return names
+
+
+def meshes_needed(config: dict, cases: list[str]) -> list[str]:
+    return sorted({config["cases"][c]["mesh"] for c in cases if config["cases"][c].get("mesh")})

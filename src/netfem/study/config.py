@@ -1,0 +1,136 @@
+"""Load and validate a study configuration.
+
+Two layers: the JSON schema (``config.schema.yaml``, also at
+``workflow/schemas/config.schema.yaml``) checks every key, type and range and
+fills defaults; ``check_config`` then checks what a schema cannot (a case that
+names a missing mesh, a requested case that does not exist, ...). Both raise
+``ConfigError`` whose message names the offending key, before any job runs.
+"""
+
+from __future__ import annotations
+
+import copy
+from importlib import resources
+from pathlib import Path
+
+import jsonschema
+import yaml
+
+SCHEMA_NAME = "config.schema.yaml"
+
+
+class ConfigError(ValueError):
+    """A configuration error; the message names the offending key."""
+
+
+def load_schema() -> dict:
+    text = resources.files("netfem.study").joinpath(SCHEMA_NAME).read_text()
+    return yaml.safe_load(text)
+
+
+def _with_defaults(validator_class):
+    """A validator that also fills ``default:`` values (as Snakemake's ``validate`` does)."""
+    validate_properties = validator_class.VALIDATORS["properties"]
+
+    def set_defaults(validator, properties, instance, schema):
+        if isinstance(instance, dict):
+            for prop, subschema in properties.items():
+                if "default" in subschema and prop not in instance:
+                    instance[prop] = copy.deepcopy(subschema["default"])
+        yield from validate_properties(validator, properties, instance, schema)
+
+    return jsonschema.validators.extend(validator_class, {"properties": set_defaults})
+
+
+def _key_path(error: jsonschema.ValidationError) -> str:
+    parts = [str(p) for p in error.absolute_path]
+    if error.validator == "additionalProperties" and isinstance(error.instance, dict):
+        allowed = set(error.schema.get("properties", {}))
+        extra = sorted(k for k in error.instance if k not in allowed)
+        if extra:
+            parts.append(extra[0])
+    elif error.validator == "required":
+        # message is "'x' is a required property"
+        parts.append(error.message.split("'")[1])
+    return ".".join(parts) if parts else "<top level>"
+
+
+def validate_config(config: dict) -> dict:
+    """Validate ``config`` (in place: defaults are filled) and return it.
+
+    Raises
+    ------
+    ConfigError
+        naming the offending key, e.g. ``config key 'cases.foo.matrix': 'steel' is not one of ...``.
+    """
+    if not isinstance(config, dict):
+        raise ConfigError(f"the configuration must be a mapping, got {type(config).__name__}")
+    schema = load_schema()
+    cls = _with_defaults(jsonschema.Draft202012Validator)
+    errors = sorted(cls(schema).iter_errors(config), key=lambda e: list(map(str, e.absolute_path)))
+    if errors:
+        err = errors[0]
+        if err.validator == "additionalProperties":
+            msg = f"unknown config key '{_key_path(err)}'"
+        elif err.validator == "required":
+            msg = f"missing config key '{_key_path(err)}'"
+        else:
+            msg = f"config key '{_key_path(err)}': {err.message}"
+        more = f" (and {len(errors) - 1} more error(s))" if len(errors) > 1 else ""
+        raise ConfigError(msg + more)
+    check_config(config)
+    return config
+
+
+def check_config(config: dict) -> None:
+    """Cross-reference checks the schema cannot express."""
+    resolutions = config.get("resolutions", {})
+    for name, mesh in config["meshes"].items():
+        if mesh["resolution"] not in resolutions:
+            raise ConfigError(
+                f"config key 'meshes.{name}.resolution': unknown resolution '{mesh['resolution']}' "
+                f"(known: {', '.join(sorted(resolutions)) or 'none'})"
+            )
+    for name, case in config["cases"].items():
+        key = f"cases.{name}"
+        mesh = case.get("mesh")
+        continuum_no_cell = case["matrix"] != "network" and case["cell"] == "none"
+        if mesh is None and not continuum_no_cell:
+            raise ConfigError(f"missing config key '{key}.mesh' (required unless a continuum case has no cell)")
+        if mesh is not None and mesh not in config["meshes"]:
+            raise ConfigError(
+                f"config key '{key}.mesh': unknown mesh '{mesh}' (known: {', '.join(sorted(config['meshes']))})"
+            )
+        if case["cell"] == "network" and case["matrix"] != "network":
+            raise ConfigError(f"config key '{key}.cell': a network cell needs a network matrix")
+        if case["cell"] != "network":
+            for k in ("A_cell_nN", "cell_pressure", "K_cell_kPa"):
+                if k in case:
+                    raise ConfigError(f"config key '{key}.{k}': only meaningful for cell: network")
+        if case["matrix"] != "network":
+            for k in ("A_matrix_nN", "eq5_correction"):
+                if k in case:
+                    raise ConfigError(f"config key '{key}.{k}': only meaningful for matrix: network")
+        pressure = case.get("cell_pressure", "none")
+        if pressure == "bulk" and "K_cell_kPa" not in case:
+            raise ConfigError(f"missing config key '{key}.K_cell_kPa' (required for cell_pressure: bulk)")
+        if pressure != "bulk" and "K_cell_kPa" in case:
+            raise ConfigError(f"config key '{key}.K_cell_kPa': only meaningful for cell_pressure: bulk")
+    for i, name in enumerate(config.get("request", [])):
+        if name not in config["cases"]:
+            raise ConfigError(f"config key 'request[{i}]': unknown case '{name}'")
+
+
+def load_config(path: str | Path) -> dict:
+    """Read a YAML configuration file and validate it."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"configuration file not found: {path}")
+    try:
+        config = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{path}: not valid YAML: {err}") from err
+    try:
+        return validate_config(config)
+    except ConfigError as err:
+        raise ConfigError(f"{path}: {err}") from None

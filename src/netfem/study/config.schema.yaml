@@ -1,0 +1,110 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: netfem study configuration
+description: >
+  One parameter study: loading, material constants, network pools, meshes and
+  the cases to run. Every key is checked; unknown keys are errors.
+type: object
+additionalProperties: false
+required: [seeds, cases, meshes]
+properties:
+  seeds:
+    description: Pool seeds; each network case runs once per seed, continuum cases on the first.
+    type: array
+    items: {type: integer, minimum: 0}
+    minItems: 1
+    uniqueItems: true
+  loading:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      final_stretch:
+        description: Stretch λ1 of the +1 face at the last step (1.10 = 10 %).
+        type: number
+        exclusiveMinimum: 0
+        default: 1.10
+      n_steps:
+        description: Equal load steps from λ1 = 1 to final_stretch.
+        type: integer
+        minimum: 1
+        default: 20
+  continuum:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      G_m_kPa: {description: Matrix shear modulus (kPa), type: number, exclusiveMinimum: 0, default: 4.2}
+      nu_m: {description: Matrix Poisson's ratio, type: number, exclusiveMinimum: -1, exclusiveMaximum: 0.5, default: 0.3}
+  fiber:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      A_nN: {description: Fiber stiffness A of Eq. (3) (nN), type: number, exclusiveMinimum: 0, default: 340.0}
+      B: {description: Fiber nonlinearity B of Eq. (3), type: number, exclusiveMinimum: 0, default: 2.5}
+      radius_nm: {description: Fiber radius r_f (nm) for the RVE's physical scale, type: number, exclusiveMinimum: 0, default: 100.0}
+      volume_fraction: {description: Fiber volume fraction φ for the RVE's physical scale, type: number, exclusiveMinimum: 0, maximum: 1, default: 0.04}
+  network:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      pool_size: {description: Networks per pool, type: integer, minimum: 1, default: 100}
+      seed_density: {description: Voronoi seeds per unit volume of the seeding box, type: number, exclusiveMinimum: 0, default: 21.0}
+  resolutions:
+    description: Named mesh resolutions (block divisions n, radial cell m, radial matrix k).
+    type: object
+    default:
+      coarse: {n: 4, m: 1, k: 10}
+      fine: {n: 6, m: 1, k: 14}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [n, m, k]
+      properties:
+        n: {type: integer, minimum: 1}
+        m: {type: integer, minimum: 1}
+        k: {type: integer, minimum: 1}
+  meshes:
+    description: Named meshes of the cell-in-box geometry.
+    type: object
+    minProperties: 1
+    propertyNames: {pattern: "^[A-Za-z0-9_]+$"}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [cell_fraction, resolution]
+      properties:
+        cell_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5}
+        resolution: {type: string}
+  cases:
+    description: Named simulation cases.
+    type: object
+    minProperties: 1
+    propertyNames: {pattern: "^[a-z0-9_]+$"}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [matrix, cell]
+      properties:
+        matrix: {description: Matrix model, enum: [linear, neohookean, network]}
+        cell: {description: "Cell model (none: no cell)", enum: [none, rigid, network]}
+        mesh: {description: Name of a mesh in `meshes`, type: string}
+        A_matrix_nN: {type: number, exclusiveMinimum: 0}
+        A_cell_nN: {type: number, exclusiveMinimum: 0}
+        cell_pressure:
+          description: "Cytoplasmic pressure of a network cell: none (compressible), incompressible (Eq. 10), bulk (p = -K_c (V/V0 - 1))"
+          enum: [none, incompressible, bulk]
+        K_cell_kPa: {description: Cell bulk modulus for cell_pressure = bulk (kPa), type: number, exclusiveMinimum: 0}
+        eq5_correction: {description: Apply the Eq. (5) volume-averaging correction, type: boolean}
+  request:
+    description: Case names that `snakemake all` runs (default every runnable case).
+    type: array
+    items: {type: string}
+    uniqueItems: true
+  run:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      threads: {description: Threads per multiscale run (numba.prange), type: integer, minimum: 1, default: 1}

@@ -1,0 +1,1 @@
+../../src/netfem/study/config.schema.yaml
