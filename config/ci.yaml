@@ -1,0 +1,22 @@
+# The reduced study: the same DAG as config/config.yaml, small enough for CI.
+seeds: [1, 2]
+loading:
+  final_stretch: 1.10
+  n_steps: 4
+network:
+  pool_size: 6
+  seed_density: 21.0
+resolutions:
+  coarse: {n: 2, m: 1, k: 3}
+meshes:
+  cell05: {cell_fraction: 0.05, resolution: coarse}
+  cell10: {cell_fraction: 0.10, resolution: coarse}
+cases:
+  rigid_linear_00: {matrix: linear, cell: none}
+  rigid_linear_10: {matrix: linear, cell: rigid, mesh: cell10}
+  rigid_neohookean_00: {matrix: neohookean, cell: none}
+  rigid_neohookean_10: {matrix: neohookean, cell: rigid, mesh: cell10}
+  rigid_network_00: {matrix: network, cell: none, mesh: cell05}
+  rigid_network_10: {matrix: network, cell: rigid, mesh: cell10}
+  cell_equal_compressible: {matrix: network, cell: network, mesh: cell10, cell_pressure: none}
+  cell_equal_incompressible: {matrix: network, cell: network, mesh: cell10, cell_pressure: incompressible}

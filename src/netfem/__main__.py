@@ -1,0 +1,5 @@
+import sys
+
+from netfem.cli import main
+
+sys.exit(main())

@@ -1,0 +1,167 @@
+"""Configuration validation: every wrong config is rejected with a message naming the key.
+
+The catalogue covers the kinds of mistakes a user makes: an unknown key, a wrong
+type, a non-positive stretch, an unknown case, a missing mesh. Each must fail in
+``validate_config`` (which the Snakefile calls before building the DAG), and one
+is checked through Snakemake itself to prove no job runs.
+"""
+
+import copy
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from netfem.study.cases import case_seeds, case_spec, requested_cases
+from netfem.study.config import ConfigError, load_config, validate_config
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def paper_config() -> dict:
+    return yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+
+
+def test_paper_and_ci_configs_are_valid():
+    for name in ("config.yaml", "ci.yaml"):
+        cfg = load_config(REPO / "config" / name)
+        assert cfg["loading"]["n_steps"] >= 1
+
+
+def test_paper_config_describes_the_whole_study():
+    # Paper §2.1-2.2: 3 pools, 20 steps of 0.5 % to 10 %, 4 rigid fractions x 3 matrices,
+    # 3 stiffness cases x {compressible, incompressible}, the refinement check.
+    cfg = load_config(REPO / "config" / "config.yaml")
+    assert cfg["seeds"] == [1, 2, 3]
+    assert cfg["loading"] == {"final_stretch": 1.10, "n_steps": 20}
+    cases = cfg["cases"]
+    for matrix in ("linear", "neohookean", "network"):
+        for frac in ("00", "05", "10", "15"):
+            assert f"rigid_{matrix}_{frac}" in cases
+    for stiff in ("stiffer_matrix", "stiffer_cell", "equal"):
+        for press in ("compressible", "incompressible", "bulk"):
+            assert f"cell_{stiff}_{press}" in cases
+    assert cases["rigid_network_00"]["mesh"] == "cell05"  # paper: 5 % mesh, all ECM
+    # (a)-(c) of §2.2.2: A_cell / A_matrix
+    assert cases["cell_stiffer_matrix_compressible"]["A_matrix_nN"] == 10 * cases["cell_stiffer_matrix_compressible"]["A_cell_nN"]
+    assert cases["cell_stiffer_cell_compressible"]["A_cell_nN"] == 10 * cases["cell_stiffer_cell_compressible"]["A_matrix_nN"]
+
+
+def test_defaults_are_filled_from_the_schema():
+    cfg = paper_config()
+    del cfg["continuum"], cfg["fiber"]
+    validate_config(cfg)
+    assert cfg["continuum"] == {"G_m_kPa": 4.2, "nu_m": 0.3}
+    assert cfg["fiber"]["A_nN"] == 340.0 and cfg["fiber"]["B"] == 2.5
+
+
+def test_case_spec_and_seeds():
+    cfg = load_config(REPO / "config" / "config.yaml")
+    spec = case_spec(cfg, "cell_stiffer_cell_incompressible")
+    assert (spec.A_cell_nN, spec.A_matrix_nN, spec.cell_pressure) == (3400.0, 340.0, "incompressible")
+    assert spec.stretches()[0] == 1.0 and spec.stretches()[-1] == pytest.approx(1.10)
+    assert len(spec.stretches()) == 21
+    assert case_seeds(cfg, "rigid_linear_05") == [1]        # continuum: deterministic
+    assert case_seeds(cfg, "rigid_network_05") == [1, 2, 3]
+    assert type(spec).from_json(spec.to_json()) == spec
+    assert all(case_spec(cfg, c).runnable for c in requested_cases(cfg))
+
+
+def _mutations():
+    """(description, mutate(cfg), key the message must name)."""
+
+    def unknown_top(c):
+        c["sedes"] = [1]
+
+    def unknown_case_key(c):
+        c["cases"]["rigid_linear_05"]["matrx"] = "linear"
+
+    def wrong_type(c):
+        c["loading"]["n_steps"] = "twenty"
+
+    def stretch_zero(c):
+        c["loading"]["final_stretch"] = 0.0
+
+    def stretch_negative(c):
+        c["loading"]["final_stretch"] = -1.1
+
+    def unknown_matrix(c):
+        c["cases"]["rigid_linear_05"]["matrix"] = "steel"
+
+    def unknown_request(c):
+        c["request"] = ["rigid_linear_05", "rigid_glass_05"]
+
+    def missing_mesh(c):
+        c["cases"]["rigid_linear_05"]["mesh"] = "cell07"
+
+    def no_mesh(c):
+        del c["cases"]["rigid_network_05"]["mesh"]
+
+    def bad_resolution(c):
+        c["meshes"]["cell05"]["resolution"] = "ultra"
+
+    def bulk_without_k(c):
+        del c["cases"]["cell_equal_bulk"]["K_cell_kPa"]
+
+    def negative_modulus(c):
+        c["continuum"]["G_m_kPa"] = -4.2
+
+    def poisson_too_big(c):
+        c["continuum"]["nu_m"] = 0.5
+
+    def missing_seeds(c):
+        del c["seeds"]
+
+    return [
+        ("unknown top-level key", unknown_top, "sedes"),
+        ("unknown case key", unknown_case_key, "cases.rigid_linear_05.matrx"),
+        ("wrong type", wrong_type, "loading.n_steps"),
+        ("stretch = 0", stretch_zero, "loading.final_stretch"),
+        ("stretch < 0", stretch_negative, "loading.final_stretch"),
+        ("unknown matrix model", unknown_matrix, "cases.rigid_linear_05.matrix"),
+        ("unknown requested case", unknown_request, "rigid_glass_05"),
+        ("case names a missing mesh", missing_mesh, "cases.rigid_linear_05.mesh"),
+        ("network case without mesh", no_mesh, "cases.rigid_network_05.mesh"),
+        ("unknown resolution", bad_resolution, "meshes.cell05.resolution"),
+        ("bulk cell without K", bulk_without_k, "cases.cell_equal_bulk.K_cell_kPa"),
+        ("negative modulus", negative_modulus, "continuum.G_m_kPa"),
+        ("nu = 0.5", poisson_too_big, "continuum.nu_m"),
+        ("missing seeds", missing_seeds, "seeds"),
+    ]
+
+
+@pytest.mark.parametrize("what,mutate,key", _mutations(), ids=[m[0] for m in _mutations()])
+def test_bad_config_is_rejected_naming_the_key(what, mutate, key):
+    cfg = copy.deepcopy(paper_config())
+    mutate(cfg)
+    with pytest.raises(ConfigError) as err:
+        validate_config(cfg)
+    assert key in str(err.value), f"{what}: message does not name {key!r}: {err.value}"
+
+
+def test_unknown_case_is_rejected_by_name():
+    cfg = load_config(REPO / "config" / "config.yaml")
+    with pytest.raises(ConfigError, match="rigid_rubber_05"):
+        case_spec(cfg, "rigid_rubber_05")
+
+
+def test_snakemake_rejects_bad_config_before_any_job(tmp_path):
+    """Through Snakemake: the dry run fails, names the key, and creates no output."""
+    shutil.copy(REPO / "Snakefile", tmp_path / "Snakefile")
+    shutil.copytree(REPO / "workflow", tmp_path / "workflow", symlinks=True)
+    # the schema symlink points into src/; keep the relative target valid
+    (tmp_path / "src").symlink_to(REPO / "src")
+    cfg = paper_config()
+    cfg["loading"]["final_stretch"] = -0.5
+    (tmp_path / "bad.yaml").write_text(yaml.safe_dump(cfg))
+    snakemake = Path(sys.executable).with_name("snakemake")
+    proc = subprocess.run(
+        [str(snakemake), "-j1", "--configfile", "bad.yaml"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode != 0
+    assert "loading.final_stretch" in proc.stdout + proc.stderr
+    assert not (tmp_path / "results").exists()

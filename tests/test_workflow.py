@@ -1,0 +1,69 @@
+"""The reduced study runs end to end through Snakemake (config/ci.yaml).
+
+Runs the same DAG as the paper's study in a temporary copy of the workflow and
+checks that every target of ``all`` exists and is a readable, complete file.
+"""
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import xarray as xr
+
+from netfem.study.cases import case_seeds, requested_cases
+from netfem.study.config import load_config
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def ci_workdir(tmp_path_factory):
+    work = tmp_path_factory.mktemp("ci-study")
+    shutil.copy(REPO / "Snakefile", work / "Snakefile")
+    shutil.copytree(REPO / "workflow", work / "workflow", symlinks=True)
+    shutil.copytree(REPO / "config", work / "config")
+    (work / "src").symlink_to(REPO / "src")  # target of the schema symlink
+    snakemake = Path(sys.executable).with_name("snakemake")
+    proc = subprocess.run(
+        [str(snakemake), "-j2", "--configfile", "config/ci.yaml", "--show-failed-logs"],
+        cwd=work, capture_output=True, text=True, timeout=1500,
+    )
+    if proc.returncode != 0:
+        pytest.fail(f"reduced workflow failed:\n{proc.stdout[-4000:]}\n{proc.stderr[-6000:]}")
+    return work
+
+
+@pytest.mark.workflow
+def test_reduced_workflow_produces_every_output(ci_workdir):
+    cfg = load_config(REPO / "config" / "ci.yaml")
+    results = ci_workdir / "results"
+    for mesh in cfg["meshes"]:
+        assert (results / "meshes" / f"{mesh}.msh").stat().st_size > 0
+        assert (results / "meshes" / f"{mesh}.vtu").stat().st_size > 0
+    for seed in cfg["seeds"]:
+        with xr.open_dataset(results / "networks" / f"pool-{seed}.nc") as pool:
+            assert pool.sizes  # opens and has dimensions
+    cases = requested_cases(cfg)
+    assert cases, "the reduced study requests no runnable case"
+    for case in cases:
+        for seed in case_seeds(cfg, case):
+            with xr.open_dataset(results / "runs" / case / f"seed-{seed}.nc") as run:
+                n = cfg["loading"]["n_steps"]
+                assert run.sizes["step"] == n + 1
+                assert float(run["applied_stretch"][-1]) == pytest.approx(cfg["loading"]["final_stretch"])
+    # nothing half-written: no temporary files left behind by the atomic writers
+    assert not [p for p in results.rglob(".*") if p.is_file()]
+
+
+@pytest.mark.workflow
+def test_rerun_is_a_no_op(ci_workdir):
+    """Every output is up to date after the run: Snakemake has nothing left to do."""
+    snakemake = Path(sys.executable).with_name("snakemake")
+    proc = subprocess.run(
+        [str(snakemake), "-n", "-j1", "--configfile", "config/ci.yaml"],
+        cwd=ci_workdir, capture_output=True, text=True, timeout=300,
+    )
+    assert proc.returncode == 0
+    assert "Nothing to be done" in proc.stdout + proc.stderr

@@ -1,0 +1,49 @@
+# Shared helpers of the rules: study plan, resource estimates.
+
+import json
+import os
+import shlex
+import sys
+from pathlib import Path
+
+from netfem.study.cases import case_seeds, case_spec, mesh_spec, meshes_needed, requested_cases
+
+# Rules call the `netfem` of the interpreter that runs Snakemake (the venv's).
+os.environ["PATH"] = os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", "")
+
+RESULTS = "results"
+CASES = requested_cases(config)
+RUNS = [
+    f"{RESULTS}/runs/{case}/seed-{seed}.nc" for case in CASES for seed in case_seeds(config, case)
+]
+
+
+def all_targets():
+    return (
+        RUNS
+        + expand(f"{RESULTS}/meshes/{{mesh}}.msh", mesh=sorted(config["meshes"]))
+        + expand(f"{RESULTS}/networks/pool-{{seed}}.nc", seed=config["seeds"])
+    )
+
+
+def mesh_elements(name):
+    """Element count of a mesh from its block divisions (FACTS: cell n³+3n²m, matrix 3n²k)."""
+    m = mesh_spec(config, name)
+    return m.n**3 + 3 * m.n**2 * m.m + 3 * m.n**2 * m.k
+
+
+def run_inputs(w):
+    spec = case_spec(config, w.case)
+    inputs = {}
+    if spec.mesh is not None:
+        inputs["mesh"] = f"{RESULTS}/meshes/{spec.mesh}.msh"
+    if spec.is_network:
+        inputs["pool"] = f"{RESULTS}/networks/pool-{w.seed}.nc"
+    return inputs
+
+
+def run_options(w, input):
+    opts = [f"--mesh-file {input.mesh}"] if "mesh" in input.keys() else []
+    if "pool" in input.keys():
+        opts.append(f"--pool {input.pool}")
+    return " ".join(opts)

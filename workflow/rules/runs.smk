@@ -1,0 +1,21 @@
+rule run_case:
+    """One simulation: a case of the config with one pool seed."""
+    input:
+        unpack(run_inputs),
+    output:
+        f"{RESULTS}/runs/{{case}}/seed-{{seed}}.nc",
+    params:
+        # The resolved case spec: every number the run uses; a change reruns it.
+        spec=lambda w: shlex.quote(case_spec(config, w.case).to_json()),
+        options=run_options,
+    log:
+        "logs/run_case/{case}/seed-{seed}.log",
+    threads: lambda w: case_spec(config, w.case).threads if case_spec(config, w.case).is_network else 1
+    resources:
+        mem_mb=lambda w: 1000,
+        runtime=lambda w: 30,
+    conda:
+        "../envs/netfem.yaml"
+    shell:
+        "netfem run --spec {params.spec} --seed {wildcards.seed} {params.options}"
+        " --out {output} > {log} 2>&1"
