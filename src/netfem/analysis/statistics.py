@@ -204,6 +204,18 @@ def _constant(x: np.ndarray) -> bool:
     return bool(np.max(x) == np.min(x))
 
 
+def _mean_var(x: np.ndarray) -> tuple[float, float]:
+    """Mean and sample variance (ddof = 1) computed on data shifted by x[0].
+
+    The shift is the textbook remedy for cancellation, and it makes a constant
+    sample (a deterministic run repeated) come out exactly: mean = x[0],
+    variance = 0 — np.mean([0.7]*3) alone gives 0.6999999999999998.
+    """
+    d = x - x[0]
+    md = float(np.mean(d))
+    return float(x[0]) + md, float(np.sum((d - md) ** 2) / (x.size - 1))
+
+
 def _half_width(sd: float, n: int, level: float) -> float:
     # t_{(1+level)/2, n-1} s / sqrt(n)
     return float(stats.t.ppf(0.5 + 0.5 * level, n - 1) * sd / math.sqrt(n))
@@ -226,8 +238,8 @@ def mean_ci(x, level: float = 0.95) -> MeanCI:
     level = _check_level(level)
     x = _sample(x, "x")
     n = x.size
-    m = float(np.mean(x))
-    sd = float(np.std(x, ddof=1))
+    m, var = _mean_var(x)
+    sd = math.sqrt(var)
     hw = _half_width(sd, n, level)
     return MeanCI(mean=m, half_width=hw, lo=m - hw, hi=m + hw, n=n, sd=sd, level=level)
 
@@ -248,8 +260,10 @@ def mean_ci_band(x, axis: int = 0, level: float = 0.95) -> tuple[np.ndarray, np.
         raise ValueError(f"x needs at least 2 values along axis {axis}, got {n}")
     if not np.all(np.isfinite(arr)):
         raise ValueError("x contains non-finite values (NaN/inf)")
-    m = np.mean(arr, axis=axis)
-    sd = np.std(arr, axis=axis, ddof=1)
+    shift = np.take(arr, [0], axis=axis)  # see _mean_var
+    d = arr - shift
+    m = np.squeeze(shift, axis=axis) + np.mean(d, axis=axis)
+    sd = np.std(d, axis=axis, ddof=1)
     hw = stats.t.ppf(0.5 + 0.5 * level, n - 1) * sd / math.sqrt(n)
     return m, hw
 
@@ -274,8 +288,8 @@ def t_test_unpaired(a, b, equal_var: bool = True, level: float = 0.95) -> TTestR
             "a and b are both constant: the t statistic is undefined (no within-sample variance)"
         )
     na, nb = a.size, b.size
-    ma, mb = float(np.mean(a)), float(np.mean(b))
-    va, vb = float(np.var(a, ddof=1)), float(np.var(b, ddof=1))
+    ma, va = _mean_var(a)
+    mb, vb = _mean_var(b)
     if equal_var:
         df: float = na + nb - 2
         sp2 = ((na - 1) * va + (nb - 1) * vb) / df
@@ -317,9 +331,12 @@ def _groups(groups: Mapping[str, Any]) -> dict[str, np.ndarray]:
 def _anova(g: dict[str, np.ndarray]) -> AnovaResult:
     k = len(g)
     n = sum(v.size for v in g.values())
-    grand = float(np.mean(np.concatenate(list(g.values()))))
-    ssb = float(sum(v.size * (np.mean(v) - grand) ** 2 for v in g.values()))
-    ssw = float(sum(np.sum((v - np.mean(v)) ** 2) for v in g.values()))
+    shift = next(iter(g.values()))[0]  # F is shift-invariant; see _mean_var
+    d = {name: v - shift for name, v in g.items()}
+    means = {name: float(np.mean(v)) for name, v in d.items()}
+    grand = float(np.mean(np.concatenate(list(d.values()))))
+    ssb = float(sum(v.size * (means[name] - grand) ** 2 for name, v in d.items()))
+    ssw = float(sum(np.sum((v - means[name]) ** 2) for name, v in d.items()))
     dfb, dfw = k - 1, n - k
     msb, msw = ssb / dfb, ssw / dfw
     F = msb / msw
@@ -360,7 +377,7 @@ def bonferroni_pairwise(groups: Mapping[str, Any], level: float = 0.95) -> list[
     out = []
     for a, b in itertools.combinations(names, 2):
         xa, xb = g[a], g[b]
-        ma, mb = float(np.mean(xa)), float(np.mean(xb))
+        (ma, va), (mb, vb) = _mean_var(xa), _mean_var(xb)
         se = math.sqrt(an.ms_within * (1.0 / xa.size + 1.0 / xb.size))
         diff = ma - mb
         t = diff / se
@@ -371,8 +388,8 @@ def bonferroni_pairwise(groups: Mapping[str, Any], level: float = 0.95) -> list[
             statistic=t, df=an.df_within, p_unadjusted=p_raw, p_value=p_adj,
             n_comparisons=m, ci_low=diff - crit * se, ci_high=diff + crit * se,
             significant=bool(p_adj < alpha), n_a=xa.size, n_b=xb.size,
-            half_width_a=_half_width(float(np.std(xa, ddof=1)), xa.size, level),
-            half_width_b=_half_width(float(np.std(xb, ddof=1)), xb.size, level),
+            half_width_a=_half_width(math.sqrt(va), xa.size, level),
+            half_width_b=_half_width(math.sqrt(vb), xb.size, level),
             level=level,
         ))
     return out
