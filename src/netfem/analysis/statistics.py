@@ -25,8 +25,9 @@ This module reproduces ORIGIN's defaults:
   interval, critical value t_{1−α/(2m), N−k}.  This is *not* the same as
   running plain two-sample t-tests and multiplying their p-values: the pooled
   MSE uses all k groups (df = N − k = 6 instead of 4 for three groups of
-  n = 3), which is what the paper's p = 0.0036 and p = 0.0285 (Fig. 7) came
-  from.  No plain-t-test variant is offered, because the paper did not use one.
+  n = 3).  The paper's Fig. 7 p-values (0.0036, 0.0285) are presumably these
+  adjusted p (its raw data are not published, so this cannot be checked).  No
+  plain-t-test variant is offered: the paper's §2.3 names only this procedure.
 
 Inputs are 1-D arrays of finite numbers; each sample needs n ≥ 2 (so that its
 own confidence interval exists).  Degenerate inputs raise, never return NaN:
