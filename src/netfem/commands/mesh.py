@@ -1,0 +1,62 @@
+"""``netfem mesh``: build an eighth-sphere-in-cube hex mesh, write .msh and .vtu."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+from pathlib import Path
+
+from netfem.commands._util import print_json
+
+log = logging.getLogger("netfem.mesh")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "mesh",
+        help="all-hex mesh of the cell (eighth sphere) in the unit cube",
+        description=(
+            "Build the all-hexahedral cell-in-box mesh (7 transfinite blocks) and write "
+            "OUT_DIR/NAME.msh (MSH 4.1, physical groups cell, matrix, x0..z1, cell_surface) "
+            "and OUT_DIR/NAME.vtu (ParaView). Paper meshes: cell05/cell10/cell15 with "
+            "--n 4 --m 1 --k 10 (592 hexes), cell10_fine with --n 6 --m 1 --k 14 (1836)."
+        ),
+    )
+    p.add_argument("--name", required=True, help="mesh name, e.g. cell10 (file stem)")
+    p.add_argument("--cell-fraction", type=float, required=True, help="cell volume fraction, e.g. 0.10")
+    p.add_argument("--n", type=int, required=True, help="divisions along block edges")
+    p.add_argument("--m", type=int, required=True, help="radial divisions inside the cell")
+    p.add_argument("--k", type=int, required=True, help="radial divisions in the matrix")
+    p.add_argument("--out-dir", type=Path, default=Path("results/meshes"), help="output directory")
+    p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from netfem.mesh.io import write_mesh
+    from netfem.mesh.sphere_in_box import build_cell_mesh
+
+    mesh = build_cell_mesh(args.name, args.cell_fraction, args.n, args.m, args.k)
+    msh = args.out_dir / f"{args.name}.msh"
+    vtu = args.out_dir / f"{args.name}.vtu"
+    write_mesh(mesh, msh, vtu)
+    md = mesh.metadata
+    log.info(
+        "%s: %d hexes (%d cell, %d matrix), %d nodes; radius %.6f (nominal %.6f)",
+        mesh.name, md["n_elements"], md["n_cell_elements"], md["n_matrix_elements"],
+        md["n_nodes"], md["radius"], md["radius_nominal"],
+    )
+    log.info(
+        "%s: cell volume %.12f (requested %.4f, relative error %.2e), total volume %.12f",
+        mesh.name, md["cell_volume"], mesh.cell_fraction, md["cell_volume_error"], md["total_volume"],
+    )
+    log.info(
+        "%s: min scaled Jacobian (Verdict) %.4f (cell %.4f, matrix %.4f); gmsh minSJ %.4f; %.2f s",
+        mesh.name, md["min_scaled_jacobian"], md["min_scaled_jacobian_cell"],
+        md["min_scaled_jacobian_matrix"], md["gmsh_min_sj"], md["mesh_time_s"],
+    )
+    log.info("wrote %s and %s", msh, vtu)
+    if args.json:
+        print_json({"name": mesh.name, "cell_fraction": mesh.cell_fraction, "msh": str(msh),
+                    "vtu": str(vtu), **md})
+    return 0
