@@ -42,7 +42,7 @@ steps 4–5: collapsing a short fiber between two 4-nodes gives 6 (5 if they sha
 a triangle, whose two remaining sides become parallel and are kept once; 3 when a
 node loses a side of a collapsed triangle; 7-8 where several short fibers meet),
 and step 5 can leave 2 or 3 where a neighbouring non-load-bearing part was
-removed. Measured over 100 networks of seed 1: 98.6% have 4, every other value
+removed. Measured over 100 networks of seed 1: 99.2% have 4, every other value
 below 0.6% (benchmarks/network_generation.py prints the histogram).
 """
 
