@@ -13,6 +13,12 @@ if not config:
     configfile: "config/config.yaml"
 
 
+# The rules' shell commands find `netfem` on PATH (common.smk puts this
+# interpreter's bin/ first); PATH is passed on to cluster jobs.
+envvars:
+    "PATH",
+
+
 # Fails with a message naming the offending key, before any job runs.
 validate_config(config)
 
@@ -21,6 +27,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/mesh.smk"
 include: "workflow/rules/networks.smk"
 include: "workflow/rules/runs.smk"
+include: "workflow/rules/analysis.smk"
 
 
 rule all:

@@ -13,6 +13,8 @@ os.environ["PATH"] = os.path.dirname(sys.executable) + os.pathsep + os.environ.g
 
 RESULTS = "results"
 CASES = requested_cases(config)
+# The validated configuration as one shell word, for rules that need all of it.
+CONFIG_JSON = shlex.quote(json.dumps(config, sort_keys=True))
 RUNS = [
     f"{RESULTS}/runs/{case}/seed-{seed}.nc" for case in CASES for seed in case_seeds(config, case)
 ]
@@ -21,6 +23,7 @@ RUNS = [
 def all_targets():
     return (
         RUNS
+        + [f"{RESULTS}/study.nc"]
         + expand(f"{RESULTS}/meshes/{{mesh}}.msh", mesh=sorted(config["meshes"]))
         + expand(f"{RESULTS}/networks/pool-{{seed}}.nc", seed=config["seeds"])
     )

@@ -1,0 +1,159 @@
+"""Combine every run of a study into one xarray dataset (``results/study.nc``).
+
+Dimensions
+----------
+case : str        every requested case (coordinates describe it: matrix, cell model, ...)
+seed : int        pool seeds; a deterministic (continuum) case fills only the first seed
+step : int        load steps 0..n_steps (0 = undeformed)
+element : int     element index, padded with NaN to the largest mesh of the study
+
+Run-level curves (``composite_stress_11``, ...) become ``(case, seed, step)``;
+run-level scalars (``E_secant_kPa``, ...) ``(case, seed)``; element fields
+(element-mean Cauchy σ11, orientation tensor components) ``(case, seed, step,
+element)``. Per-Gauss-point tensors stay in the run files (they would make the
+study file gigabytes); ``run_file(case, seed)`` names them.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+import netfem
+from netfem.study.cases import CaseSpec, case_seeds, case_spec, mesh_spec
+
+log = logging.getLogger(__name__)
+
+#: Element-level fields copied into the study dataset: name in the study → how to get it from a run.
+ELEMENT_FIELDS = {
+    "element_stress_11": ("gauss_stress", "mean of the Gauss points' Cauchy σ11 per element"),
+    "element_omega_11": ("element_omega", "orientation tensor Ω11 per element (Eq. 11)"),
+    "element_omega_33": ("element_omega", "orientation tensor Ω33 per element (Eq. 11)"),
+}
+
+
+def run_file(results: Path, case: str, seed: int) -> Path:
+    return Path(results) / "runs" / case / f"seed-{seed}.nc"
+
+
+def _case_coordinates(config: dict, cases: list[str]) -> dict[str, tuple]:
+    specs = [case_spec(config, c) for c in cases]
+
+    def fraction(s: CaseSpec) -> float:
+        if s.cell == "none" or s.mesh is None:
+            return 0.0
+        return mesh_spec(config, s.mesh).cell_fraction
+
+    return {
+        "matrix": ("case", np.array([s.matrix for s in specs], dtype=object),
+                   {"long_name": "matrix model"}),
+        "cell_model": ("case", np.array([s.cell for s in specs], dtype=object),
+                       {"long_name": "cell model (none, rigid, network)"}),
+        "cell_pressure": ("case", np.array([s.cell_pressure for s in specs], dtype=object),
+                          {"long_name": "cytoplasmic pressure model of a network cell"}),
+        "cell_fraction": ("case", np.array([fraction(s) for s in specs]),
+                          {"long_name": "cell volume fraction", "units": "1"}),
+        "stiffness_ratio": ("case", np.array([s.A_cell_nN / s.A_matrix_nN if s.cell == "network" else np.nan
+                                              for s in specs]),
+                            {"long_name": "A_cell / A_matrix", "units": "1"}),
+        "mesh": ("case", np.array([s.mesh or "" for s in specs], dtype=object),
+                 {"long_name": "mesh name ('' = constitutive law only)"}),
+    }
+
+
+def aggregate_runs(config: dict, cases: list[str], results: str | Path = "results") -> xr.Dataset:
+    """Read every run of ``cases`` × seeds and combine them.
+
+    Raises ``FileNotFoundError`` naming a missing run file and ``ValueError``
+    for a run whose step count disagrees with the configuration.
+    """
+    seeds = list(config["seeds"])
+    n_steps = int(config["loading"]["n_steps"])
+    runs: dict[tuple[str, int], xr.Dataset] = {}
+    for case in cases:
+        for seed in case_seeds(config, case):
+            path = run_file(results, case, seed)
+            if not path.is_file():
+                raise FileNotFoundError(f"run file missing for case '{case}', seed {seed}: {path}")
+            ds = xr.load_dataset(path)
+            if ds.sizes.get("step") != n_steps + 1:
+                raise ValueError(f"{path}: {ds.sizes.get('step')} steps, config says {n_steps + 1}")
+            runs[case, seed] = ds
+
+    # Variables to stack: step curves and scalars present in any run.
+    curve_vars, scalar_vars, attrs = {}, {}, {}
+    for ds in runs.values():
+        for name, var in ds.data_vars.items():
+            if var.dims == ("step",):
+                curve_vars.setdefault(name, var.attrs)
+            elif var.dims == ():
+                scalar_vars.setdefault(name, var.attrs)
+    n_elem = max((ds.sizes.get("element", 0) for ds in runs.values()), default=0)
+
+    shape_c = (len(cases), len(seeds), n_steps + 1)
+    data: dict[str, tuple] = {}
+    for name, a in curve_vars.items():
+        arr = np.full(shape_c, np.nan)
+        for (case, seed), ds in runs.items():
+            if name in ds:
+                arr[cases.index(case), seeds.index(seed)] = ds[name].values
+        data[name] = (("case", "seed", "step"), arr, dict(a))
+    for name, a in scalar_vars.items():
+        arr = np.full(shape_c[:2], np.nan)
+        for (case, seed), ds in runs.items():
+            if name in ds:
+                arr[cases.index(case), seeds.index(seed)] = float(ds[name].values)
+        data[name] = (("case", "seed"), arr, dict(a))
+
+    has_run = np.zeros(shape_c[:2], dtype=bool)
+    for case, seed in runs:
+        has_run[cases.index(case), seeds.index(seed)] = True
+    data["has_run"] = (("case", "seed"), has_run, {"long_name": "a run exists for this case and seed"})
+
+    if n_elem:
+        region = np.full((len(cases), n_elem), -1, dtype=np.int8)
+        n_elements = np.zeros(len(cases), dtype=np.int64)
+        fields = {k: np.full(shape_c + (n_elem,), np.nan) for k in ELEMENT_FIELDS}
+        for (case, seed), ds in runs.items():
+            ne = ds.sizes.get("element", 0)
+            if not ne:
+                continue
+            ic, iz = cases.index(case), seeds.index(seed)
+            n_elements[ic] = ne
+            if "element_region" in ds:
+                region[ic, :ne] = ds["element_region"].values
+            if "gauss_stress" in ds:
+                fields["element_stress_11"][ic, iz, :, :ne] = (
+                    ds["gauss_stress"].isel(i=0, j=0).mean("gauss_point").values
+                )
+            if "element_omega" in ds:
+                fields["element_omega_11"][ic, iz, :, :ne] = ds["element_omega"].isel(i=0, j=0).values
+                fields["element_omega_33"][ic, iz, :, :ne] = ds["element_omega"].isel(i=2, j=2).values
+        data["n_elements"] = ("case", n_elements, {"long_name": "elements of the case's mesh"})
+        data["element_region"] = (("case", "element"), region,
+                                  {"long_name": "element region (0 matrix, 1 cell, -1 padding)"})
+        for name, (_, long_name) in ELEMENT_FIELDS.items():
+            if np.isfinite(fields[name]).any():
+                units = "kPa" if "stress" in name else "1"
+                data[name] = (("case", "seed", "step", "element"), fields[name],
+                              {"long_name": long_name, "units": units})
+
+    coords = {"case": ("case", np.array(cases, dtype=object)), "seed": ("seed", np.array(seeds)),
+              "step": ("step", np.arange(n_steps + 1))}
+    coords.update(_case_coordinates(config, cases))
+    if n_elem:
+        coords["element"] = ("element", np.arange(n_elem))
+    out = xr.Dataset(data, coords=coords)
+    for name, a in attrs.items():
+        out[name].attrs.update(a)
+    out.attrs.update({
+        "title": "netfem study: every run of the configuration",
+        "netfem_version": netfem.__version__,
+        "config": json.dumps(config, sort_keys=True),
+        "reference": "Lai, Hadi, Tranquillo, Barocas, J. Biomech. Eng. 135 (2013) 071007",
+    })
+    return out

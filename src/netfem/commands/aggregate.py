@@ -1,0 +1,47 @@
+"""``netfem aggregate``: every run of a study → ``results/study.nc``."""
+
+from __future__ import annotations
+
+import json
+import logging
+
+from netfem.analysis.dataset import aggregate_runs
+from netfem.io import write_dataset_atomic
+from netfem.study.cases import requested_cases
+from netfem.study.config import load_config, validate_config
+
+log = logging.getLogger("netfem.aggregate")
+
+
+def load_study_config(args) -> dict:
+    """The validated config from ``--config FILE`` or ``--config-json TEXT`` (as Snakemake passes it)."""
+    if args.config_json is not None:
+        try:
+            return validate_config(json.loads(args.config_json))
+        except json.JSONDecodeError as err:
+            raise ValueError(f"--config-json is not valid JSON: {err}") from err
+    return load_config(args.config)
+
+
+def add_config_arguments(p) -> None:
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--config", default="config/config.yaml", help="study configuration (YAML)")
+    g.add_argument("--config-json", default=None, help="validated configuration as JSON (used by the rules)")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("aggregate", help="combine every run into one xarray dataset")
+    add_config_arguments(p)
+    p.add_argument("--results", default="results", help="results directory holding runs/")
+    p.add_argument("--out", default="results/study.nc", help="output netCDF file")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    config = load_study_config(args)
+    cases = requested_cases(config)
+    ds = aggregate_runs(config, cases, args.results)
+    write_dataset_atomic(ds, args.out)
+    log.info("wrote %s: %d cases × %d seeds × %d steps", args.out, ds.sizes["case"], ds.sizes["seed"],
+             ds.sizes["step"])
+    return 0
