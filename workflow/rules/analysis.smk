@@ -18,3 +18,26 @@ rule aggregate:
     shell:
         "netfem aggregate --config-json {params.config} --results {params.results}"
         " --out {output} > {log} 2>&1"
+
+
+rule statistics:
+    """t-tests, ANOVA and Bonferroni comparisons of the paper (§2.3), 95 % CIs."""
+    input:
+        f"{RESULTS}/study.nc",
+    output:
+        summary=report(f"{RESULTS}/statistics/summary.csv", caption="../report/summary.rst",
+                       category="Statistics"),
+        tests=report(f"{RESULTS}/statistics/tests.csv", caption="../report/tests.rst", category="Statistics"),
+        markdown=f"{RESULTS}/statistics/statistics.md",
+    params:
+        out_dir=lambda w, output: str(Path(output.summary).parent),
+    log:
+        "logs/statistics.log",
+    threads: 1
+    resources:
+        mem_mb=lambda w: 1000,
+        runtime=5,
+    conda:
+        "../envs/netfem.yaml"
+    shell:
+        "netfem stats --study {input} --out-dir {params.out_dir} > {log} 2>&1"

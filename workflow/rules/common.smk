@@ -23,7 +23,7 @@ RUNS = [
 def all_targets():
     return (
         RUNS
-        + [f"{RESULTS}/study.nc"]
+        + [f"{RESULTS}/study.nc", f"{RESULTS}/statistics/tests.csv"]
         + expand(f"{RESULTS}/meshes/{{mesh}}.msh", mesh=sorted(config["meshes"]))
         + expand(f"{RESULTS}/networks/pool-{{seed}}.nc", seed=config["seeds"])
     )

@@ -1,0 +1,51 @@
+"""``netfem stats``: the paper's t-tests and ANOVA on the study dataset."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import xarray as xr
+
+from netfem.analysis.study_statistics import study_tables
+from netfem.analysis.tables import markdown_table, write_table_csv
+from netfem.io import atomic_path
+
+log = logging.getLogger("netfem.stats")
+
+TITLES = {
+    "fig4": "Fig. 4 — rigid cell: ν* and E* of each cell fraction vs the 0 % case",
+    "fig7": "Fig. 7 — network cell: ν* across stiffness ratios; compressible vs incompressible",
+    "fig6b": "Fig. 6b — cell elements: ⟨Ω11⟩, ⟨Ω33⟩ compressible vs incompressible",
+}
+
+
+def register(sub) -> None:
+    p = sub.add_parser("stats", help="statistics of the study (t-tests, ANOVA, Bonferroni, 95% CIs)")
+    p.add_argument("--study", default="results/study.nc", help="study dataset from `netfem aggregate`")
+    p.add_argument("--out-dir", default="results/statistics", help="directory for CSV and Markdown tables")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    path = Path(args.study)
+    if not path.is_file():
+        raise FileNotFoundError(f"study dataset not found: {path}")
+    with xr.open_dataset(path) as ds:
+        tables = study_tables(ds.load())
+    out = Path(args.out_dir)
+    summary = tables.pop("summary")
+    write_table_csv(summary, out / "summary.csv")
+    tests = [row for rows in tables.values() for row in rows]
+    write_table_csv(tests or [{"test": "none", "reason": "no comparison possible with these cases"}],
+                    out / "tests.csv")
+    parts = ["# Statistics of the study\n",
+             "Means ± 95 % confidence intervals (t distribution); tests two-tailed.\n",
+             "## Summary at the final step\n", markdown_table(summary)]
+    for name, rows in tables.items():
+        parts += [f"\n## {TITLES[name]}\n", markdown_table(rows)]
+    parts.append("\n\\* p < 0.05; pairwise p after an ANOVA are Bonferroni-adjusted (pooled MSE).\n")
+    with atomic_path(out / "statistics.md") as tmp:
+        tmp.write_text("\n".join(parts), encoding="utf-8")
+    log.info("wrote %s (summary.csv, tests.csv, statistics.md): %d tests", out, len(tests))
+    return 0
