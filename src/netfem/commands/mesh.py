@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import time
 from pathlib import Path
 
 from netfem.commands._util import print_json
@@ -36,7 +37,9 @@ def run(args: argparse.Namespace) -> int:
     from netfem.mesh.io import write_mesh
     from netfem.mesh.sphere_in_box import build_cell_mesh
 
+    t0 = time.perf_counter()
     mesh = build_cell_mesh(args.name, args.cell_fraction, args.n, args.m, args.k)
+    seconds = time.perf_counter() - t0
     msh = args.out_dir / f"{args.name}.msh"
     vtu = args.out_dir / f"{args.name}.vtu"
     write_mesh(mesh, msh, vtu)
@@ -53,10 +56,10 @@ def run(args: argparse.Namespace) -> int:
     log.info(
         "%s: min scaled Jacobian (Verdict) %.4f (cell %.4f, matrix %.4f); gmsh minSJ %.4f; %.2f s",
         mesh.name, md["min_scaled_jacobian"], md["min_scaled_jacobian_cell"],
-        md["min_scaled_jacobian_matrix"], md["gmsh_min_sj"], md["mesh_time_s"],
+        md["min_scaled_jacobian_matrix"], md["gmsh_min_sj"], seconds,
     )
     log.info("wrote %s and %s", msh, vtu)
     if args.json:
         print_json({"name": mesh.name, "cell_fraction": mesh.cell_fraction, "msh": str(msh),
-                    "vtu": str(vtu), **md})
+                    "vtu": str(vtu), "mesh_time_s": seconds, **md})
     return 0

@@ -200,8 +200,10 @@ def read_mesh(msh_path: str | os.PathLike, name: str | None = None) -> HexMesh:
     if not path.is_file():
         raise MeshFileNotFoundError(f"mesh file not found: {path}")
     try:
-        raw = meshio.read(path, file_format="gmsh")
-    except Exception as err:  # meshio raises many types on malformed input
+        # meshio's gmsh reader directly: meshio.read() prints and calls sys.exit(1)
+        # when a reader raises ReadError (meshio 5.3.5, _helpers._read_file).
+        raw = meshio.gmsh.read(path)
+    except Exception as err:  # malformed input raises ReadError, ValueError, IndexError, ...
         raise ValueError(f"{path}: not a readable gmsh mesh ({type(err).__name__}: {err})") from None
     meta = _read_metadata(path)
 

@@ -286,9 +286,10 @@ def build_cell_mesh(name: str, cell_fraction: float, n: int, m: int, k: int) -> 
     HexMesh
         Cell elements first. ``metadata`` holds n, m, k, the nominal radius
         (6c/pi)^(1/3), the meshed radius ``radius`` (after the faceting
-        correction), the meshed cell volume and its relative error, the
+        correction), the meshed cell volume and its relative error (and the
+        error at the nominal radius, ``cell_volume_error_nominal_radius``), the
         minimum scaled Jacobian (Verdict) overall/cell/matrix, gmsh's own
-        min ``minSJ``, element counts and the meshing time in seconds.
+        min ``minSJ`` and element counts (no timing: the files must be reproducible).
 
     Raises
     ------
@@ -303,6 +304,8 @@ def build_cell_mesh(name: str, cell_fraction: float, n: int, m: int, k: int) -> 
         mesh, gmsh_min_sj = _mesh_once(name, c, r, n, m, k)
         cell_volume = hex_volumes(mesh.nodes, mesh.hexes)[mesh.element_region == CELL].sum()
         err = cell_volume / c - 1.0
+        if passes == 1:
+            faceting_error = err  # at the nominal radius: the faceting of the sphere
         if abs(err) <= _VOLUME_RTOL:
             break
         if passes == _MAX_PASSES:  # pragma: no cover - V ~ r^3 converges in 2 passes
@@ -326,10 +329,11 @@ def build_cell_mesh(name: str, cell_fraction: float, n: int, m: int, k: int) -> 
     meta.update(
         n=n, m=m, k=k, alpha=ALPHA, beta=BETA, gamma=GAMMA,
         radius_nominal=r0, radius=r, radius_passes=passes,
+        cell_volume_error_nominal_radius=faceting_error,
         gmsh_min_sj=gmsh_min_sj, gmsh_version=gmsh.__version__,
-        mesh_time_s=time.perf_counter() - t0,
     )
-    log.debug("mesh %s: %s", name, meta)
+    # The time is logged, not stored: metadata go into the file, which must be reproducible.
+    log.debug("mesh %s built in %.3f s: %s", name, time.perf_counter() - t0, meta)
     return HexMesh(
         name=mesh.name, nodes=mesh.nodes, hexes=mesh.hexes, element_region=mesh.element_region,
         face_nodes=mesh.face_nodes, cell_surface_quads=mesh.cell_surface_quads,
