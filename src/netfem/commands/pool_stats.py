@@ -66,6 +66,13 @@ def _figure(pools, k_draw):
     hists = {path: interior_connectivity_histogram(p.networks) for path, p in pools.items()}
     degrees = sorted({d for h in hists.values() for d in h})
     width = 0.8 / len(pools)
+    omegas = {path: pool_orientation_tensors(p) for path, p in pools.items()}
+    om_all = np.concatenate(list(omegas.values()))
+    iu = np.triu_indices(3, 1)
+    diag_all = om_all[:, [0, 1, 2], [0, 1, 2]]
+    bins_diag = np.linspace(diag_all.min(), diag_all.max(), 25)
+    off_all = om_all[:, iu[0], iu[1]]
+    bins_off = np.linspace(off_all.min(), off_all.max(), 25)
     for j, (path, pool) in enumerate(pools.items()):
         lbl = names[path]
         axes[0].hist(pool.n_fibers, bins=bins_nf, histtype="step", lw=1.5, label=lbl)
@@ -75,12 +82,12 @@ def _figure(pools, k_draw):
         total = sum(h.values())
         axes[2].bar(np.arange(len(degrees)) + (j - (len(pools) - 1) / 2) * width,
                     [h.get(d, 0) / total for d in degrees], width=width, label=lbl)
-        omega = pool_orientation_tensors(pool)
+        omega = omegas[path]
         for c, (p, q) in enumerate([(0, 0), (1, 1), (2, 2)]):
-            axes[3].hist(omega[:, p, q], bins=20, histtype="step", lw=1.2, color=f"C{c}",
+            axes[3].hist(omega[:, p, q], bins=bins_diag, histtype="step", lw=1.2, color=f"C{c}",
                          ls=["-", "--", ":"][j % 3], label=f"Ω{p + 1}{q + 1} {lbl}")
         for c, (p, q) in enumerate([(0, 1), (0, 2), (1, 2)]):
-            axes[4].hist(omega[:, p, q], bins=20, histtype="step", lw=1.2, color=f"C{c + 3}",
+            axes[4].hist(omega[:, p, q], bins=bins_off, histtype="step", lw=1.2, color=f"C{c + 3}",
                          ls=["-", "--", ":"][j % 3], label=f"Ω{p + 1}{q + 1} {lbl}")
     axes[0].set(xlabel="fibers per network", ylabel="networks", title="Fibers per network")
     axes[1].set(xlabel="fiber length (RVE edge = 1)", ylabel="density", title="Fiber length", yscale="log")

@@ -72,12 +72,22 @@ def orientation_tensors(node_xyz: np.ndarray, fiber_nodes: np.ndarray,
         raise ValueError(f"node_offset ({off_n.size}) and fiber_offset ({off_f.size}) lengths differ")
     if not np.all(np.isfinite(xyz)):
         raise ValueError("node_xyz contains non-finite values")
-    n_nodes_of_fiber = np.repeat(np.diff(off_n), np.diff(off_f))
-    if fib.size and (fib.min() < 0 or np.any(fib.max(axis=1) >= n_nodes_of_fiber)):
-        bad = int(np.flatnonzero((fib.min(axis=1) < 0) | (fib.max(axis=1) >= n_nodes_of_fiber))[0])
-        k = int(np.searchsorted(off_f, bad, side="right") - 1)
-        raise ValueError(f"fiber {bad} (network {k}) has a node index outside [0, {n_nodes_of_fiber[bad]})")
+    bad, k = _first_bad_index(fib, off_n, off_f)
+    if bad >= 0:
+        raise ValueError(f"fiber {bad} (network {k}) has a node index outside "
+                         f"[0, {off_n[k + 1] - off_n[k]})")
     return _finish(_orientation_tensors(xyz, fib, off_n, off_f))
+
+
+@numba.njit(cache=True)
+def _first_bad_index(fib, off_n, off_f):
+    # (fiber, network) of the first local index outside its network, or (-1, -1)
+    for k in range(off_n.size - 1):
+        n = off_n[k + 1] - off_n[k]
+        for i in range(off_f[k], off_f[k + 1]):
+            if fib[i, 0] < 0 or fib[i, 0] >= n or fib[i, 1] < 0 or fib[i, 1] >= n:
+                return i, k
+    return -1, -1
 
 
 def _check_one(node_xyz, fiber_nodes):
@@ -108,7 +118,8 @@ def _orientation_tensors(xyz, fib, off_n, off_f):
     out = np.empty((n, 3, 3))
     for k in numba.prange(n):
         base = off_n[k]
-        acc = np.zeros((3, 3))
+        # six independent components of the symmetric sum, kept in registers
+        s00 = s11 = s22 = s01 = s02 = s12 = 0.0
         total = 0.0
         for i in range(off_f[k], off_f[k + 1]):
             a = base + fib[i, 0]
@@ -120,14 +131,21 @@ def _orientation_tensors(xyz, fib, off_n, off_f):
             if length == 0.0:
                 continue  # zero length contributes zero weight (l_i = 0 in Eq. 11)
             total += length
-            d = (d0, d1, d2)
-            for p in range(3):
-                for q in range(3):
-                    acc[p, q] += d[p] * d[q] / length  # Eq. (11): l_i cos cos = d_p d_q / l_i
+            w = 1.0 / length  # Eq. (11): l_i cos_p cos_q = d_p d_q / l_i
+            s00 += d0 * d0 * w
+            s11 += d1 * d1 * w
+            s22 += d2 * d2 * w
+            s01 += d0 * d1 * w
+            s02 += d0 * d2 * w
+            s12 += d1 * d2 * w
         if total == 0.0:
             out[k, :, :] = np.nan
         else:
-            for p in range(3):
-                for q in range(3):
-                    out[k, p, q] = acc[p, q] / total
+            inv = 1.0 / total
+            out[k, 0, 0] = s00 * inv
+            out[k, 1, 1] = s11 * inv
+            out[k, 2, 2] = s22 * inv
+            out[k, 0, 1] = out[k, 1, 0] = s01 * inv
+            out[k, 0, 2] = out[k, 2, 0] = s02 * inv
+            out[k, 1, 2] = out[k, 2, 1] = s12 * inv
     return out

@@ -37,7 +37,7 @@ POOL_FORMAT_VERSION = 1
 SEED_DERIVATION = "network k uses numpy.random.default_rng(numpy.random.SeedSequence([seed, k]))"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # arrays: compare fields explicitly
 class NetworkPool:
     """Networks stored as concatenated (ragged) arrays.
 
