@@ -253,7 +253,7 @@ def _mesh_once(name, c, r, n, m, k) -> tuple[HexMesh, float]:
         )
         gmsh_min_sj = float(np.min(qualities))
 
-    if np.any(index[tags] < 0) or hex_cell.min() < 0 or hex_matrix.min() < 0:
+    if hex_cell.min() < 0 or hex_matrix.min() < 0:
         raise RuntimeError("gmsh returned elements referencing unknown nodes")
     # Cell elements first, then the matrix (a convention read_mesh preserves).
     hexes = np.concatenate([hex_cell, hex_matrix])
