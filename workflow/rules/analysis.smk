@@ -41,3 +41,26 @@ rule statistics:
         "../envs/netfem.yaml"
     shell:
         "netfem stats --study {input} --out-dir {params.out_dir} > {log} 2>&1"
+
+
+rule figures:
+    """The paper's figures (PNG for the report, PDF for print)."""
+    input:
+        f"{RESULTS}/study.nc",
+    output:
+        png=[report(f"{RESULTS}/figures/{name}.png", caption=f"../report/{name}.rst", category="Figures")
+             for name in FIGURES],
+        pdf=[f"{RESULTS}/figures/{name}.pdf" for name in FIGURES],
+    params:
+        names=" ".join(FIGURES),
+        out_dir=lambda w, output: str(Path(output.png[0]).parent),
+    log:
+        "logs/figures.log",
+    threads: 1
+    resources:
+        mem_mb=lambda w: 2000,
+        runtime=10,
+    conda:
+        "../envs/netfem.yaml"
+    shell:
+        "netfem figures --study {input} --only {params.names} --out-dir {params.out_dir} > {log} 2>&1"

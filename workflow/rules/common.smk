@@ -20,10 +20,23 @@ RUNS = [
 ]
 
 
+def figures_for(cases):
+    """Figures the requested cases support (names of netfem.commands.figures.FIGURES)."""
+    specs = [case_spec(config, c) for c in cases]
+    names = []
+    if any(s.cell in ("none", "rigid") for s in specs):
+        names += ["fig3_stress_strain", "fig4_moduli"]
+    return names
+
+
+FIGURES = figures_for(CASES)
+
+
 def all_targets():
     return (
         RUNS
         + [f"{RESULTS}/study.nc", f"{RESULTS}/statistics/tests.csv"]
+        + [f"{RESULTS}/figures/{name}.png" for name in FIGURES]
         + expand(f"{RESULTS}/meshes/{{mesh}}.msh", mesh=sorted(config["meshes"]))
         + expand(f"{RESULTS}/networks/pool-{{seed}}.nc", seed=config["seeds"])
     )

@@ -1,17 +1,53 @@
-# Slurm execution through snakemake-executor-plugin-slurm (pip extra `slurm`):
-#   snakemake --profile workflow/profiles/slurm
-# Every rule declares threads, mem_mb and runtime; the plugin turns them into
-# `sbatch --cpus-per-task --mem -t`. Set your account/partition here or per rule
-# (see README, "Running on a Slurm cluster").
+# Slurm execution through snakemake-executor-plugin-slurm 2.8.0 (pip extra `slurm`):
+#
+#   snakemake --profile workflow/profiles/slurm [--configfile config/ci.yaml]
+#
+# Run it on the login node (not inside a job): Snakemake submits every job with
+#   sbatch -t <runtime> --mem <mem_mb> --cpus-per-task=<threads> [-A ...] [-p ...]
+# from the resources each rule declares, and polls Slurm for their states.
+# See README, "Running on a Slurm cluster". Tested on a one-node Slurm 22.05
+# by tests/test_slurm.py (tests/slurm/start-cluster.sh).
 executor: slurm
+# Jobs in the queue at once (pending or running); Slurm does the packing.
 jobs: 50
+# Shared file systems (NFS, Lustre) can show a job's outputs late on the login node.
 latency-wait: 30
 rerun-incomplete: true
 printshellcmds: true
+show-failed-logs: true
+
+# Fallbacks for a rule that declares no resources (every netfem rule declares
+# threads, mem_mb and runtime in minutes).
 default-resources:
   runtime: 30
   mem_mb: 1000
+  # Most clusters need an account and many a partition: set yours here
+  # (applies to every job) ...
   # slurm_account: "myaccount"
   # slurm_partition: "compute"
-# Without slurmdbd, `sacct` is unavailable; poll with squeue instead.
+
+# ... and override per rule, e.g. the multiscale runs on a bigger partition
+# with more time (keys: runtime [min], mem_mb, threads via set-threads,
+# slurm_partition, slurm_account, constraint, qos, slurm_extra):
+# set-resources:
+#   run_case:
+#     slurm_partition: "long"
+#     runtime: 720
+#     mem_mb: 16000
+#     slurm_extra: "'--mail-type=FAIL'"
+# set-threads:
+#   run_case: 8
+
+# Job status polling. The plugin defaults to `sacct`, which needs slurmdbd
+# (job accounting); without it sacct fails and the plugin waits forever after
+# the jobs finish. `squeue` works everywhere as long as Slurm's MinJobAge
+# (`scontrol show config | grep MinJobAge`, default 300 s) outlasts the poll
+# interval (which backs off to at most 180 s) and is >= 3 x the initial wait
+# below; otherwise the plugin falls back to sacct. On a cluster with job
+# accounting you may delete this line.
 slurm-status-command: squeue
+# First status check this many seconds after a submission, and again this
+# often after a job finishes; while nothing finishes the interval grows by 10 s
+# per check up to 180 s. Small values suit short jobs; 40 is the plugin default.
+slurm-init-seconds-before-status-checks: 5
+seconds-between-status-checks: 5

@@ -1,0 +1,94 @@
+"""Fig. 4: E*, ν* and ν*/ν_m at the final step vs rigid-cell fraction, beside Hashin.
+
+Hashin's rigid-inclusion moduli (Eqs. 6-7, converted to E*, ν*) are drawn for
+the continuum matrix (G_m, ν_m of the study). Network matrices show mean and
+95 % CI over runs; ``*`` marks a fraction whose ν* (or E*) differs from the
+0 % case of the same matrix (two-tailed t-test, p < 0.05), as in the paper.
+ν*/ν_m divides by ν_m = 0.3 for the continuum matrices and by the 0 % mean for
+the network.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import xarray as xr
+
+from netfem.analysis.figures.style import MATRIX_COLOURS, MATRIX_LABELS, figure
+from netfem.analysis.statistics import mean_ci
+from netfem.analysis.study_statistics import fig4_rows
+
+
+def _final(ds, case, var):
+    ok = ds["has_run"].sel(case=case).values
+    v = ds[var].sel(case=case)
+    if "step" in v.dims:
+        v = v.isel(step=-1)
+    vals = v.values[ok]
+    return vals[np.isfinite(vals)]
+
+
+def plot(ds: xr.Dataset):
+    cases = [str(c) for c in ds["case"].values if ds["cell_model"].sel(case=c).item() in ("none", "rigid")]
+    if not cases or "E_secant_kPa" not in ds:
+        return None
+    config = json.loads(ds.attrs.get("config", "{}"))
+    G_m = config.get("continuum", {}).get("G_m_kPa", 4.2)
+    nu_m = config.get("continuum", {}).get("nu_m", 0.3)
+    sig = {(r["group_a"], r["quantity"]) for r in fig4_rows(ds) if r.get("significant")}
+
+    fig, axes = figure(7.0, 2.4, ncols=3)
+    ax_e, ax_nu, ax_ratio = axes[0]
+    matrices = list(dict.fromkeys(ds["matrix"].sel(case=c).item() for c in cases))
+    offsets = {m: 0.3 * (i - (len(matrices) - 1) / 2) for i, m in enumerate(matrices)}
+    for matrix in matrices:
+        mc = sorted((c for c in cases if ds["matrix"].sel(case=c).item() == matrix),
+                    key=lambda c: float(ds["cell_fraction"].sel(case=c)))
+        base = [c for c in mc if ds["cell_model"].sel(case=c).item() == "none"]
+        base_nu = mean_ci(_final(ds, base[0], "composite_poisson_ratio")).mean if (
+            base and matrix == "network" and _final(ds, base[0], "composite_poisson_ratio").size >= 2) else nu_m
+        colour = MATRIX_COLOURS.get(matrix, "k")
+        for ax, var, q, scale in ((ax_e, "E_secant_kPa", "E* secant (kPa)", 1.0),
+                                  (ax_nu, "composite_poisson_ratio", "nu*", 1.0),
+                                  (ax_ratio, "composite_poisson_ratio", None, 1.0 / base_nu)):
+            xs, ys, es = [], [], []
+            for c in mc:
+                vals = _final(ds, c, var) * scale
+                if vals.size == 0:
+                    continue
+                x = 100 * float(ds["cell_fraction"].sel(case=c)) + offsets[matrix]
+                xs.append(x)
+                if vals.size >= 2:
+                    ci = mean_ci(vals)
+                    ys.append(ci.mean), es.append(ci.half_width)
+                else:
+                    ys.append(vals[0]), es.append(0.0)
+                if q is not None and (c, q) in sig:
+                    ax.annotate("*", (x, ys[-1] + es[-1]), ha="center", va="bottom", color=colour, fontsize=11)
+            if xs:
+                ax.errorbar(xs, ys, yerr=es, color=colour, marker="o", ms=4, capsize=2,
+                            label=MATRIX_LABELS.get(matrix, matrix))
+
+    try:
+        from netfem.theory.hashin import hashin_rigid
+    except ImportError:  # theory module not available: draw without Hashin
+        hashin_rigid = None
+    if hashin_rigid is not None:
+        c = np.linspace(0.0, 0.16, 50)
+        h = [hashin_rigid(ci, G_m, nu_m) for ci in c]
+        E_h = np.array([getattr(x, "E", None) if not isinstance(x, dict) else x["E"] for x in h], dtype=float)
+        nu_h = np.array([getattr(x, "nu", None) if not isinstance(x, dict) else x["nu"] for x in h], dtype=float)
+        ax_e.plot(100 * c, E_h, "k--", lw=1, label="Hashin (rigid)")
+        ax_nu.plot(100 * c, nu_h, "k--", lw=1)
+        ax_ratio.plot(100 * c, nu_h / nu_m, "k--", lw=1)
+
+    ax_e.set_ylabel("E* (kPa)")
+    ax_nu.set_ylabel("ν*")
+    ax_ratio.set_ylabel("ν* / ν$_m$")
+    ax_nu.axhline(0.5, color="0.6", lw=0.8, ls=":")
+    for ax, letter in zip(axes[0], "abc"):
+        ax.set_xlabel("cell volume fraction (%)")
+        ax.set_title(f"({letter})", loc="left")
+    ax_e.legend(frameon=False, loc="upper left")
+    return fig

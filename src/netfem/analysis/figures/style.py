@@ -1,0 +1,43 @@
+"""Shared look of the figures: print-readable sizes, one colour per model."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from netfem.io import atomic_path  # noqa: E402
+
+MATRIX_COLOURS = {"linear": "#1f77b4", "neohookean": "#2ca02c", "network": "#d62728"}
+MATRIX_LABELS = {"linear": "linear elastic", "neohookean": "Neo-Hookean", "network": "fiber network"}
+PRESSURE_LABELS = {"none": "compressible", "incompressible": "incompressible", "bulk": "finite bulk modulus"}
+
+RC = {
+    "font.size": 9, "axes.labelsize": 9, "axes.titlesize": 9, "legend.fontsize": 8,
+    "xtick.labelsize": 8, "ytick.labelsize": 8, "lines.linewidth": 1.4, "savefig.dpi": 200,
+    "axes.spines.top": False, "axes.spines.right": False, "pdf.fonttype": 42,
+}
+
+
+def figure(width_in: float = 7.0, height_in: float = 2.6, ncols: int = 1, nrows: int = 1, **kw):
+    with plt.rc_context(RC):
+        fig, axes = plt.subplots(nrows, ncols, figsize=(width_in, height_in), squeeze=False,
+                                 layout="constrained", **kw)
+    return fig, axes
+
+
+def save_figure(fig, stem: str | Path) -> list[Path]:
+    """Write ``stem.png`` and ``stem.pdf`` atomically; close the figure."""
+    stem = Path(stem)
+    paths = []
+    with plt.rc_context(RC):
+        for ext in ("png", "pdf"):
+            target = stem.with_suffix(f".{ext}")
+            with atomic_path(target) as tmp:
+                fig.savefig(tmp, format=ext)
+            paths.append(target)
+    plt.close(fig)
+    return paths
