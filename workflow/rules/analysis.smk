@@ -64,3 +64,21 @@ rule figures:
         "../envs/netfem.yaml"
     shell:
         "netfem figures --study {input} --only {params.names} --out-dir {params.out_dir} > {log} 2>&1"
+
+
+rule claims:
+    """Each finding of the paper with the number measured here: reproduced or not."""
+    input:
+        f"{RESULTS}/study.nc",
+    output:
+        report(f"{RESULTS}/claims.md", caption="../report/claims.rst", category="Claims"),
+    log:
+        "logs/claims.log",
+    threads: 1
+    resources:
+        mem_mb=lambda w: 1000,
+        runtime=5,
+    conda:
+        "../envs/netfem.yaml"
+    shell:
+        "netfem claims --study {input} --out {output} > {log} 2>&1"

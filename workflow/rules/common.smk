@@ -35,7 +35,7 @@ FIGURES = figures_for(CASES)
 def all_targets():
     return (
         RUNS
-        + [f"{RESULTS}/study.nc", f"{RESULTS}/statistics/tests.csv"]
+        + [f"{RESULTS}/study.nc", f"{RESULTS}/statistics/tests.csv", f"{RESULTS}/claims.md"]
         + [f"{RESULTS}/figures/{name}.png" for name in FIGURES]
         + expand(f"{RESULTS}/meshes/{{mesh}}.msh", mesh=sorted(config["meshes"]))
         + expand(f"{RESULTS}/networks/pool-{{seed}}.nc", seed=config["seeds"])

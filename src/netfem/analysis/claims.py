@@ -1,0 +1,276 @@
+"""The paper's findings, each checked against what this pipeline measured.
+
+Every claim of the paper's Results and Discussion that can be measured is a
+``Claim``: a statement, the paper's evidence, and a check that computes the
+number from the study dataset and returns a verdict. Verdicts:
+
+* ``reproduced`` / ``not reproduced`` — the measured number and the criterion;
+* ``not run`` — the study holds none of the cases the claim needs.
+
+Criteria are fixed here, stated with each claim, and never tuned to the
+outcome: a finding that is not reproduced is reported as such.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+import xarray as xr
+
+from netfem.analysis.study_statistics import fig4_rows, fig7_rows
+
+REPRODUCED, NOT_REPRODUCED, NOT_RUN = "reproduced", "not reproduced", "not run"
+
+
+@dataclass(frozen=True)
+class Verdict:
+    verdict: str
+    measured: str
+    test: str
+
+
+@dataclass(frozen=True)
+class Claim:
+    key: str
+    section: str
+    statement: str
+    paper: str            # the paper's evidence
+    check: Callable[[xr.Dataset], Verdict]
+
+
+# ----------------------------------------------------------------------------- helpers
+
+def _cases(ds, **coords) -> list[str]:
+    out = []
+    for c in ds["case"].values:
+        if all(ds[k].sel(case=c).item() == v for k, v in coords.items()):
+            out.append(str(c))
+    return out
+
+
+def _final(ds, case, var) -> np.ndarray:
+    if var not in ds:
+        return np.array([])
+    v = ds[var].sel(case=case)
+    if "step" in v.dims:
+        v = v.isel(step=-1)
+    vals = v.values[ds["has_run"].sel(case=case).values]
+    return vals[np.isfinite(vals)]
+
+
+def _mean_final(ds, case, var) -> float:
+    v = _final(ds, case, var)
+    return float(v.mean()) if v.size else float("nan")
+
+
+def _by_fraction(ds, matrix, var) -> dict[float, float]:
+    """{cell fraction: mean final value} over the rigid/no-cell cases of ``matrix``."""
+    out = {}
+    for c in _cases(ds, matrix=matrix):
+        if ds["cell_model"].sel(case=c).item() in ("none", "rigid"):
+            m = _mean_final(ds, c, var)
+            if np.isfinite(m):
+                out[float(ds["cell_fraction"].sel(case=c))] = m
+    return dict(sorted(out.items()))
+
+
+def _fmt_series(d: dict[float, float], unit: str = "") -> str:
+    return ", ".join(f"{100 * k:.0f} %: {v:.4g}{unit}" for k, v in d.items())
+
+
+def _not_run(what: str) -> Verdict:
+    return Verdict(NOT_RUN, f"the study holds no {what}", "")
+
+
+def _ok(flag: bool) -> str:
+    return REPRODUCED if flag else NOT_REPRODUCED
+
+
+# ----------------------------------------------------------------------------- rigid cell
+
+def _stress_rises_with_fraction(ds):
+    parts, flags = [], []
+    for matrix in ("linear", "neohookean", "network"):
+        d = _by_fraction(ds, matrix, "composite_stress_11")
+        if len(d) >= 2:
+            v = list(d.values())
+            flags.append(all(b > a for a, b in zip(v, v[1:])))
+            parts.append(f"{matrix}: {_fmt_series(d, ' kPa')}")
+    if not flags:
+        return _not_run("rigid-cell cases at two or more fractions")
+    return Verdict(_ok(all(flags)), "; ".join(parts),
+                   "σ11 at the final step strictly increasing with cell fraction, for every matrix run")
+
+
+def _continuum_curves_coincide(ds):
+    parts, worst = [], 0.0
+    for frac_case_lin in _cases(ds, matrix="linear"):
+        frac = float(ds["cell_fraction"].sel(case=frac_case_lin))
+        nh = [c for c in _cases(ds, matrix="neohookean") if float(ds["cell_fraction"].sel(case=c)) == frac
+              and ds["cell_model"].sel(case=c).item() == ds["cell_model"].sel(case=frac_case_lin).item()]
+        if not nh:
+            continue
+        a = ds["composite_stress_11"].sel(case=frac_case_lin).isel(seed=0).values[1:]
+        b = ds["composite_stress_11"].sel(case=nh[0]).isel(seed=0).values[1:]
+        rel = float(np.max(np.abs(a - b) / np.abs(b)))
+        worst = max(worst, rel)
+        parts.append(f"{100 * frac:.0f} %: max |Δσ11|/σ11 = {100 * rel:.1f} %")
+    if not parts:
+        return _not_run("pair of linear and Neo-Hookean cases")
+    return Verdict(_ok(worst < 0.10), "; ".join(parts),
+                   "linear and Neo-Hookean σ11 curves within 10 % of each other at every step and fraction")
+
+
+def _curvature(ds, case) -> float:
+    """Final over initial tangent modulus of the mean σ11-strain curve (1 for a straight line)."""
+    ok = ds["has_run"].sel(case=case).values
+    s = ds["composite_stress_11"].sel(case=case).values[ok].mean(axis=0)
+    e = ds["engineering_strain"].sel(case=case).values[ok].mean(axis=0)
+    t0 = (s[1] - s[0]) / (e[1] - e[0])
+    t1 = (s[-1] - s[-2]) / (e[-1] - e[-2])
+    return float(t1 / t0)
+
+
+def _continuum_linear_network_nonlinear(ds):
+    parts, flags = [], []
+    for matrix, want in (("linear", "linear"), ("neohookean", "linear"), ("network", "nonlinear")):
+        for c in _cases(ds, matrix=matrix):
+            if ds["cell_model"].sel(case=c).item() not in ("none", "rigid") or not ds["has_run"].sel(case=c).any():
+                continue
+            r = _curvature(ds, c)
+            flags.append((0.8 < r < 1.25) if want == "linear" else r > 2.0)
+            parts.append(f"{c}: {r:.2f}")
+    if not any(p.startswith("rigid_network") or "network" in p for p in parts):
+        return Verdict(NOT_RUN, "final/initial tangent modulus: " + "; ".join(parts) if parts else "", 
+                       "needs the network cases")
+    return Verdict(_ok(all(flags)), "final/initial tangent modulus: " + "; ".join(parts),
+                   "continuum: ratio within (0.8, 1.25); network: ratio > 2")
+
+
+def _hashin_agreement(ds):
+    from netfem.theory.hashin import hashin_rigid
+    import json
+
+    cfg = json.loads(ds.attrs.get("config", "{}")).get("continuum", {})
+    G, nu = cfg.get("G_m_kPa", 4.2), cfg.get("nu_m", 0.3)
+    d = _by_fraction(ds, "linear", "E_secant_kPa")
+    d = {c: e for c, e in d.items() if c > 0}
+    if len(d) < 2:
+        return _not_run("linear rigid-cell cases at two or more fractions")
+    dev = {c: abs(e / hashin_rigid(c, G, nu).E - 1.0) for c, e in d.items()}
+    v = list(dev.values())
+    grows = all(b > a for a, b in zip(v, v[1:]))
+    return Verdict(_ok(grows and v[0] < 0.05),
+                   "|E*/E*_Hashin − 1|: " + _fmt_series({c: 100 * x for c, x in dev.items()}, " %"),
+                   "deviation < 5 % at the lowest fraction and growing with fraction")
+
+
+def _network_nu_above_half(ds):
+    vals = {c: _mean_final(ds, c, "composite_poisson_ratio") for c in _cases(ds, matrix="network")
+            if ds["has_run"].sel(case=c).any()}
+    if not vals:
+        return _not_run("network-matrix cases")
+    return Verdict(_ok(all(v > 0.5 for v in vals.values())),
+                   ", ".join(f"{c}: {v:.3f}" for c, v in vals.items()), "mean ν* > 0.5 in every network case")
+
+
+def _nu_trend(ds):
+    parts, flags = [], []
+    for matrix in ("linear", "neohookean"):
+        d = _by_fraction(ds, matrix, "composite_poisson_ratio")
+        if len(d) >= 2:
+            v = list(d.values())
+            flags.append(all(b < a for a, b in zip(v, v[1:])))
+            parts.append(f"{matrix}: {_fmt_series(d)}")
+    if not flags:
+        return _not_run("continuum rigid-cell cases")
+    net = _by_fraction(ds, "network", "composite_poisson_ratio")
+    rows = [r for r in fig4_rows(ds) if r.get("matrix") == "network" and r["quantity"] == "nu*"]
+    if len(net) < 2 or not rows:
+        return Verdict(NOT_RUN, "; ".join(parts) + "; network not run",
+                       "continuum ν* strictly falling with fraction; network ν* not significantly below 0 %")
+    net_flag = all(not (r.get("significant") and r["diff"] < 0) for r in rows if r.get("test") != "n/a")
+    parts.append(f"network: {_fmt_series(net)}")
+    return Verdict(_ok(all(flags) and net_flag), "; ".join(parts),
+                   "continuum ν* strictly falling with fraction; network ν* not significantly below 0 % (t-test)")
+
+
+# ----------------------------------------------------------------------------- deformable cell
+
+def _pressure_lowers_nu(ds):
+    rows = [r for r in fig7_rows(ds) if r.get("stiffness_ratio") is not None and r.get("test", "").startswith("t-test")]
+    if not rows:
+        return _not_run("pair of compressible and incompressible network-cell cases")
+    lower = [r["mean_b"] < r["mean_a"] for r in rows]
+    return Verdict(_ok(all(lower)),
+                   "; ".join(f"A_cell/A_matrix = {r['stiffness_ratio']:g}: ν* {r['mean_a']:.3f} → {r['mean_b']:.3f}"
+                             f" (p = {r['p_value']:.3g})" for r in rows),
+                   "mean ν* incompressible < compressible for every stiffness ratio (t-test p reported)")
+
+
+def _omega_pressure(ds):
+    if "element_omega_11" not in ds:
+        return _not_run("network-cell cases with orientation tensors")
+    parts, flags = [], []
+    for c_comp in _cases(ds, cell_model="network", cell_pressure="none"):
+        ratio = float(ds["stiffness_ratio"].sel(case=c_comp))
+        inc = [c for c in _cases(ds, cell_model="network", cell_pressure="incompressible")
+               if float(ds["stiffness_ratio"].sel(case=c)) == ratio]
+        if not inc:
+            continue
+        vals = []
+        for c in (c_comp, inc[0]):
+            region = ds["element_region"].sel(case=c).values
+            v = ds["element_omega_11"].sel(case=c).isel(step=-1).values[:, region == 1]
+            vals.append(float(np.nanmean(v)))
+        flags.append(vals[1] < vals[0])
+        parts.append(f"A_cell/A_matrix = {ratio:g}: ⟨Ω11⟩ {vals[0]:.4f} → {vals[1]:.4f}")
+    if not flags:
+        return _not_run("pair of compressible and incompressible network-cell cases")
+    return Verdict(_ok(all(flags)), "; ".join(parts), "cell-element mean Ω11 at the final step lower with pressure")
+
+
+CLAIMS: list[Claim] = [
+    Claim("stress_rises", "3.1", "Higher composite stresses with increasing rigid-cell volume, for every matrix.",
+          "Fig. 2-3", _stress_rises_with_fraction),
+    Claim("continuum_coincide", "3.1", "Linear-elastic and Neo-Hookean stress-strain curves largely coincide.",
+          "Fig. 3", _continuum_curves_coincide),
+    Claim("nonlinearity", "3.1", "Continuum composites respond nearly linearly; the network composite is "
+          "strongly nonlinear (stiffening).", "Fig. 3", _continuum_linear_network_nonlinear),
+    Claim("hashin", "3.1", "E* of the linear matrix agrees with Hashin at low cell fraction and deviates more "
+          "as it grows.", "Fig. 4a", _hashin_agreement),
+    Claim("network_nu", "3.1", "The network composite's ν* exceeds the elastic limit 0.5.", "Fig. 4b",
+          _network_nu_above_half),
+    Claim("nu_trend", "3.1", "ν* of the linear and Neo-Hookean matrices falls with cell fraction; the network's "
+          "does not.", "Fig. 4c", _nu_trend),
+    Claim("omega_pressure", "3.2", "Pressure lowers ⟨Ω11⟩ of the cell networks (less rotation into the stretch).",
+          "Fig. 6b", _omega_pressure),
+    Claim("pressure_nu", "3.2", "Pressure (incompressible cell) lowers the composite ν*.", "Fig. 7",
+          _pressure_lowers_nu),
+]
+
+
+def evaluate_claims(ds: xr.Dataset) -> list[dict]:
+    rows = []
+    for claim in CLAIMS:
+        try:
+            v = claim.check(ds)
+        except KeyError as err:  # a variable the claim needs is not in this study
+            v = Verdict(NOT_RUN, f"missing variable {err}", "")
+        rows.append({"key": claim.key, "section": claim.section, "claim": claim.statement,
+                     "paper": claim.paper, "measured": v.measured, "criterion": v.test, "verdict": v.verdict})
+    return rows
+
+
+def claims_markdown(rows: list[dict]) -> str:
+    n = {k: sum(r["verdict"] == k for r in rows) for k in (REPRODUCED, NOT_REPRODUCED, NOT_RUN)}
+    lines = ["# The paper's findings, checked", "",
+             f"{n[REPRODUCED]} reproduced, {n[NOT_REPRODUCED]} not reproduced, {n[NOT_RUN]} not run "
+             "(the study holds none of the cases they need).", "",
+             "| § | finding | paper | measured here | criterion | verdict |", "|---|---|---|---|---|---|"]
+    for r in rows:
+        cells = [r["section"], r["claim"], r["paper"], r["measured"], r["criterion"], f"**{r['verdict']}**"]
+        lines.append("| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(lines) + "\n"
