@@ -1,0 +1,68 @@
+"""``netfem run``: one case and seed → results/runs/{case}/seed-{seed}.nc (+ .xdmf for ParaView).
+
+Two ways to name the case:
+
+    netfem run --spec JSON --seed S [--mesh-file results/meshes/X.msh] --out results/runs/CASE/seed-S.nc
+        (what the Snakemake rule calls: the resolved CaseSpec as JSON)
+    netfem run --config config/config.yaml --case NAME --seed S [--out ...] [--mesh-file ...]
+        (for users: resolves the spec from the config; mesh default results/meshes/{mesh}.msh,
+         output default results/runs/{case}/seed-{seed}.nc)
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+from netfem.fem.solver import ConvergenceError
+
+log = logging.getLogger("netfem.run")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("run", help="run one case of the study for one seed",
+                              description=__doc__.split("\n\n")[0])
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--spec", help="resolved case specification as JSON (CaseSpec.to_json)")
+    src.add_argument("--config", help="study configuration YAML (with --case)")
+    p.add_argument("--case", help="case name in --config")
+    p.add_argument("--seed", type=int, required=True, help="pool seed (continuum cases ignore it)")
+    p.add_argument("--mesh-file", help="gmsh mesh (.msh) of the case's mesh; default with --config: "
+                                       "results/meshes/{mesh}.msh")
+    p.add_argument("--out", help="output .nc (default results/runs/{case}/seed-{seed}.nc)")
+    p.add_argument("--results", default="results", help="results directory for the defaults (default: results)")
+    p.add_argument("--no-paraview", action="store_true", help="do not write the .xdmf time series")
+    p.set_defaults(func=main)
+
+
+def main(args) -> int:
+    from netfem.study.cases import CaseSpec, case_spec
+    from netfem.study.config import load_config
+    from netfem.study.run import check_runnable, run_to_files
+
+    if args.spec is not None:
+        if args.case is not None:
+            raise ValueError("--case goes with --config, not with --spec")
+        spec = CaseSpec.from_json(args.spec)
+    else:
+        if not args.case:
+            raise ValueError("--config needs --case NAME")
+        spec = case_spec(load_config(args.config), args.case)
+    check_runnable(spec)
+    results = Path(args.results)
+    mesh_file = args.mesh_file
+    if mesh_file is None and spec.mesh is not None and args.config is not None:
+        mesh_file = results / "meshes" / f"{spec.mesh}.msh"
+    if spec.mesh is not None and mesh_file is None:
+        raise ValueError(f"case '{spec.name}' needs mesh '{spec.mesh}': give --mesh-file")
+    out = Path(args.out) if args.out else results / "runs" / spec.name / f"seed-{args.seed}.nc"
+    log.info("case %s seed %d: matrix %s, cell %s, mesh %s → %s", spec.name, args.seed, spec.matrix,
+             spec.cell, mesh_file or "none (constitutive law)", out)
+    try:
+        written = run_to_files(spec, args.seed, out, mesh_file=mesh_file, paraview=not args.no_paraview)
+    except ConvergenceError as err:
+        log.error("%s", err)
+        return 1
+    for path in written:
+        log.info("wrote %s", path)
+    return 0

@@ -1,0 +1,77 @@
+"""Composite (homogenised) quantities of the box under the paper's loading (Fig. 1b).
+
+Definitions (per step; L_i are the box edge lengths, unit cube in the paper):
+
+- engineering strain ε11 = λ1 - 1 (= u1 on the x1 face / L1);
+- composite σ11 [kPa] = total reaction force in direction 1 on the x1 face
+  divided by the face's *current* area (finite strain: Cauchy), or by its
+  *undeformed* area for a small-strain law (linear theory has one stress);
+- lateral engineering strains ε22 = ū2(y1)/L2 and ε33 = ū3(z1)/L3 with ū the
+  *area-weighted* mean displacement of the free face over its reference area
+  (∫ u dA / A; equal to the nodal mean on a uniform face mesh);
+- ν12 = -ε22/ε11, ν13 = -ε33/ε11, composite ν* = (ν12 + ν13)/2 (undefined,
+  NaN, at ε11 = 0).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from netfem.fem.boundary import box_extent
+from netfem.fem.faces import face_quads, node_weights, vector_areas
+from netfem.mesh.model import HexMesh
+
+
+class CompositeProbe:
+    """Evaluates the composite quantities of one mesh from nodal displacements and forces."""
+
+    def __init__(self, mesh: HexMesh, small_strain: bool):
+        self.mesh = mesh
+        self.small_strain = bool(small_strain)
+        self.L = box_extent(mesh)
+        self.x1_nodes = np.asarray(mesh.face_nodes["x1"], dtype=np.int64)
+        self.x1_quads = face_quads(mesh.hexes, self.x1_nodes)
+        if self.x1_quads.size == 0:
+            raise ValueError(f"mesh '{mesh.name}': no element face lies on the x1 face")
+        self.area0 = float(vector_areas(mesh.nodes, self.x1_quads)[:, 0].sum())
+        self.weights = {}
+        for key in ("y1", "z1"):
+            q = face_quads(mesh.hexes, mesh.face_nodes[key])
+            if q.size == 0:
+                raise ValueError(f"mesh '{mesh.name}': no element face lies on the {key} face")
+            self.weights[key] = node_weights(mesh.nodes, q)
+
+    def measure(self, u: np.ndarray, f_int: np.ndarray, applied_stretch: float) -> dict:
+        """Composite quantities for displacements ``u`` (n_nodes, 3) and nodal forces ``f_int`` (3 n_nodes,)."""
+        force = float(f_int.reshape(-1, 3)[self.x1_nodes, 0].sum())
+        area = float(vector_areas(self.mesh.nodes + u, self.x1_quads)[:, 0].sum())
+        strain = applied_stretch - 1.0
+        lat = {}
+        for key, comp, L in (("y1", 1, self.L[1]), ("z1", 2, self.L[2])):
+            w = self.weights[key]
+            lat[key] = float(w @ u[:, comp] / w.sum()) / L
+        with np.errstate(invalid="ignore", divide="ignore"):
+            nu12 = -lat["y1"] / strain if strain != 0 else np.nan
+            nu13 = -lat["z1"] / strain if strain != 0 else np.nan
+        return {
+            "reaction_force_1": force,
+            "x1_face_area": area,
+            "composite_stress_11": force / (self.area0 if self.small_strain else area),
+            "engineering_strain": strain,
+            "lateral_strain_22": lat["y1"],
+            "lateral_strain_33": lat["z1"],
+            "poisson_ratio_12": nu12,
+            "poisson_ratio_13": nu13,
+            "composite_poisson_ratio": 0.5 * (nu12 + nu13),
+        }
+
+
+def moduli(strain: np.ndarray, stress: np.ndarray) -> tuple[float, float]:
+    """(E_tangent, E_secant) [kPa] at the last step: backward difference of the last two steps, σ/ε."""
+    strain = np.asarray(strain, dtype=np.float64)
+    stress = np.asarray(stress, dtype=np.float64)
+    if strain.size < 2 or strain[-1] == strain[-2]:
+        raise ValueError("need two distinct strains for a tangent modulus")
+    tangent = (stress[-1] - stress[-2]) / (strain[-1] - strain[-2])
+    secant = stress[-1] / strain[-1] if strain[-1] != 0 else np.nan
+    return float(tangent), float(secant)

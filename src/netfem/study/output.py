@@ -1,0 +1,162 @@
+"""A run → an ``xarray.Dataset`` → ``results/runs/{case}/seed-{seed}.nc`` (+ a ParaView time series).
+
+Dataset layout (every variable has ``units`` and ``long_name``):
+
+dimensions
+    ``step`` (0..n_steps; step 0 is the undeformed state), ``node``, ``element``,
+    ``gauss_point`` (8, :mod:`netfem.fem.hex8` order), ``element_node`` (8),
+    ``i``, ``j`` (3: tensor/vector components 1, 2, 3).
+per step
+    ``applied_stretch``, ``engineering_strain``, ``composite_stress_11`` [kPa],
+    ``reaction_force_1``, ``x1_face_area``, ``lateral_strain_22``/``_33``,
+    ``poisson_ratio_12``/``_13``, ``composite_poisson_ratio`` (NaN at step 0:
+    undefined at zero strain), ``newton_iterations``, ``cutbacks``,
+    ``n_substeps``, ``step_time_s``.
+scalars
+    ``E_tangent_kPa``, ``E_secant_kPa`` (at the final step), ``cell_volume_fraction``
+    (measured on the mesh; 0 without a cell), ``run_time_s``.
+meshed runs only
+    ``displacement(step, node, i)``, ``gauss_stress(step, element, gauss_point, i, j)``
+    (Cauchy, kPa; NaN in elements without material, i.e. a rigid cell),
+    ``reference_coordinates(node, i)``, ``connectivity(element, element_node)``,
+    ``element_region(element)`` (0 matrix, 1 cell).
+    The 0 %-cell continuum cases (constitutive law, no mesh) have none of these:
+    the dimensions ``node``/``element``/``gauss_point`` are absent from their files.
+global attributes
+    ``case`` (name), ``case_spec`` (the CaseSpec JSON), ``seed``, ``netfem_version``,
+    ``mesh_name`` ("none" for the constitutive-law cases), ``model``,
+    ``composite_stress_definition``, ``newton_options``.
+
+ParaView: ``seed-{seed}.xdmf`` beside the ``.nc`` (meshed runs only; XDMF 3
+with inline XML data, no HDF5 needed; "time" = step index), with point data
+``displacement`` and cell data ``cauchy_stress`` (element mean, 9 components
+row-major), ``cauchy_stress_11`` and ``region``. Use "Warp By Vector" on
+``displacement`` to see the deformed shape.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+import netfem
+from netfem.io import atomic_path, write_dataset_atomic
+
+#: name → (units, long_name) of every variable a run file may hold.
+VARIABLES = {
+    "applied_stretch": ("1", "applied stretch lambda_1 of the x1 face"),
+    "engineering_strain": ("1", "engineering strain lambda_1 - 1"),
+    "composite_stress_11": ("kPa", "composite Cauchy stress sigma_11 (x1-face force / face area)"),
+    "reaction_force_1": ("kPa", "total reaction force in direction 1 on the x1 face (kPa x unit length^2)"),
+    "x1_face_area": ("1", "current area of the x1 face (unit length^2)"),
+    "lateral_strain_22": ("1", "engineering strain of the y1 face: area-mean u2 / L2"),
+    "lateral_strain_33": ("1", "engineering strain of the z1 face: area-mean u3 / L3"),
+    "poisson_ratio_12": ("1", "composite Poisson's ratio nu_12 = -lateral_strain_22 / engineering_strain"),
+    "poisson_ratio_13": ("1", "composite Poisson's ratio nu_13 = -lateral_strain_33 / engineering_strain"),
+    "composite_poisson_ratio": ("1", "composite Poisson's ratio nu* = (nu_12 + nu_13) / 2"),
+    "newton_iterations": ("1", "Newton iterations of the accepted (sub-)steps"),
+    "cutbacks": ("1", "load-step cut-backs (halvings) in the step"),
+    "n_substeps": ("1", "accepted sub-steps that made up the step"),
+    "step_time_s": ("s", "wall time of the step"),
+    "E_tangent_kPa": ("kPa", "composite tangent modulus at the final step (last two steps)"),
+    "E_secant_kPa": ("kPa", "composite secant modulus at the final step: sigma_11 / strain"),
+    "cell_volume_fraction": ("1", "cell volume fraction measured on the mesh"),
+    "run_time_s": ("s", "wall time of the whole run"),
+    "displacement": ("1", "nodal displacement (unit length)"),
+    "gauss_stress": ("kPa", "Cauchy stress at the Gauss points (NaN: no material, rigid cell)"),
+    "reference_coordinates": ("1", "reference node coordinates (unit length)"),
+    "connectivity": ("1", "element node indices, gmsh hexahedron order"),
+    "element_region": ("1", "element region: 0 matrix, 1 cell"),
+}
+
+PER_STEP = [
+    "applied_stretch", "engineering_strain", "composite_stress_11", "reaction_force_1", "x1_face_area",
+    "lateral_strain_22", "lateral_strain_33", "poisson_ratio_12", "poisson_ratio_13",
+    "composite_poisson_ratio", "newton_iterations", "cutbacks", "n_substeps", "step_time_s",
+]
+
+
+def run_dataset(spec, seed: int, per_step: dict, scalars: dict, fields: dict | None, attrs: dict) -> xr.Dataset:
+    """Assemble the run dataset.
+
+    ``per_step``: name → (n_steps+1,) arrays (names of ``PER_STEP``; missing ones are skipped);
+    ``scalars``: name → float; ``fields``: None (constitutive-law case) or a dict with
+    ``displacement`` (n_steps+1, n_nodes, 3), ``gauss_stress`` (n_steps+1, n_el, 8, 3, 3),
+    ``reference_coordinates``, ``connectivity``, ``element_region``.
+    """
+    n = len(per_step["applied_stretch"])
+    data = {}
+    for name in PER_STEP:
+        if name in per_step:
+            arr = np.asarray(per_step[name])
+            if arr.shape != (n,):
+                raise ValueError(f"per-step variable {name} has shape {arr.shape}, expected ({n},)")
+            data[name] = ("step", arr)
+    for name, value in scalars.items():
+        data[name] = ((), float(value))
+    if fields is not None:
+        data["displacement"] = (("step", "node", "i"), np.asarray(fields["displacement"]))
+        data["gauss_stress"] = (("step", "element", "gauss_point", "i", "j"), np.asarray(fields["gauss_stress"]))
+        data["reference_coordinates"] = (("node", "i"), np.asarray(fields["reference_coordinates"]))
+        data["connectivity"] = (("element", "element_node"), np.asarray(fields["connectivity"], dtype=np.int64))
+        data["element_region"] = ("element", np.asarray(fields["element_region"], dtype=np.int8))
+    coords = {"step": np.arange(n)}
+    if fields is not None:
+        coords.update(i=[1, 2, 3], j=[1, 2, 3], gauss_point=np.arange(8))
+    ds = xr.Dataset(data, coords=coords)
+    for name in ds.data_vars:
+        units, long_name = VARIABLES[name]
+        ds[name].attrs.update(units=units, long_name=long_name)
+    for big in ("displacement", "gauss_stress"):
+        if big in ds:
+            ds[big].encoding.update(zlib=True, complevel=4)
+    ds.attrs.update(
+        case=spec.name,
+        case_spec=spec.to_json(),
+        seed=int(seed),
+        netfem_version=netfem.__version__,
+        Conventions="CF-1.8",
+        step_convention="step 0 is the undeformed state; applied_stretch[k] = 1 + (final - 1) k / n_steps",
+    )
+    ds.attrs.update({k: (json.dumps(v) if isinstance(v, (dict, list, bool)) or v is None else v)
+                     for k, v in attrs.items()})
+    return ds
+
+
+def write_paraview(ds: xr.Dataset, target: str | Path) -> Path:
+    """An XDMF time series (inline XML) of a meshed run dataset at ``target`` (.xdmf), atomically."""
+    import meshio
+
+    target = Path(target)
+    points = ds["reference_coordinates"].values
+    cells = [("hexahedron", ds["connectivity"].values)]
+    region = ds["element_region"].values.astype(np.int32)
+    with atomic_path(target, suffix=".xdmf") as tmp:
+        with meshio.xdmf.TimeSeriesWriter(str(tmp), data_format="XML") as writer:
+            writer.write_points_cells(points, cells)
+            for k in ds["step"].values:
+                u = ds["displacement"].sel(step=k).values
+                s = ds["gauss_stress"].sel(step=k).values.mean(axis=1)  # element mean, (n_el, 3, 3)
+                writer.write_data(
+                    float(k),
+                    point_data={"displacement": u},
+                    cell_data={"cauchy_stress": [s.reshape(-1, 9)], "cauchy_stress_11": [s[:, 0, 0]],
+                               "region": [region]},
+                )
+    return target
+
+
+def write_run(ds: xr.Dataset, out: str | Path, paraview: bool = True) -> list[Path]:
+    """Write ``ds`` to ``out`` (.nc) and, for meshed runs, the ParaView series beside it."""
+    out = Path(out)
+    if out.suffix != ".nc":
+        raise ValueError(f"--out must end in .nc, got {out}")
+    written = []
+    if paraview and "displacement" in ds:
+        written.append(write_paraview(ds, out.with_suffix(".xdmf")))
+    write_dataset_atomic(ds, out)  # last: the .nc is what Snakemake waits for
+    written.insert(0, out)
+    return written

@@ -1,0 +1,211 @@
+"""One case of the study → a dataset (and files): the continuum rigid-cell runs of issue 2.
+
+``run_case(spec, seed, mesh)`` picks the model from the ``CaseSpec``:
+
+- continuum matrix, ``cell: none``, no mesh → the constitutive law under
+  uniaxial stress (:mod:`netfem.study.continuum`, paper §2.2.1);
+- continuum matrix with a mesh → hex8 finite elements with the boundary
+  conditions of Fig. 1b (``cell: rigid``: cell elements carry no material and
+  all their nodes are fixed; ``cell: none``: every element is matrix);
+- network matrix or cell → ``ValueError`` (issue 5).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from netfem.fem.assembly import MechanicalProblem
+from netfem.fem.boundary import paper_bcs
+from netfem.fem.composite import CompositeProbe, moduli
+from netfem.fem.materials import Hooke, NeoHookean, Section
+from netfem.fem.solver import NewtonOptions, solve_path
+from netfem.mesh.model import CELL, MATRIX, HexMesh
+from netfem.study import continuum
+from netfem.study.cases import CaseSpec
+from netfem.study.output import run_dataset, write_run
+
+log = logging.getLogger("netfem.run")
+
+
+def check_runnable(spec: CaseSpec) -> None:
+    """Raise ValueError naming the case if its model is not implemented in this version."""
+    if spec.matrix == "network" or spec.cell == "network":
+        raise ValueError(
+            f"case '{spec.name}': the fiber-network model (matrix '{spec.matrix}', cell '{spec.cell}') "
+            "is not implemented yet (multiscale FE², issue 5)"
+        )
+    if spec.matrix not in ("linear", "neohookean"):
+        raise ValueError(f"case '{spec.name}': unknown matrix model '{spec.matrix}'")
+    if spec.cell not in ("none", "rigid"):
+        raise ValueError(f"case '{spec.name}': unknown cell model '{spec.cell}'")
+    if spec.cell == "rigid" and spec.mesh is None:
+        raise ValueError(f"case '{spec.name}': a rigid cell needs a mesh")
+
+
+def needs_mesh(spec: CaseSpec) -> bool:
+    return spec.mesh is not None
+
+
+def matrix_material(spec: CaseSpec):
+    if spec.matrix == "linear":
+        return Hooke(spec.G_m_kPa, spec.nu_m)  # Eq. (8)
+    if spec.matrix == "neohookean":
+        return NeoHookean(spec.G_m_kPa, spec.nu_m)  # Eq. (9)
+    raise ValueError(f"case '{spec.name}': no continuum material for matrix '{spec.matrix}'")
+
+
+def build_problem(spec: CaseSpec, mesh: HexMesh) -> MechanicalProblem:
+    """Sections and boundary conditions of a meshed continuum case (Fig. 1b)."""
+    region = np.asarray(mesh.element_region)
+    rigid = spec.cell == "rigid"
+    if rigid:
+        matrix_elements = np.nonzero(region == MATRIX)[0]
+        if not np.any(region == CELL):
+            raise ValueError(f"case '{spec.name}': mesh '{mesh.name}' has no cell elements for a rigid cell")
+    else:
+        matrix_elements = np.arange(mesh.n_elements)  # every element is matrix (0 % cell on a mesh)
+    sections = [Section(matrix_material(spec), matrix_elements, region="matrix")]
+    return MechanicalProblem(mesh.nodes, mesh.hexes, sections, paper_bcs(mesh, rigid_cell=rigid), label=spec.name)
+
+
+def _log_step(spec, k, stretch, sigma, its, cut, dt):
+    log.info("%s step %2d/%d: stretch %.4f  sigma11 %.6g kPa  Newton %d%s  %.3f s",
+             spec.name, k, spec.n_steps, stretch, sigma, its, f" (cut-backs {cut})" if cut else "", dt)
+
+
+def run_constitutive(spec: CaseSpec, seed: int):
+    """The 0 % case from the constitutive law (no mesh)."""
+    t0 = time.perf_counter()
+    stretches = spec.stretches()
+    times = np.empty(stretches.size)
+    per = {"stress_11": np.empty(stretches.size), "lateral_stretch": np.empty(stretches.size),
+           "iterations": np.zeros(stretches.size, dtype=np.int64)}
+    for k, lam in enumerate(stretches):
+        ts = time.perf_counter()
+        r = continuum.uniaxial(spec.matrix, [lam], spec.G_m_kPa, spec.nu_m)
+        for key in per:
+            per[key][k] = r[key][0]
+        times[k] = time.perf_counter() - ts
+        _log_step(spec, k, lam, per["stress_11"][k], int(per["iterations"][k]), 0, times[k])
+    strain = stretches - 1.0
+    lateral = per["lateral_stretch"] - 1.0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        nu = np.where(strain != 0, -lateral / np.where(strain != 0, strain, 1.0), np.nan)
+    E_t, E_s = moduli(strain, per["stress_11"])
+    per_step = {
+        "applied_stretch": stretches, "engineering_strain": strain,
+        "composite_stress_11": per["stress_11"],
+        "lateral_strain_22": lateral, "lateral_strain_33": lateral.copy(),
+        "poisson_ratio_12": nu, "poisson_ratio_13": nu.copy(), "composite_poisson_ratio": nu.copy(),
+        "newton_iterations": per["iterations"], "cutbacks": np.zeros(stretches.size, dtype=np.int64),
+        "n_substeps": np.ones(stretches.size, dtype=np.int64), "step_time_s": times,
+    }
+    model = ("Hooke's law (Eq. 8) under uniaxial stress" if spec.matrix == "linear"
+             else "Neo-Hookean (Eq. 9) under uniaxial stress, scalar Newton on the lateral stretch")
+    attrs = {
+        "mesh_name": "none",
+        "model": f"constitutive law, no mesh (paper §2.2.1): {model}",
+        "composite_stress_definition": "sigma_11 of the homogeneous uniaxial-stress state"
+        + (" (small strain)" if spec.matrix == "linear" else " (Cauchy)"),
+    }
+    scalars = {"E_tangent_kPa": E_t, "E_secant_kPa": E_s, "cell_volume_fraction": 0.0,
+               "run_time_s": time.perf_counter() - t0}
+    return run_dataset(spec, seed, per_step, scalars, None, attrs)
+
+
+def run_meshed(spec: CaseSpec, seed: int, mesh: HexMesh, options: NewtonOptions | None = None):
+    """Finite-element run of a continuum case on ``mesh``."""
+    t0 = time.perf_counter()
+    options = options or NewtonOptions()
+    problem = build_problem(spec, mesh)
+    probe = CompositeProbe(mesh, small_strain=problem.small_strain)
+    stretches = spec.stretches()
+    n = stretches.size
+    disp = np.empty((n, mesh.n_nodes, 3))
+    gstress = np.empty((n, mesh.n_elements, 8, 3, 3))
+    comp: dict[str, np.ndarray] = {}
+
+    def on_step(k, x, rec):
+        # the problem still holds the converged state: its last linearization is at x
+        u = problem.displacement(x, rec.load)
+        disp[k] = u
+        gstress[k] = problem.gauss_cauchy()
+        m = probe.measure(u, problem.last_f_int, stretches[k])
+        for key, val in m.items():
+            comp.setdefault(key, np.empty(n))[k] = val
+        _log_step(spec, k, stretches[k], m["composite_stress_11"], rec.iterations, rec.cutbacks, rec.time_s)
+
+    records = solve_path(problem, stretches - 1.0, options=options, label=spec.name, on_step=on_step)
+    E_t, E_s = moduli(comp["engineering_strain"], comp["composite_stress_11"])
+    per_step = dict(comp)
+    per_step.update(
+        applied_stretch=stretches,
+        newton_iterations=np.array([r.iterations for r in records], dtype=np.int64),
+        cutbacks=np.array([r.cutbacks for r in records], dtype=np.int64),
+        n_substeps=np.array([len(r.substep_loads) for r in records], dtype=np.int64),
+        step_time_s=np.array([r.time_s for r in records]),
+    )
+    vol = problem.wdet.sum(axis=1)
+    cell_frac = float(vol[np.asarray(mesh.element_region) == CELL].sum() / vol.sum()) if spec.cell == "rigid" else 0.0
+    fields = {
+        "displacement": disp, "gauss_stress": gstress, "reference_coordinates": mesh.nodes,
+        "connectivity": mesh.hexes, "element_region": mesh.element_region,
+    }
+    material = problem.sections[0].material
+    attrs = {
+        "mesh_name": mesh.name,
+        "model": f"hex8 total-Lagrangian FE, 2x2x2 Gauss, {material.name}, cell {spec.cell}"
+        + (" (all cell nodes fixed, cell elements without material)" if spec.cell == "rigid" else ""),
+        "composite_stress_definition": (
+            "x1-face reaction force / undeformed x1-face area (small strain)" if problem.small_strain
+            else "x1-face reaction force / current x1-face area (Cauchy)"),
+        "newton_options": asdict(options),
+        "n_nodes": mesh.n_nodes, "n_elements": mesh.n_elements, "n_free_dofs": problem.n_free,
+    }
+    scalars = {"E_tangent_kPa": E_t, "E_secant_kPa": E_s, "cell_volume_fraction": cell_frac,
+               "run_time_s": time.perf_counter() - t0}
+    return run_dataset(spec, seed, per_step, scalars, fields, attrs)
+
+
+def run_case(spec: CaseSpec, seed: int, mesh: HexMesh | None = None, options: NewtonOptions | None = None):
+    """Run ``spec`` (with ``mesh`` if the case is meshed) → ``xarray.Dataset`` (see :mod:`netfem.study.output`)."""
+    check_runnable(spec)
+    if mesh is None:
+        if needs_mesh(spec):
+            raise ValueError(f"case '{spec.name}' needs mesh '{spec.mesh}' (pass --mesh-file)")
+        return run_constitutive(spec, seed)
+    if spec.mesh is not None and mesh.name != spec.mesh:
+        log.warning("case %s: running on mesh '%s' instead of '%s'", spec.name, mesh.name, spec.mesh)
+    return run_meshed(spec, seed, mesh, options)
+
+
+def load_mesh(path: str | Path) -> HexMesh:
+    """Read a gmsh mesh with the mesher's reader (``netfem.mesh.io.read_mesh``)."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"mesh file not found: {path}")
+    try:
+        from netfem.mesh.io import read_mesh
+    except ImportError as err:
+        raise ValueError(f"cannot read {path}: netfem.mesh.io.read_mesh is not available ({err})") from err
+    return read_mesh(path)
+
+
+def run_to_files(spec: CaseSpec, seed: int, out: str | Path, mesh: HexMesh | None = None,
+                 mesh_file: str | Path | None = None, paraview: bool = True,
+                 options: NewtonOptions | None = None) -> list[Path]:
+    """Run a case and write ``out`` (.nc) plus, for meshed runs, ``out`` with suffix .xdmf."""
+    check_runnable(spec)
+    if mesh is None and needs_mesh(spec):
+        if mesh_file is None:
+            raise ValueError(f"case '{spec.name}' needs mesh '{spec.mesh}': give --mesh-file")
+        mesh = load_mesh(mesh_file)
+    ds = run_case(spec, seed, mesh=mesh, options=options)
+    if mesh_file is not None:
+        ds.attrs["mesh_file"] = str(mesh_file)
+    return write_run(ds, out, paraview=paraview)
