@@ -37,6 +37,7 @@ def all_targets():
         RUNS
         + [f"{RESULTS}/study.nc", f"{RESULTS}/statistics/tests.csv", f"{RESULTS}/claims.md"]
         + [f"{RESULTS}/figures/{name}.png" for name in FIGURES]
+        + [f"{RESULTS}/figures/network_pools.png"]
         + expand(f"{RESULTS}/meshes/{{mesh}}.msh", mesh=sorted(config["meshes"]))
         + expand(f"{RESULTS}/networks/pool-{{seed}}.nc", seed=config["seeds"])
     )

@@ -16,3 +16,23 @@ rule network_pool:
     shell:
         "netfem pool --seed {wildcards.seed} --size {params.size}"
         " --seed-density {params.density} --out {output} > {log} 2>&1"
+
+
+rule pool_stats:
+    """Statistics and pictures of the network pools (fibers, lengths, connectivity, Ω)."""
+    input:
+        expand(f"{RESULTS}/networks/pool-{{seed}}.nc", seed=config["seeds"]),
+    output:
+        png=report(f"{RESULTS}/figures/network_pools.png", caption="../report/network_pools.rst",
+                   category="Networks"),
+        json=f"{RESULTS}/figures/network_pools.json",
+    log:
+        "logs/pool_stats.log",
+    threads: 1
+    resources:
+        mem_mb=lambda w: 1000,
+        runtime=5,
+    conda:
+        "../envs/netfem.yaml"
+    shell:
+        "netfem pool-stats {input} --out {output.png} --json {output.json} > {log} 2>&1"
