@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from netfem.analysis.figures.style import MATRIX_COLOURS, MATRIX_LABELS, figure
+from netfem.analysis.figures.style import MATRIX_COLOURS, MATRIX_LABELS, MATRIX_LINES, figure
 from netfem.analysis.statistics import mean_ci_band
 
 
@@ -43,11 +43,13 @@ def plot(ds: xr.Dataset):
                 ax.fill_between(x, mean - hw, mean + hw, color=colour, alpha=0.25, lw=0)
                 ax.plot(x, mean, color=colour, label=f"{MATRIX_LABELS.get(matrix, matrix)} (n={stress.shape[0]})")
             else:
-                ax.plot(x, stress[0], color=colour, label=MATRIX_LABELS.get(matrix, matrix))
+                ax.plot(x, stress[0], color=colour, ls=MATRIX_LINES.get(matrix, "-"), label=MATRIX_LABELS.get(matrix, matrix))
         ax.set_title(f"{100 * frac:.0f} % cell")
         ax.set_xlabel("engineering strain (%)")
         ax.set_xlim(0, None)
-        ax.set_ylim(0, None)
+    # shared y axis: fit the largest curve of any panel
+    top = max(ax.dataLim.y1 for ax in axes[0])
+    axes[0][0].set_ylim(0, 1.05 * top)
     axes[0][0].set_ylabel("Cauchy σ$_{11}$ (kPa)")
-    axes[0][-1].legend(loc="upper left", frameon=False)
+    axes[0][0].legend(loc="upper left", frameon=False)
     return fig

@@ -18,6 +18,7 @@ import xarray as xr
 from netfem.analysis.figures.style import MATRIX_COLOURS, MATRIX_LABELS, figure
 from netfem.analysis.statistics import mean_ci
 from netfem.analysis.study_statistics import fig4_rows
+from netfem.theory.hashin import hashin_rigid
 
 
 def _final(ds, case, var):
@@ -70,18 +71,12 @@ def plot(ds: xr.Dataset):
                 ax.errorbar(xs, ys, yerr=es, color=colour, marker="o", ms=4, capsize=2,
                             label=MATRIX_LABELS.get(matrix, matrix))
 
-    try:
-        from netfem.theory.hashin import hashin_rigid
-    except ImportError:  # theory module not available: draw without Hashin
-        hashin_rigid = None
-    if hashin_rigid is not None:
-        c = np.linspace(0.0, 0.16, 50)
-        h = [hashin_rigid(ci, G_m, nu_m) for ci in c]
-        E_h = np.array([getattr(x, "E", None) if not isinstance(x, dict) else x["E"] for x in h], dtype=float)
-        nu_h = np.array([getattr(x, "nu", None) if not isinstance(x, dict) else x["nu"] for x in h], dtype=float)
-        ax_e.plot(100 * c, E_h, "k--", lw=1, label="Hashin (rigid)")
-        ax_nu.plot(100 * c, nu_h, "k--", lw=1)
-        ax_ratio.plot(100 * c, nu_h / nu_m, "k--", lw=1)
+    c = np.linspace(0.0, 0.16, 50)
+    hashin = hashin_rigid(c, G_m, nu_m)
+    E_h, nu_h = np.asarray(hashin.E), np.asarray(hashin.nu)
+    ax_e.plot(100 * c, E_h, "k--", lw=1, label="Hashin (rigid)")
+    ax_nu.plot(100 * c, nu_h, "k--", lw=1)
+    ax_ratio.plot(100 * c, nu_h / nu_m, "k--", lw=1)
 
     ax_e.set_ylabel("E* (kPa)")
     ax_nu.set_ylabel("ν*")
@@ -90,5 +85,5 @@ def plot(ds: xr.Dataset):
     for ax, letter in zip(axes[0], "abc"):
         ax.set_xlabel("cell volume fraction (%)")
         ax.set_title(f"({letter})", loc="left")
-    ax_e.legend(frameon=False, loc="upper left")
+    ax_e.legend(frameon=False, loc="lower right")
     return fig

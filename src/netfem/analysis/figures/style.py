@@ -12,6 +12,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 from netfem.io import atomic_path  # noqa: E402
 
 MATRIX_COLOURS = {"linear": "#1f77b4", "neohookean": "#2ca02c", "network": "#d62728"}
+#: Neo-Hookean dashed: it lies on top of the linear curve in most plots.
+MATRIX_LINES = {"linear": "-", "neohookean": "--", "network": "-"}
 MATRIX_LABELS = {"linear": "linear elastic", "neohookean": "Neo-Hookean", "network": "fiber network"}
 PRESSURE_LABELS = {"none": "compressible", "incompressible": "incompressible", "bulk": "finite bulk modulus"}
 
