@@ -24,6 +24,7 @@ def uniaxial_hooke(stretches, G: float, nu: float) -> dict:
     return {
         "stress_11": E * eps,
         "lateral_stretch": 1.0 - nu * eps,
+        "lateral_strain": -nu * eps,
         "iterations": np.zeros(lam1.shape, dtype=np.int64),
     }
 
@@ -60,7 +61,7 @@ def uniaxial_neohookean(stretches, G: float, nu: float, tol: float = 1e-15, max_
         its.flat[n] = it
     J = lam1 * mu_out ** 2
     sigma11 = G / J * (lam1 ** 2 - mu_out ** 2)  # Eq. (9) with σ22 = 0 subtracted
-    return {"stress_11": sigma11, "lateral_stretch": mu_out, "iterations": its}
+    return {"stress_11": sigma11, "lateral_stretch": mu_out, "lateral_strain": mu_out - 1.0, "iterations": its}
 
 
 def uniaxial(matrix: str, stretches, G: float, nu: float) -> dict:

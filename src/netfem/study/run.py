@@ -83,7 +83,7 @@ def run_constitutive(spec: CaseSpec, seed: int):
     t0 = time.perf_counter()
     stretches = spec.stretches()
     times = np.empty(stretches.size)
-    per = {"stress_11": np.empty(stretches.size), "lateral_stretch": np.empty(stretches.size),
+    per = {"stress_11": np.empty(stretches.size), "lateral_strain": np.empty(stretches.size),
            "iterations": np.zeros(stretches.size, dtype=np.int64)}
     for k, lam in enumerate(stretches):
         ts = time.perf_counter()
@@ -93,7 +93,7 @@ def run_constitutive(spec: CaseSpec, seed: int):
         times[k] = time.perf_counter() - ts
         _log_step(spec, k, lam, per["stress_11"][k], int(per["iterations"][k]), 0, times[k])
     strain = stretches - 1.0
-    lateral = per["lateral_stretch"] - 1.0
+    lateral = per["lateral_strain"]
     with np.errstate(invalid="ignore", divide="ignore"):
         nu = np.where(strain != 0, -lateral / np.where(strain != 0, strain, 1.0), np.nan)
     E_t, E_s = moduli(strain, per["stress_11"])
