@@ -49,5 +49,5 @@ slurm-status-command: squeue
 # First status check this many seconds after a submission, and again this
 # often after a job finishes; while nothing finishes the interval grows by 10 s
 # per check up to 180 s. Small values suit short jobs; 40 is the plugin default.
-slurm-init-seconds-before-status-checks: 5
-seconds-between-status-checks: 5
+slurm-init-seconds-before-status-checks: 10
+seconds-between-status-checks: 10

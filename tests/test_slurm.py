@@ -1,0 +1,214 @@
+"""The reduced study on a real Slurm cluster equals the local run, bit for bit.
+
+A one-node Slurm (Debian's slurmctld, slurmd, munge) is started on this machine
+by tests/slurm/start-cluster.sh. The reduced study (config/ci.yaml, target
+``all``) then runs twice, each in its own temporary copy of the workflow:
+
+- locally: ``snakemake -j2 --configfile config/ci.yaml``;
+- on Slurm: ``snakemake --profile workflow/profiles/slurm --configfile config/ci.yaml``
+  (snakemake-executor-plugin-slurm).
+
+The tests assert that every job of the DAG ran as its own Slurm job (submitted
+with sbatch, recorded by Slurm's job-completion log) and that every output file
+of the Slurm run is byte-identical to the local run's: the executor changes
+where a job runs, never what it computes.
+
+Skipped, with the reason, where Slurm cannot be started (not root, no apt-get,
+a foreign slurm.conf); NETFEM_REQUIRE_SLURM=1 turns that skip into a failure.
+"""
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+START = REPO / "tests" / "slurm" / "start-cluster.sh"
+STOP = REPO / "tests" / "slurm" / "stop-cluster.sh"
+SNAKEMAKE = Path(sys.executable).with_name("snakemake")
+CONFIG = ["--configfile", "config/ci.yaml"]
+# A rule without an action (the `all` target only collects inputs) has nothing
+# to submit: Snakemake completes it in the main process.
+ACTIONLESS_RULES = {"all"}
+TIMEOUT = 1800  # s per Snakemake run; the reduced study takes well under that
+# On top of the profile, for this private one-job-at-a-time cluster: keep every
+# job's Slurm log (the evidence below) and poll squeue every second after a job
+# ends instead of the profile's 10 s, which suits a shared slurmctld. The
+# plugin still backs off by 10 s per poll while nothing finishes.
+SLURM_TEST_OPTIONS = ["--slurm-keep-successful-logs",
+                      "--slurm-init-seconds-before-status-checks", "1",
+                      "--seconds-between-status-checks", "1"]
+
+
+def _cluster_answers() -> bool:
+    try:
+        proc = subprocess.run(["sinfo", "--noheader", "--format=%t"], capture_output=True,
+                              text=True, timeout=10)
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+    return proc.returncode == 0 and proc.stdout.split()[:1] in (["idle"], ["mix"], ["alloc"])
+
+
+@pytest.fixture(scope="module")
+def slurm_cluster():
+    """A running one-node cluster; yields the path of its job-completion log."""
+    was_up = _cluster_answers()
+    proc = subprocess.run(["bash", str(START)], capture_output=True, text=True, timeout=900)
+    if proc.returncode != 0:
+        reason = (proc.stderr.strip().splitlines() or ["no message"])[-1]
+        if proc.returncode == 2 and os.environ.get("NETFEM_REQUIRE_SLURM") != "1":
+            pytest.skip(f"Slurm cannot be started on this machine: {reason}")
+        pytest.fail(f"start-cluster.sh failed (exit {proc.returncode}):\n{proc.stderr[-4000:]}")
+    config = subprocess.run(["scontrol", "show", "config"], capture_output=True, text=True,
+                            check=True, timeout=30).stdout
+    jobcomp = re.search(r"^JobCompLoc\s*=\s*(\S+)", config, re.M)
+    assert jobcomp, "the cluster keeps no job-completion log (JobCompLoc unset)"
+    yield Path(jobcomp.group(1))
+    if not was_up:  # leave a cluster that was already running as it was
+        subprocess.run(["bash", str(STOP)], capture_output=True, timeout=120)
+
+
+def _workflow_copy(work: Path) -> Path:
+    work.mkdir()
+    shutil.copy(REPO / "Snakefile", work / "Snakefile")
+    shutil.copytree(REPO / "workflow", work / "workflow", symlinks=True)
+    shutil.copytree(REPO / "config", work / "config")
+    (work / "src").symlink_to(REPO / "src")  # target of the schema symlink
+    return work
+
+
+def _dag_jobs(work: Path) -> set:
+    """(rule, ((wildcard, value), ...)) of every job of the DAG, from `snakemake --dag`."""
+    proc = subprocess.run([str(SNAKEMAKE), "--dag", "dot", *CONFIG], cwd=work, capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    jobs = set()
+    for label in re.findall(r'^\s*\d+\[label = "([^"]*)"', proc.stdout, re.M):
+        rule, *wildcards = label.split(r"\n")
+        jobs.add((rule, tuple(sorted(tuple(w.split(": ", 1)) for w in wildcards))))
+    assert jobs, f"no jobs in the DAG:\n{proc.stdout[:2000]}"
+    return jobs
+
+
+def _run(cmd, work: Path) -> subprocess.Popen:
+    log = open(work / "snakemake.out", "w")
+    return subprocess.Popen(cmd, cwd=work, stdout=log, stderr=subprocess.STDOUT, text=True)
+
+
+def _finish(proc: subprocess.Popen, work: Path, what: str, t0: float) -> float:
+    try:
+        proc.wait(timeout=TIMEOUT)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        pytest.fail(f"{what} run did not finish within {TIMEOUT} s")
+    out = (work / "snakemake.out").read_text()
+    if proc.returncode != 0:
+        pytest.fail(f"{what} run failed (exit {proc.returncode}):\n{out[-8000:]}")
+    return time.monotonic() - t0
+
+
+@pytest.fixture(scope="module")
+def studies(slurm_cluster, tmp_path_factory):
+    """The reduced study run locally and on Slurm, side by side in two copies."""
+    base = tmp_path_factory.mktemp("slurm-study")
+    local = _workflow_copy(base / "local")
+    slurm = _workflow_copy(base / "slurm")
+    expected = _dag_jobs(slurm)
+    # Both runs at once: the Slurm run mostly waits for status polls, and the
+    # two cannot interfere (separate directories, deterministic computations).
+    t0 = time.monotonic()
+    on_slurm = _run([str(SNAKEMAKE), "--profile", "workflow/profiles/slurm", *CONFIG,
+                     *SLURM_TEST_OPTIONS], slurm)
+    on_host = _run([str(SNAKEMAKE), "-j2", *CONFIG], local)
+    seconds_local = _finish(on_host, local, "local", t0)
+    seconds_slurm = _finish(on_slurm, slurm, "Slurm", t0)
+    print(f"\nreduced study: local -j2 {seconds_local:.0f} s, Slurm {seconds_slurm:.0f} s "
+          f"(started together), {len(expected)} DAG jobs")
+    return {"local": local, "slurm": slurm, "expected": expected, "jobcomp": slurm_cluster}
+
+
+def _target_job(log_text: str):
+    """The job a Slurm job ran, from the `--target-jobs rule:k=v,...` of its Snakemake call."""
+    match = re.search(r"--target-jobs (\S+)", log_text)
+    assert match, "no --target-jobs in the Slurm job log"
+    rule, _, wildcards = match.group(1).strip("'\"").partition(":")
+    return rule, tuple(sorted(tuple(w.split("=", 1)) for w in wildcards.split(",") if w))
+
+
+def _jobcomp_records(path: Path, workdir: Path, run_id: str) -> dict:
+    """JobId -> record of the Slurm jobs of this run, from the jobcomp/filetxt log."""
+    records = {}
+    for line in path.read_text().splitlines():
+        fields = dict(re.findall(r"(\w+)=(\S*)", line))
+        if fields.get("Name") == run_id and fields.get("WorkDir") == str(workdir):
+            records[fields["JobId"]] = fields
+    return records
+
+
+@pytest.mark.workflow
+@pytest.mark.slow
+def test_every_job_went_through_sbatch(studies):
+    slurm = studies["slurm"]
+    out = (slurm / "snakemake.out").read_text()
+    run_id = re.search(r"SLURM run ID: (\S+)", out)
+    assert run_id, "the Slurm executor did not start"
+    run_id = run_id.group(1)
+
+    # Each Slurm job's own log (written by slurmd to sbatch --output) names the
+    # job it ran and shows that job's rule finishing inside the allocation.
+    ran = {}
+    for log in sorted((slurm / ".snakemake" / "slurm_logs").rglob("*.log")):
+        text = log.read_text()
+        rule, wildcards = _target_job(text)
+        assert f"Finished jobid: 0 (Rule: {rule})" in text, f"{rule} did not finish in {log}"
+        assert log.stem not in ran, f"Slurm job {log.stem} logged twice"
+        ran[log.stem] = (rule, wildcards)
+    submitted = set(re.findall(r"has been submitted with SLURM jobid (\d+)", out))
+    assert set(ran) == submitted, "Slurm job logs do not match the sbatch submissions"
+
+    # Slurm itself recorded each of them as a completed job of this run.
+    records = _jobcomp_records(studies["jobcomp"], slurm, run_id)
+    assert set(records) == submitted, f"jobcomp log has {sorted(records)}, sbatch gave {sorted(submitted)}"
+    for job_id, rec in records.items():
+        assert (rec["JobState"], rec["ExitCode"]) == ("COMPLETED", "0:0"), (job_id, rec)
+
+    # The same set as the DAG: one Slurm job per job, none run on the host
+    # except the action-less target.
+    expected = {job for job in studies["expected"] if job[0] not in ACTIONLESS_RULES}
+    assert len(ran) == len(set(ran.values())), "a job was submitted twice"
+    assert set(ran.values()) == expected
+    local_rules = set(re.findall(r"^localrule (\w+):", out, re.M))
+    assert local_rules <= ACTIONLESS_RULES, f"ran on the host, not in Slurm: {local_rules}"
+
+
+def _describe_difference(a: Path, b: Path) -> str:
+    """For a failure message: which variables/attributes of two netCDF files differ."""
+    if a.suffix != ".nc":
+        return ""
+    import xarray as xr
+
+    with xr.open_dataset(a) as da, xr.open_dataset(b) as db:
+        notes = [f"global attr {k}: {da.attrs.get(k)!r} != {db.attrs.get(k)!r}"
+                 for k in sorted(set(da.attrs) | set(db.attrs)) if da.attrs.get(k) != db.attrs.get(k)]
+        for name in sorted(set(da.variables) | set(db.variables)):
+            if name not in da.variables or name not in db.variables:
+                notes.append(f"variable {name} only in one file")
+            elif not da[name].identical(db[name]):
+                notes.append(f"variable {name} differs")
+    return "; ".join(notes) or "decoded contents identical (container bytes differ)"
+
+
+@pytest.mark.workflow
+@pytest.mark.slow
+def test_slurm_results_equal_local_bit_for_bit(studies):
+    local, slurm = studies["local"] / "results", studies["slurm"] / "results"
+    files = sorted(p.relative_to(local) for p in local.rglob("*") if p.is_file())
+    assert files, "the local run wrote no results"
+    assert files == sorted(p.relative_to(slurm) for p in slurm.rglob("*") if p.is_file())
+    differ = [f for f in files if (local / f).read_bytes() != (slurm / f).read_bytes()]
+    assert not differ, "\n".join(f"{f}: {_describe_difference(local / f, slurm / f)}" for f in differ)
