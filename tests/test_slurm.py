@@ -73,6 +73,15 @@ def slurm_cluster():
         subprocess.run(["bash", str(STOP)], capture_output=True, timeout=120)
 
 
+def test_start_cluster_is_idempotent(slurm_cluster):
+    """A second start finds the cluster up and restarts nothing (same slurmctld/slurmd PIDs)."""
+    pids = {name: Path(f"/run/{name}.pid").read_text() for name in ("slurmctld", "slurmd")}
+    proc = subprocess.run(["bash", str(START)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert {name: Path(f"/run/{name}.pid").read_text() for name in pids} == pids
+    assert _cluster_answers()
+
+
 def _workflow_copy(work: Path) -> Path:
     work.mkdir()
     shutil.copy(REPO / "Snakefile", work / "Snakefile")
@@ -140,6 +149,31 @@ def _target_job(log_text: str):
     return rule, tuple(sorted(tuple(w.split("=", 1)) for w in wildcards.split(",") if w))
 
 
+def _declared_resources(log_text: str) -> dict:
+    """threads, mem_mb and runtime [min] of the job, as Snakemake printed it inside the Slurm job."""
+    # the rule block of the innermost Snakemake, the one that ran the job
+    block = log_text[[m.start() for m in re.finditer(r"^(local)?rule \w+:$", log_text, re.M)][-1]:]
+    threads = re.search(r"^\s+threads: (\d+)$", block, re.M)  # printed only when > 1
+    return {"threads": int(threads.group(1)) if threads else 1,
+            "mem_mb": int(re.search(r"\bmem_mb=(\d+)", block).group(1)),
+            "runtime": int(re.search(r"\bruntime=(\d+)", block).group(1))}
+
+
+def _megabytes(tres_mem: str) -> int:
+    """A TRES memory amount ("506M", "2G") in MB as sbatch --mem counts them (MiB)."""
+    return int(float(tres_mem[:-1]) * {"M": 1, "G": 1024, "T": 1024**2}[tres_mem[-1]])
+
+
+def _minutes(limit: str) -> int:
+    """Slurm's time limit ("5", "MM:SS", "HH:MM:SS" or "D-HH:MM:SS") in whole minutes."""
+    days, _, clock = limit.rpartition("-")
+    parts = [int(p) for p in clock.split(":")]
+    if len(parts) == 1:
+        return int(days or 0) * 1440 + parts[0]
+    h, m, sec = ([0] * (3 - len(parts)) + parts)
+    return int(days or 0) * 1440 + h * 60 + m + (sec > 0)
+
+
 def _jobcomp_records(path: Path, workdir: Path, run_id: str) -> dict:
     """JobId -> record of the Slurm jobs of this run, from the jobcomp/filetxt log."""
     records = {}
@@ -161,21 +195,28 @@ def test_every_job_went_through_sbatch(studies):
 
     # Each Slurm job's own log (written by slurmd to sbatch --output) names the
     # job it ran and shows that job's rule finishing inside the allocation.
-    ran = {}
+    ran, logs = {}, {}
     for log in sorted((slurm / ".snakemake" / "slurm_logs").rglob("*.log")):
         text = log.read_text()
         rule, wildcards = _target_job(text)
         assert f"Finished jobid: 0 (Rule: {rule})" in text, f"{rule} did not finish in {log}"
         assert log.stem not in ran, f"Slurm job {log.stem} logged twice"
         ran[log.stem] = (rule, wildcards)
+        logs[log.stem] = text
     submitted = set(re.findall(r"has been submitted with SLURM jobid (\d+)", out))
     assert set(ran) == submitted, "Slurm job logs do not match the sbatch submissions"
 
-    # Slurm itself recorded each of them as a completed job of this run.
+    # Slurm itself recorded each of them as a completed job of this run, with
+    # the threads, memory and time limit its rule declares (what a scheduler packs by).
     records = _jobcomp_records(studies["jobcomp"], slurm, run_id)
     assert set(records) == submitted, f"jobcomp log has {sorted(records)}, sbatch gave {sorted(submitted)}"
     for job_id, rec in records.items():
         assert (rec["JobState"], rec["ExitCode"]) == ("COMPLETED", "0:0"), (job_id, rec)
+        declared = _declared_resources(logs[job_id])
+        tres = dict(item.split("=", 1) for item in rec["Tres"].split(","))
+        granted = {"threads": int(tres["cpu"]), "mem_mb": _megabytes(tres["mem"]),
+                   "runtime": _minutes(rec["TimeLimit"])}
+        assert granted == declared, f"Slurm job {job_id} ({ran[job_id][0]}): {granted} != {declared}"
 
     # The same set as the DAG: one Slurm job per job, none run on the host
     # except the action-less target.
