@@ -1,1 +1,27 @@
-"""rve"""
+"""Fiber-network RVEs: equilibrium, volume-averaged stress (Eq. 1), consistent tangent, batched.
+
+Typical use (FE² coupling)::
+
+    prepared = prepare_networks(pool)                  # once per pool
+    accepted = RVEBatchState.create(prepared, ids)     # ids: network of each Gauss point
+    trial = accepted.copy()
+    res = solve_rve_batch(prepared, ids, F, trial)     # every macroscopic iterate (warm start: trial)
+    sigma_kPa, C_kPa = res.sigma_kPa, res.dsigma_dF_kPa
+    accepted.copy_from(trial)                          # step converged
+    trial.copy_from(accepted)                          # step rejected: roll back
+"""
+
+from netfem.rve.batch import STATUS_NAMES, RVEBatchResult, RVESolveError, solve_rve_batch
+from netfem.rve.newton import FAILED, LOOSE, OK
+from netfem.rve.params import RVEParams, rve_edge_nm, stress_scale_kPa
+from netfem.rve.path import PathResult, solve_path
+from netfem.rve.prepare import PreparedNetworks, prepare_networks
+from netfem.rve.state import RVEBatchState
+from netfem.rve.uniaxial import UniaxialResult, solve_uniaxial
+
+__all__ = [
+    "FAILED", "LOOSE", "OK", "STATUS_NAMES",
+    "PathResult", "PreparedNetworks", "RVEBatchResult", "RVEBatchState", "RVEParams", "RVESolveError",
+    "UniaxialResult", "prepare_networks", "rve_edge_nm", "solve_path", "solve_rve_batch", "solve_uniaxial",
+    "stress_scale_kPa",
+]

@@ -1,0 +1,241 @@
+"""Batched RVE solves: many Gauss points, each with its own network, F and warm start.
+
+``solve_rve_batch`` validates its inputs and calls one compiled kernel whose
+outer loop over RVEs is a ``numba.prange`` over threads; every thread
+allocates its workspace once per call and reuses it for all its RVEs (no
+allocation inside Newton iterations). RVEs are dealt to threads round-robin
+(r = t, t + T, ...), which spreads the slow tail of hard solves evenly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from netfem.rve.newton import FAILED, LOOSE, OK, solve_one
+from netfem.rve.params import RVEParams
+from netfem.rve.prepare import PreparedNetworks
+from netfem.rve.state import RVEBatchState, _check_ids
+
+STATUS_NAMES = {OK: "ok", LOOSE: "loose", FAILED: "failed"}
+
+
+class RVESolveError(RuntimeError):
+    """An RVE did not reach equilibrium (after budget, sub-steps and rescue)."""
+
+
+@dataclass(frozen=True)
+class RVEBatchResult:
+    """Per-RVE results of ``solve_rve_batch`` (n RVEs).
+
+    Attributes
+    ----------
+    sigma : (n, 3, 3) float64
+        Cauchy stress, Eq. (1), dimensionless (force unit A, RVE units); NaN where failed.
+    dsigma_dF : (n, 3, 3, 3, 3) float64
+        Consistent tangent ∂σ_ij/∂F_kl, same units (NaN if failed or not requested).
+    iterations, factorizations : (n,) int64
+        Newton steps and LDLᵀ factorizations (including PD tests and the tangent's).
+    substeps : (n,) int64
+        0, or the number of sub-steps the increment was split into.
+    escapes : (n,) int64
+        Saddle escapes performed.
+    residual : (n,) float64
+        max |interior residual| / max |fiber force| at the returned state.
+    status : (n,) int64
+        0 ok, 1 loose (accepted at residual ≤ loose_rtol after the budget), -1 failed.
+    n_negative_pivots : (n,) int64
+        Negative pivots of the converged K_ii + ε diag|K_ii| (0: a minimum; > 0: saddle;
+        -1: not checked, tangent=False).
+    min_pivot : (n,) float64
+        Smallest pivot / mean |diag K_ii| (NaN if not checked).
+    stress_scale_kPa : (n,) float64
+        A / L² of each RVE's network: sigma * stress_scale_kPa[:, None, None] is in kPa.
+    network_ids : (n,) int64
+    F : (n, 3, 3) float64
+        The deformation gradients solved for.
+    """
+
+    sigma: np.ndarray
+    dsigma_dF: np.ndarray
+    iterations: np.ndarray
+    factorizations: np.ndarray
+    substeps: np.ndarray
+    escapes: np.ndarray
+    residual: np.ndarray
+    status: np.ndarray
+    n_negative_pivots: np.ndarray
+    min_pivot: np.ndarray
+    stress_scale_kPa: np.ndarray
+    network_ids: np.ndarray
+    F: np.ndarray
+
+    @property
+    def converged(self) -> np.ndarray:
+        return self.status != FAILED
+
+    @property
+    def saddle(self) -> np.ndarray:
+        return self.n_negative_pivots > 0
+
+    @property
+    def sigma_kPa(self) -> np.ndarray:
+        return self.sigma * self.stress_scale_kPa[:, None, None]
+
+    @property
+    def dsigma_dF_kPa(self) -> np.ndarray:
+        return self.dsigma_dF * self.stress_scale_kPa[:, None, None, None, None]
+
+    @property
+    def tangent_9x9(self) -> np.ndarray:
+        """(n, 9, 9) view: row ij = 3i + j, column kl = 3k + l."""
+        return self.dsigma_dF.reshape(-1, 9, 9)
+
+    def check(self) -> None:
+        """Raise ``RVESolveError`` naming the first failed RVE (network id, F, residual)."""
+        bad = np.flatnonzero(self.status == FAILED)
+        if bad.size:
+            r = int(bad[0])
+            raise RVESolveError(
+                f"{bad.size} RVE(s) failed to reach equilibrium; first: RVE {r} (network id "
+                f"{int(self.network_ids[r])}), F = {np.array2string(self.F[r], precision=6, separator=', ')}, "
+                f"relative residual {self.residual[r]:.3e} after {int(self.factorizations[r])} factorizations "
+                f"and {int(self.substeps[r])} sub-steps")
+
+
+@numba.njit(parallel=True, cache=True)
+def _solve_batch_kernel(int_off, bnd_off, fib_off, blk_off, row_off, ptr_off, X_bnd, fib_end, fib_L0, fib_blk,
+                        colptr, rowidx, rowptr, rowk, rowq,
+                        net_ids, F, st_off, st_x, st_F, st_sens, st_has, fpar, ipar, want_tangent, nchunks,
+                        max_int, max_bnd, max_blk, sigma, dsig, icount, finfo):
+    n = net_ids.shape[0]
+    store_sens = st_sens.shape[0] > 0
+    for t in numba.prange(nchunks):
+        # Per-thread workspace, allocated once per call.
+        g = np.empty((max_int, 3))
+        rb = np.empty((max_bnd, 3))
+        xb = np.empty((max_bnd, 3))
+        Kx = np.empty((max_blk, 3, 3))
+        Lx = np.empty((max_blk, 3, 3))
+        D = np.empty((max_int, 3))
+        pos = np.empty(max_int, dtype=np.int64)
+        dx = np.empty((max_int, 3, 1))
+        rhs = np.empty((max_int, 3, 9))
+        xt = np.empty((max_int, 3))
+        x0 = np.empty((max_int, 3))
+        Fw = np.empty((5, 3, 3))
+        cnt = np.zeros(4, dtype=np.int64)
+        out = np.zeros(2)
+        info = np.zeros(4)
+        no_sens = np.empty((0, 3, 9))
+        for r in range(t, n, nchunks):
+            k = net_ids[r]
+            ni = int_off[k + 1] - int_off[k]
+            nb = bnd_off[k + 1] - bnd_off[k]
+            nblk = blk_off[k + 1] - blk_off[k]
+            net = (X_bnd[bnd_off[k]:bnd_off[k + 1]], fib_end[fib_off[k]:fib_off[k + 1]],
+                   fib_L0[fib_off[k]:fib_off[k + 1]], fib_blk[fib_off[k]:fib_off[k + 1]],
+                   colptr[ptr_off[k]:ptr_off[k + 1]], rowidx[blk_off[k]:blk_off[k + 1]],
+                   rowptr[ptr_off[k]:ptr_off[k + 1]], rowk[row_off[k]:row_off[k + 1]],
+                   rowq[row_off[k]:row_off[k + 1]])
+            ws = (g, rb[:nb], xb[:nb], Kx[:nblk], Lx[:nblk], D, pos, dx, rhs, xt, Fw)
+            x = st_x[st_off[r]:st_off[r + 1]]
+            if store_sens:
+                sens = st_sens[st_off[r]:st_off[r + 1]]
+            else:
+                sens = no_sens
+            status = solve_one(ni, net, x, st_F[r], sens, st_has[r] != 0, F[r], fpar, ipar, want_tangent,
+                               ws, x0, cnt, out, sigma[r], dsig[r], info)
+            if status != FAILED:
+                st_has[r] = 1 if (store_sens and want_tangent) else 0
+            for q in range(4):
+                icount[r, q] = cnt[q]
+                finfo[r, q] = info[q]
+
+
+def _check_F(F, n: int) -> np.ndarray:
+    F = np.asarray(F, dtype=np.float64)
+    if F.shape != (n, 3, 3):
+        raise ValueError(f"F must have shape ({n}, 3, 3) (one deformation gradient per RVE), got {F.shape}")
+    if not np.all(np.isfinite(F)):
+        r = int(np.flatnonzero(~np.isfinite(F).all(axis=(1, 2)))[0])
+        raise ValueError(f"F[{r}] is not finite: {F[r].tolist()}")
+    J = np.linalg.det(F) if n else np.empty(0)
+    if np.any(J <= 0):
+        r = int(np.flatnonzero(J <= 0)[0])
+        raise ValueError(f"F[{r}] has det F = {J[r]:.6g} <= 0 (inverted RVE): {F[r].tolist()}")
+    return np.ascontiguousarray(F)
+
+
+def solve_rve_batch(prepared: PreparedNetworks, network_ids, F, state: RVEBatchState,
+                    params: RVEParams | None = None, tangent: bool = True, threads: int | None = None,
+                    raise_on_failure: bool = False) -> RVEBatchResult:
+    """Equilibrate n RVEs at their deformation gradients, warm-started from ``state``.
+
+    Parameters
+    ----------
+    prepared : PreparedNetworks
+        From ``prepare_networks`` (pool networks, prepared once).
+    network_ids : (n,) int
+        Network of each RVE; must equal ``state.network_ids``.
+    F : (n, 3, 3) float
+        Macroscopic deformation gradient of each RVE (boundary crosslinks at x = F X),
+        det F > 0.
+    state : RVEBatchState
+        Warm start (in) and converged interior positions (out, in place). A failed
+        RVE keeps its previous state.
+    params : RVEParams, optional
+    tangent : bool
+        Compute dσ/dF (and check stability: pivots of the converged K_ii).
+    threads : int, optional
+        Numba threads (default: numba's current setting).
+    raise_on_failure : bool
+        Raise ``RVESolveError`` (network id, F, residual) if any RVE failed.
+
+    Returns
+    -------
+    RVEBatchResult
+    """
+    params = params or RVEParams()
+    if not isinstance(prepared, PreparedNetworks):
+        raise ValueError(f"prepared must be PreparedNetworks (from prepare_networks), got {type(prepared).__name__}")
+    if not isinstance(state, RVEBatchState):
+        raise ValueError(f"state must be an RVEBatchState, got {type(state).__name__}")
+    ids = _check_ids(prepared, network_ids)
+    if not np.array_equal(ids, state.network_ids):
+        raise ValueError("network_ids differ from state.network_ids (create the state for these RVEs)")
+    n = ids.size
+    F = _check_F(F, n)
+    n_threads = numba.get_num_threads() if threads is None else int(threads)
+    if not 1 <= n_threads <= numba.config.NUMBA_NUM_THREADS:
+        raise ValueError(f"threads must be in [1, {numba.config.NUMBA_NUM_THREADS}], got {threads!r}")
+    fpar, ipar = params.kernel_arrays()
+    sigma = np.zeros((n, 3, 3))
+    dsig = np.full((n, 3, 3, 3, 3), np.nan)
+    icount = np.zeros((n, 4), dtype=np.int64)
+    finfo = np.zeros((n, 4))
+    if n:
+        max_int = int(prepared.n_interior.max())
+        max_bnd = int(prepared.n_boundary.max())
+        max_blk = int(prepared.n_blocks.max())
+        has = state.has_sens.view(np.uint8)
+        old = numba.get_num_threads()
+        numba.set_num_threads(n_threads)
+        try:
+            _solve_batch_kernel(*prepared.kernel_args(), ids, F, state.offset, state.x, state.F, state.sens, has,
+                                fpar, ipar, bool(tangent), min(n_threads, n), max_int, max_bnd, max_blk,
+                                sigma, dsig, icount, finfo)
+        finally:
+            numba.set_num_threads(old)
+    result = RVEBatchResult(
+        sigma=sigma, dsigma_dF=dsig, iterations=icount[:, 0].copy(), factorizations=icount[:, 1].copy(),
+        substeps=icount[:, 2].copy(), escapes=icount[:, 3].copy(), residual=finfo[:, 0].copy(),
+        status=finfo[:, 3].astype(np.int64), n_negative_pivots=finfo[:, 1].astype(np.int64),
+        min_pivot=finfo[:, 2].copy(), stress_scale_kPa=prepared.stress_scale_kPa(params)[ids],
+        network_ids=ids, F=F.copy(),
+    )
+    if raise_on_failure:
+        result.check()
+    return result

@@ -1,0 +1,602 @@
+"""One RVE: damped Newton to a stable equilibrium, then stress (Eq. 1) and consistent tangent.
+
+Floppy-mode strategy (FACTS.md, "RVE solver"): a connectivity-4 network has
+zero and slightly negative stiffness directions near zero strain, and a Newton
+method that only drives the residual to zero lands on saddle points. So:
+
+* Every step solves (K_ii + ε diag|K_ii| + μ s I) Δx = -g with the damping μ
+  (s: mean |diag K_ii|) raised ×8 from 0 (then 1e-8) until the block LDLᵀ
+  factorization has only positive pivots — the damped matrix is positive
+  definite, so Δx is a descent direction of the energy W. μ decays ×8 per
+  iteration and is dropped to 0 near convergence (quadratic convergence).
+* The step is capped (``max_step``) and a line search on the energy (Armijo,
+  energy change integrated per fiber, with a round-off slack) backtracks or
+  expands (×2 up to 16×) while W keeps decreasing — Newton undershoots along
+  floppy modes that stiffen.
+* Energy only ever decreases, so the iteration ends at a minimum, not a saddle;
+  the factorization of the converged K_ii (needed for the tangent anyway)
+  counts negative pivots, and a saddle is escaped along the negative-curvature
+  direction L^{-T} e_j of its most negative pivot, then re-solved.
+* A factorization budget; then a residual ≤ loose_rtol · max|F| is accepted
+  (status LOOSE); else sub-steps from the base state (4, then 16, then 16 with
+  a large budget); else failure (state restored, NaN stress, status FAILED).
+* Warm start: the first-order predictor x + (∂x/∂F) ΔF (sensitivities kept from
+  the previous tangent) when its energy is below that of the affine guess
+  (F F_old⁻¹) x, which is the fallback where the prediction is wild.
+
+Consistent tangent (static condensation through the affine map): with
+u_b = ∂x_b/∂F_kl = e_k X_b,l and u_i = -K_ii⁻¹ K_ib u_b (9 right-hand sides
+through the converged factorization),
+
+    ∂S_ij/∂F_kl = δ_ik Σ_b X_b,l r_b,j + Σ_b x_b,i ∂r_b,j/∂F_kl,   S = Σ_b x_b ⊗ r_b = J σ
+    ∂σ_ij/∂F_kl = (∂S_ij/∂F_kl) / J - σ_ij F⁻¹_lk
+
+where ∂r_b/∂F comes fiber by fiber from k (u_b - u_a).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from netfem.rve.assembly import assemble, line_energy
+from netfem.rve.fiber import fiber_force, fiber_force_dlam
+from netfem.rve.ldl import ldl_backsolve_unit, ldl_factor, ldl_solve
+from netfem.rve.params import (I_BUDGET, I_ESCAPES, I_PREDICT, I_RESCUE, I_SUB1, I_SUB2, P_ATOL, P_B,
+                               P_LOOSE, P_MAXSTEP, P_RTOL, P_SHIFT)
+
+# Status codes (per RVE).
+OK = 0
+LOOSE = 1  # accepted at residual <= loose_rtol * max|F| after the budget
+FAILED = -1
+
+# Newton return codes.
+_CONVERGED = 0
+_NOT_CONVERGED = 1
+_BAD_GEOMETRY = 2
+
+_MU_MIN = 1e-8  # first nonzero damping, relative to the mean |diag K|
+_MU_DROP = 1e-4  # μ = 0 once |g| <= _MU_DROP * max|F| (near convergence)
+_NO_SEARCH = 1e-6  # full Newton steps without line search once |g| <= _NO_SEARCH * max|F| and μ = 0
+_ARMIJO = 1e-4
+_ROUNDOFF = 1e-13  # Armijo slack, relative to Σ_f |ΔW_f|
+_MAX_EXPAND = 16.0
+
+# Counter slots.
+C_ITER, C_FACT, C_SUB, C_ESC = 0, 1, 2, 3
+
+
+@numba.njit(cache=True)
+def _factor_shifted(n, colptr, rowidx, rowptr, rowk, rowq, Kx, Lx, D, pos, nblk, shift, damp, stop):
+    """Copy K into L, add ε|diag| + damp to the diagonal, factor. Returns (n_nonpositive, min_pivot)."""
+    for q in range(nblk):
+        for a in range(3):
+            for b in range(3):
+                Lx[q, a, b] = Kx[q, a, b]
+    for j in range(n):
+        c0 = colptr[j]
+        for a in range(3):
+            Lx[c0, a, a] += shift * abs(Kx[c0, a, a]) + damp
+    return ldl_factor(n, colptr, rowidx, rowptr, rowk, rowq, Lx, D, pos, stop)
+
+
+@numba.njit(cache=True)
+def _diag_scale(n, colptr, Kx):
+    s = 0.0
+    for j in range(n):
+        c0 = colptr[j]
+        s += abs(Kx[c0, 0, 0]) + abs(Kx[c0, 1, 1]) + abs(Kx[c0, 2, 2])
+    return s / max(3 * n, 1)
+
+
+@numba.njit(cache=True)
+def _max_abs(a, n):
+    m = 0.0
+    for i in range(n):
+        for c in range(3):
+            v = abs(a[i, c])
+            if v > m:
+                m = v
+    return m
+
+
+@numba.njit(cache=True)
+def _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x, xb, fpar, budget,
+            g, rb, Kx, Lx, D, pos, dx, cnt, out):
+    """Damped Newton with energy line search for the interior positions ``x`` (in place).
+
+    ``cnt`` accumulates iterations and factorizations; ``out`` receives
+    (max|g|, max|F|). Returns _CONVERGED, _NOT_CONVERGED (budget) or _BAD_GEOMETRY.
+    """
+    B = fpar[P_B]
+    rtol = fpar[P_RTOL]
+    atol = fpar[P_ATOL]
+    shift = fpar[P_SHIFT]
+    max_step = fpar[P_MAXSTEP]
+    nblk = colptr[n]
+    g_n = g[:n]
+    d_n = dx[:n]
+    mu = 0.0
+    nfact0 = cnt[C_FACT]
+    while True:
+        fmax = assemble(fib_end, L0, fib_blk, x, xb, B, g_n, rb, Kx, True)
+        if fmax < 0.0:
+            return _BAD_GEOMETRY
+        rnorm = _max_abs(g_n, n)
+        out[0] = rnorm
+        out[1] = fmax
+        if not math.isfinite(rnorm):
+            return _BAD_GEOMETRY
+        if rnorm <= rtol * fmax + atol:
+            return _CONVERGED
+        if cnt[C_FACT] - nfact0 >= budget:
+            return _NOT_CONVERGED
+        s = _diag_scale(n, colptr, Kx)
+        if rnorm <= _MU_DROP * fmax:
+            mu_try = 0.0
+        else:
+            mu_try = mu * 0.125
+            if mu_try < _MU_MIN:
+                mu_try = 0.0
+        while True:
+            nbad, _ = _factor_shifted(n, colptr, rowidx, rowptr, rowk, rowq, Kx, Lx, D, pos, nblk,
+                                      shift, mu_try * s, True)
+            cnt[C_FACT] += 1
+            if nbad == 0:
+                break
+            if cnt[C_FACT] - nfact0 >= budget:
+                return _NOT_CONVERGED
+            mu_try = _MU_MIN if mu_try == 0.0 else mu_try * 8.0
+        mu = mu_try
+        for i in range(n):
+            for c in range(3):
+                d_n[i, c, 0] = -g_n[i, c]
+        ldl_solve(n, colptr, rowidx, Lx, D, d_n)
+        m = 0.0
+        slope = 0.0
+        for i in range(n):
+            for c in range(3):
+                v = d_n[i, c, 0]
+                if abs(v) > m:
+                    m = abs(v)
+        if m > max_step:
+            sc = max_step / m
+            for i in range(n):
+                for c in range(3):
+                    d_n[i, c, 0] *= sc
+        for i in range(n):
+            for c in range(3):
+                slope += g_n[i, c] * d_n[i, c, 0]
+        cnt[C_ITER] += 1
+        if not (slope < 0.0):
+            # No descent left at this precision (g ~ round-off): raise the damping and retry.
+            mu = max(mu * 8.0, _MU_MIN)
+            continue
+        dxv = d_n[:, :, 0]
+        alpha = 1.0
+        if mu == 0.0 and rnorm <= _NO_SEARCH * fmax:
+            # Asymptotic regime of Newton's method on a positive definite K: full steps.
+            for i in range(n):
+                for c in range(3):
+                    x[i, c] += dxv[i, c]
+            continue
+        dW, sl, aW = line_energy(fib_end, L0, x, dxv, alpha, xb, B)
+        if dW <= _ARMIJO * alpha * slope + _ROUNDOFF * aW:
+            # Expand while the energy keeps falling steeply (floppy, stiffening modes).
+            while alpha < _MAX_EXPAND and sl < 0.1 * slope:
+                dW2, sl2, aW2 = line_energy(fib_end, L0, x, dxv, 2.0 * alpha, xb, B)
+                if dW2 < dW:
+                    alpha *= 2.0
+                    dW = dW2
+                    sl = sl2
+                else:
+                    break
+        else:
+            ok = False
+            for _ in range(40):
+                if math.isfinite(dW):
+                    den = 2.0 * (dW - slope * alpha)
+                    a_new = -slope * alpha * alpha / den if den > 0.0 else 0.5 * alpha
+                    a_new = min(max(a_new, 0.1 * alpha), 0.5 * alpha)
+                else:
+                    a_new = 0.25 * alpha
+                alpha = a_new
+                dW, sl, aW = line_energy(fib_end, L0, x, dxv, alpha, xb, B)
+                if dW <= _ARMIJO * alpha * slope + _ROUNDOFF * aW:
+                    ok = True
+                    break
+            if not ok:
+                mu = max(mu * 8.0, _MU_MIN)
+                continue
+            if alpha < 0.25:
+                mu = max(mu * 4.0, _MU_MIN)
+        for i in range(n):
+            for c in range(3):
+                x[i, c] += alpha * dxv[i, c]
+
+
+@numba.njit(cache=True)
+def _set_boundary(X_bnd, F, xb):
+    for b in range(X_bnd.shape[0]):
+        for i in range(3):
+            xb[b, i] = F[i, 0] * X_bnd[b, 0] + F[i, 1] * X_bnd[b, 1] + F[i, 2] * X_bnd[b, 2]
+
+
+@numba.njit(cache=True)
+def _inv3(A, out):
+    """out = A⁻¹ (3×3); returns det A."""
+    det = (A[0, 0] * (A[1, 1] * A[2, 2] - A[1, 2] * A[2, 1])
+           - A[0, 1] * (A[1, 0] * A[2, 2] - A[1, 2] * A[2, 0])
+           + A[0, 2] * (A[1, 0] * A[2, 1] - A[1, 1] * A[2, 0]))
+    idet = 1.0 / det
+    out[0, 0] = (A[1, 1] * A[2, 2] - A[1, 2] * A[2, 1]) * idet
+    out[0, 1] = (A[0, 2] * A[2, 1] - A[0, 1] * A[2, 2]) * idet
+    out[0, 2] = (A[0, 1] * A[1, 2] - A[0, 2] * A[1, 1]) * idet
+    out[1, 0] = (A[1, 2] * A[2, 0] - A[1, 0] * A[2, 2]) * idet
+    out[1, 1] = (A[0, 0] * A[2, 2] - A[0, 2] * A[2, 0]) * idet
+    out[1, 2] = (A[0, 2] * A[1, 0] - A[0, 0] * A[1, 2]) * idet
+    out[2, 0] = (A[1, 0] * A[2, 1] - A[1, 1] * A[2, 0]) * idet
+    out[2, 1] = (A[0, 1] * A[2, 0] - A[0, 0] * A[2, 1]) * idet
+    out[2, 2] = (A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]) * idet
+    return det
+
+
+@numba.njit(cache=True)
+def _affine_guess(x, n, Fold, Fnew, M, Minv):
+    """x ← (Fnew Fold⁻¹) x in place (M, Minv are 3×3 scratch)."""
+    _inv3(Fold, Minv)
+    for i in range(3):
+        for j in range(3):
+            M[i, j] = Fnew[i, 0] * Minv[0, j] + Fnew[i, 1] * Minv[1, j] + Fnew[i, 2] * Minv[2, j]
+    for p in range(n):
+        a0 = x[p, 0]
+        a1 = x[p, 1]
+        a2 = x[p, 2]
+        for i in range(3):
+            x[p, i] = M[i, 0] * a0 + M[i, 1] * a1 + M[i, 2] * a2
+
+
+@numba.njit(cache=True)
+def _attempt(n, net, x, x0, F0, F1, nsub, budget, use_pred, sens, fpar, ws, cnt, out):
+    """Load from the base state (x0 at F0) to F1 in ``nsub`` equal sub-steps.
+    Returns OK, LOOSE or FAILED; ``x`` holds the result."""
+    (X_bnd, fib_end, L0, fib_blk, colptr, rowidx, rowptr, rowk, rowq) = net
+    (g, rb, xb, Kx, Lx, D, pos, dx, rhs, xt, Fw) = ws
+    B = fpar[P_B]
+    Fa = Fw[0]
+    Fp = Fw[1]
+    M = Fw[2]
+    Minv = Fw[3]
+    worst = OK
+    for i in range(n):
+        for c in range(3):
+            x[i, c] = x0[i, c]
+    for a in range(3):
+        for b in range(3):
+            Fp[a, b] = F0[a, b]
+    for s in range(1, nsub + 1):
+        t = s / nsub
+        for a in range(3):
+            for b in range(3):
+                Fa[a, b] = F0[a, b] + t * (F1[a, b] - F0[a, b])
+        _set_boundary(X_bnd, Fa, xb)
+        if s == 1 and use_pred:
+            # Predictor x0 + (∂x/∂F) ΔF, kept only if its energy is below the affine guess's.
+            for i in range(n):
+                for c in range(3):
+                    acc = 0.0
+                    for k in range(3):
+                        for l in range(3):
+                            acc += sens[i, c, 3 * k + l] * (Fa[k, l] - F0[k, l])
+                    xt[i, c] = x0[i, c] + acc
+            _affine_guess(x, n, Fp, Fa, M, Minv)
+            for i in range(n):
+                for c in range(3):
+                    xt[i, c] -= x[i, c]
+            dW, _, _ = line_energy(fib_end, L0, x[:n], xt[:n], 1.0, xb, B)
+            if dW < 0.0:
+                for i in range(n):
+                    for c in range(3):
+                        x[i, c] += xt[i, c]
+        else:
+            _affine_guess(x, n, Fp, Fa, M, Minv)
+        code = _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x[:n], xb, fpar, budget,
+                       g, rb, Kx, Lx, D, pos, dx, cnt, out)
+        if code == _NOT_CONVERGED and out[0] <= fpar[P_LOOSE] * out[1] + fpar[P_ATOL]:
+            worst = LOOSE
+        elif code != _CONVERGED:
+            return FAILED
+        for a in range(3):
+            for b in range(3):
+                Fp[a, b] = Fa[a, b]
+    return worst
+
+
+@numba.njit(cache=True)
+def _tangent(n, net, x, F, fpar, want_tangent, ws, sens_out, sigma, dsig):
+    """Stress (Eq. 1) at the converged state and, if asked, the factorization of
+    (precondition: ``Kx``, ``rb`` and ``xb`` in ``ws`` were assembled at ``x``, F by the
+    last Newton call, which always ends with an assembly)
+    K_ii + ε diag|K_ii|, dσ/dF and ∂x/∂F (into ``sens_out`` if it is not empty).
+
+    Returns (n_negative_pivots, min_pivot / mean|diag K|, J); (-1, nan, J) without tangent."""
+    (X_bnd, fib_end, L0, fib_blk, colptr, rowidx, rowptr, rowk, rowq) = net
+    (g, rb, xb, Kx, Lx, D, pos, dx, rhs, xt, Fw) = ws
+    B = fpar[P_B]
+    nblk = colptr[n]
+    # Kx, rb and xb are those of the last Newton assembly, at this very state.
+    Finv = Fw[3]
+    J = _inv3(F, Finv)
+    # S = Σ_b x_b ⊗ r_b ; R = Σ_b X_b ⊗ r_b
+    nb = X_bnd.shape[0]
+    for i in range(3):
+        for j in range(3):
+            acc = 0.0
+            for b in range(nb):
+                acc += xb[b, i] * rb[b, j]
+            sigma[i, j] = acc / J  # Eq. (1)
+    if not want_tangent:
+        return -1, np.nan, J
+    s = _diag_scale(n, colptr, Kx)
+    nneg, minpiv = _factor_shifted(n, colptr, rowidx, rowptr, rowk, rowq, Kx, Lx, D, pos, nblk,
+                                   fpar[P_SHIFT], 0.0, False)
+    R = Fw[2]
+    for i in range(3):
+        for j in range(3):
+            acc = 0.0
+            for b in range(nb):
+                acc += X_bnd[b, i] * rb[b, j]
+            R[i, j] = acc
+    # Right-hand sides -K_ib u_b for the 9 unit perturbations u_b = e_k X_b,l.
+    r = rhs[:n]
+    r[:, :, :] = 0.0
+    for f in range(fib_end.shape[0]):
+        ea = fib_end[f, 0]
+        eb = fib_end[f, 1]
+        if (ea >= 0) == (eb >= 0):
+            continue
+        if ea >= 0:
+            p = ea
+            q = -1 - eb
+        else:
+            p = eb
+            q = -1 - ea
+        d0 = xb[q, 0] - x[p, 0]
+        d1 = xb[q, 1] - x[p, 1]
+        d2 = xb[q, 2] - x[p, 2]
+        l = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        t0 = d0 / l
+        t1 = d1 / l
+        t2 = d2 / l
+        lam = l / L0[f]
+        k2 = fiber_force(lam, B) / l
+        c = fiber_force_dlam(lam, B) / L0[f] - k2
+        # K_pq = -k: rhs_p += k u_q, u_q(kl) = e_k X_q,l
+        for kk in range(3):
+            kc0 = c * t0 * (t0 if kk == 0 else (t1 if kk == 1 else t2)) + (k2 if kk == 0 else 0.0)
+            kc1 = c * t1 * (t0 if kk == 0 else (t1 if kk == 1 else t2)) + (k2 if kk == 1 else 0.0)
+            kc2 = c * t2 * (t0 if kk == 0 else (t1 if kk == 1 else t2)) + (k2 if kk == 2 else 0.0)
+            for ll in range(3):
+                Xl = X_bnd[q, ll]
+                col = 3 * kk + ll
+                r[p, 0, col] += kc0 * Xl
+                r[p, 1, col] += kc1 * Xl
+                r[p, 2, col] += kc2 * Xl
+    ldl_solve(n, colptr, rowidx, Lx, D, r)  # u_i = ∂x_i/∂F_kl
+    # ∂S_ij/∂F_kl = δ_ik R_lj + Σ_fibers (c_b x_b - c_a x_a)_i (k du)_j
+    dS = dsig  # reuse the output as accumulator, (3,3,3,3)
+    dS[:, :, :, :] = 0.0
+    for f in range(fib_end.shape[0]):
+        ea = fib_end[f, 0]
+        eb = fib_end[f, 1]
+        if ea >= 0 and eb >= 0:
+            continue  # interior-interior fibers exert no boundary reaction
+        ax = x[ea, 0] if ea >= 0 else xb[-1 - ea, 0]
+        ay = x[ea, 1] if ea >= 0 else xb[-1 - ea, 1]
+        az = x[ea, 2] if ea >= 0 else xb[-1 - ea, 2]
+        bx = x[eb, 0] if eb >= 0 else xb[-1 - eb, 0]
+        by = x[eb, 1] if eb >= 0 else xb[-1 - eb, 1]
+        bz = x[eb, 2] if eb >= 0 else xb[-1 - eb, 2]
+        d0 = bx - ax
+        d1 = by - ay
+        d2 = bz - az
+        l = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        t0 = d0 / l
+        t1 = d1 / l
+        t2 = d2 / l
+        lam = l / L0[f]
+        k2 = fiber_force(lam, B) / l
+        c = fiber_force_dlam(lam, B) / L0[f] - k2
+        # lever c_b x_b - c_a x_a over boundary ends
+        v0 = 0.0
+        v1 = 0.0
+        v2 = 0.0
+        if eb < 0:
+            v0 += bx
+            v1 += by
+            v2 += bz
+        if ea < 0:
+            v0 -= ax
+            v1 -= ay
+            v2 -= az
+        for kk in range(3):
+            for ll in range(3):
+                col = 3 * kk + ll
+                # du = u_b - u_a
+                u0 = 0.0
+                u1 = 0.0
+                u2 = 0.0
+                if eb >= 0:
+                    u0 += r[eb, 0, col]
+                    u1 += r[eb, 1, col]
+                    u2 += r[eb, 2, col]
+                else:
+                    Xl = X_bnd[-1 - eb, ll]
+                    if kk == 0:
+                        u0 += Xl
+                    elif kk == 1:
+                        u1 += Xl
+                    else:
+                        u2 += Xl
+                if ea >= 0:
+                    u0 -= r[ea, 0, col]
+                    u1 -= r[ea, 1, col]
+                    u2 -= r[ea, 2, col]
+                else:
+                    Xl = X_bnd[-1 - ea, ll]
+                    if kk == 0:
+                        u0 -= Xl
+                    elif kk == 1:
+                        u1 -= Xl
+                    else:
+                        u2 -= Xl
+                tu = c * (t0 * u0 + t1 * u1 + t2 * u2)
+                w0 = tu * t0 + k2 * u0
+                w1 = tu * t1 + k2 * u1
+                w2 = tu * t2 + k2 * u2
+                dS[0, 0, kk, ll] += v0 * w0
+                dS[0, 1, kk, ll] += v0 * w1
+                dS[0, 2, kk, ll] += v0 * w2
+                dS[1, 0, kk, ll] += v1 * w0
+                dS[1, 1, kk, ll] += v1 * w1
+                dS[1, 2, kk, ll] += v1 * w2
+                dS[2, 0, kk, ll] += v2 * w0
+                dS[2, 1, kk, ll] += v2 * w1
+                dS[2, 2, kk, ll] += v2 * w2
+    for i in range(3):
+        for j in range(3):
+            for kk in range(3):
+                for ll in range(3):
+                    v = dS[i, j, kk, ll]
+                    if i == kk:
+                        v += R[ll, j]
+                    dsig[i, j, kk, ll] = v / J - sigma[i, j] * Finv[ll, kk]
+    if sens_out.shape[0] > 0:
+        for i in range(n):
+            for c3 in range(3):
+                for col in range(9):
+                    sens_out[i, c3, col] = r[i, c3, col]
+    return nneg, minpiv / s if s > 0 else minpiv, J
+
+
+@numba.njit(cache=True)
+def _escape(n, net, x, F, fpar, budget, ws, cnt, out):
+    """From a saddle (negative pivot in the factor now in ``Lx``/``D``), move along the
+    negative-curvature direction of the most negative pivot while the energy falls,
+    then re-solve. Returns True if a new equilibrium was reached (``x`` updated)."""
+    (X_bnd, fib_end, L0, fib_blk, colptr, rowidx, rowptr, rowk, rowq) = net
+    (g, rb, xb, Kx, Lx, D, pos, dx, rhs, xt, Fw) = ws
+    B = fpar[P_B]
+    jm = 0
+    am = 0
+    dm = np.inf
+    for j in range(n):
+        for a in range(3):
+            if D[j, a] < dm:
+                dm = D[j, a]
+                jm = j
+                am = a
+    v = dx[:n]
+    ldl_backsolve_unit(n, colptr, rowidx, Lx, jm, am, v)
+    vm = 0.0
+    for i in range(n):
+        for c in range(3):
+            if abs(v[i, c, 0]) > vm:
+                vm = abs(v[i, c, 0])
+    if not (vm > 0.0 and math.isfinite(vm)):
+        return False
+    for i in range(n):
+        for c in range(3):
+            xt[i, c] = x[i, c]  # keep the saddle to fall back on
+            v[i, c, 0] *= 1e-3 / vm  # first trial moves a crosslink by 1e-3
+    _set_boundary(X_bnd, F, xb)
+    vv = v[:, :, 0]
+    best = 0.0
+    best_a = 0.0
+    for sign in (1.0, -1.0):
+        a = sign
+        for _ in range(12):
+            dW, _, _ = line_energy(fib_end, L0, x[:n], vv, a, xb, B)
+            if dW < best:
+                best = dW
+                best_a = a
+                a *= 2.0
+            else:
+                break
+    if best_a == 0.0:
+        return False
+    for i in range(n):
+        for c in range(3):
+            x[i, c] += best_a * vv[i, c]
+    code = _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x[:n], xb, fpar,
+                   budget, g, rb, Kx, Lx, D, pos, dx, cnt, out)
+    if code != _CONVERGED:
+        for i in range(n):
+            for c in range(3):
+                x[i, c] = xt[i, c]
+        return False
+    return True
+
+
+@numba.njit(cache=True)
+def solve_one(n, net, x, Fstate, sens, has_sens, F1, fpar, ipar, want_tangent, ws, x0, cnt, out,
+              sigma, dsig, info):
+    """Solve one RVE from its state (x at Fstate) to F1; update the state on success.
+
+    ``info`` (float64, 4): relative residual, n_negative_pivots, min_pivot (relative), status.
+    """
+    for k in range(cnt.shape[0]):
+        cnt[k] = 0
+    for i in range(n):
+        for c in range(3):
+            x0[i, c] = x[i, c]
+    F0 = ws[10][4]
+    for a in range(3):
+        for b in range(3):
+            F0[a, b] = Fstate[a, b]
+    budget = ipar[I_BUDGET]
+    use_pred = ipar[I_PREDICT] != 0 and has_sens
+    status = _attempt(n, net, x, x0, F0, F1, 1, budget, use_pred, sens, fpar, ws, cnt, out)
+    if status == FAILED:
+        for nsub in (ipar[I_SUB1], ipar[I_SUB2]):
+            cnt[C_SUB] = nsub
+            status = _attempt(n, net, x, x0, F0, F1, nsub, budget, use_pred, sens, fpar, ws, cnt, out)
+            if status != FAILED:
+                break
+    if status == FAILED:
+        cnt[C_SUB] = ipar[I_SUB2]
+        status = _attempt(n, net, x, x0, F0, F1, ipar[I_SUB2], ipar[I_RESCUE], use_pred, sens, fpar, ws,
+                          cnt, out)
+    fm = out[1]
+    info[0] = out[0] / fm if fm > 0.0 else out[0]
+    if status == FAILED:
+        for i in range(n):
+            for c in range(3):
+                x[i, c] = x0[i, c]
+        sigma[:, :] = np.nan
+        dsig[:, :, :, :] = np.nan
+        info[1] = -1.0
+        info[2] = np.nan
+        info[3] = FAILED
+        return FAILED
+    nneg, minpiv, J = _tangent(n, net, x, F1, fpar, want_tangent, ws, sens, sigma, dsig)
+    if want_tangent:
+        cnt[C_FACT] += 1
+    for _ in range(ipar[I_ESCAPES]):
+        if nneg == 0:
+            break
+        if not _escape(n, net, x, F1, fpar, budget, ws, cnt, out):
+            break
+        cnt[C_ESC] += 1
+        info[0] = out[0] / out[1] if out[1] > 0.0 else out[0]
+        nneg, minpiv, J = _tangent(n, net, x, F1, fpar, want_tangent, ws, sens, sigma, dsig)
+        cnt[C_FACT] += 1
+    for a in range(3):
+        for b in range(3):
+            Fstate[a, b] = F1[a, b]
+    info[1] = nneg
+    info[2] = minpiv
+    info[3] = status
+    return status

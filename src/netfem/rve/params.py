@@ -1,0 +1,141 @@
+"""Parameters of the RVE problem and the physical stress scale (DESIGN §3).
+
+Inside the kernels forces are in units of the fiber constant A and lengths in
+RVE units (the reference cube [-0.5, 0.5]^3 has unit volume), so stresses are
+"dimensionless" (force unit A per RVE edge²). The physical RVE edge is
+
+    L = sqrt(ℓ_tot π r_f² / φ)
+
+(ℓ_tot: the network's total dimensionless fiber length, r_f: fiber radius,
+φ: fiber volume fraction; then the fibers occupy the fraction φ of the
+physical cube L³), and σ_phys = σ_dimensionless · A / L².
+
+Defaults: A = 340 nN, B = 2.5 (paper §2.2.1); r_f = 100 nm and φ = 0.04, the
+Barocas-lab generator's reference values (FACTS.md), which put an acellular
+network near 1 kPa at 10% uniaxial stretch — below the linear-elastic matrix
+(G_m = 4.2 kPa, E = 10.9 kPa → ~1.1 kPa at 10%) and of the same order, where
+the paper's Fig. 3 puts it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+#: nN / nm² → kPa
+_NN_PER_NM2_IN_KPA = 1.0e6
+
+# Index layout of the float/int parameter vectors handed to the kernels.
+P_B, P_RTOL, P_ATOL, P_LOOSE, P_SHIFT, P_MAXSTEP, P_NF = range(7)
+I_BUDGET, I_RESCUE, I_SUB1, I_SUB2, I_PREDICT, I_ESCAPES, I_NI = range(7)
+
+
+@dataclass(frozen=True)
+class RVEParams:
+    """Fiber law, physical scaling and solver tolerances of the RVE problem.
+
+    Attributes
+    ----------
+    A_nN : float
+        Fiber constant A of Eq. (3), nN. Only scales forces and stresses.
+    B : float
+        Fiber nonlinearity B of Eq. (3), dimensionless. Changes the solution.
+    fiber_radius_nm : float
+        Fiber radius r_f, nm (physical scaling only).
+    fiber_volume_fraction : float
+        Fiber volume fraction φ (physical scaling only).
+    rtol : float
+        Convergence: max |interior residual| ≤ rtol · max |fiber force| + atol.
+    atol : float
+        Absolute floor of the residual tolerance, units of A (for F ≈ I, where
+        every force is ~0).
+    loose_rtol : float
+        After the factorization budget is spent, a state with residual ≤
+        loose_rtol · max|force| is accepted and flagged (status ``LOOSE``).
+    max_factorizations : int
+        Factorization budget of one Newton solve (one increment or sub-step).
+    rescue_factorizations : int
+        Budget of the last-resort attempt (``substeps[-1]`` sub-steps).
+    substeps : tuple[int, int]
+        Sub-step counts tried, from the base state, after a failed increment.
+    tangent_shift : float
+        ε of the shifted factorization K_ii + ε diag|K_ii| used for the
+        condensed tangent and for every Newton factorization: it regularises
+        exactly-zero (force-free mechanism) modes without measurably changing
+        the tangent (FACTS.md: 1e-10 kept it within 1e-6 of finite differences).
+    max_step : float
+        Largest crosslink displacement of one Newton step, RVE units.
+    predictor : bool
+        Warm-start from the first-order prediction x + (∂x/∂F) ΔF (stored by the
+        previous tangent evaluation) when it has lower energy than the affine guess.
+    saddle_escapes : int
+        How many times a converged state with a negative pivot (saddle) is
+        pushed along its negative-curvature direction and re-solved.
+    """
+
+    A_nN: float = 340.0
+    B: float = 2.5
+    fiber_radius_nm: float = 100.0
+    fiber_volume_fraction: float = 0.04
+    rtol: float = 1e-10
+    atol: float = 1e-14
+    loose_rtol: float = 1e-6
+    max_factorizations: int = 60
+    rescue_factorizations: int = 3000
+    substeps: tuple[int, int] = (4, 16)
+    tangent_shift: float = 1e-10
+    max_step: float = 0.05
+    predictor: bool = True
+    saddle_escapes: int = 3
+
+    def __post_init__(self) -> None:
+        for name in ("A_nN", "B", "fiber_radius_nm", "rtol", "loose_rtol", "max_step"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"RVEParams.{name} must be a positive finite number, got {v!r}")
+        if not (0 < self.fiber_volume_fraction < 1):
+            raise ValueError(f"RVEParams.fiber_volume_fraction must be in (0, 1), got {self.fiber_volume_fraction!r}")
+        if not (self.atol >= 0 and self.tangent_shift >= 0):
+            raise ValueError("RVEParams.atol and tangent_shift must be >= 0")
+        if self.loose_rtol < self.rtol:
+            raise ValueError("RVEParams.loose_rtol must be >= rtol")
+        for name in ("max_factorizations", "rescue_factorizations"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"RVEParams.{name} must be >= 1")
+        if len(self.substeps) != 2 or min(self.substeps) < 1:
+            raise ValueError(f"RVEParams.substeps must be two positive ints, got {self.substeps!r}")
+        if int(self.saddle_escapes) < 0:
+            raise ValueError("RVEParams.saddle_escapes must be >= 0")
+
+    def kernel_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """(float64 vector, int64 vector) of the parameters the kernels read."""
+        fpar = np.zeros(P_NF)
+        fpar[P_B] = self.B
+        fpar[P_RTOL] = self.rtol
+        fpar[P_ATOL] = self.atol
+        fpar[P_LOOSE] = self.loose_rtol
+        fpar[P_SHIFT] = self.tangent_shift
+        fpar[P_MAXSTEP] = self.max_step
+        ipar = np.zeros(I_NI, dtype=np.int64)
+        ipar[I_BUDGET] = int(self.max_factorizations)
+        ipar[I_RESCUE] = int(self.rescue_factorizations)
+        ipar[I_SUB1] = int(self.substeps[0])
+        ipar[I_SUB2] = int(self.substeps[1])
+        ipar[I_PREDICT] = int(bool(self.predictor))
+        ipar[I_ESCAPES] = int(self.saddle_escapes)
+        return fpar, ipar
+
+
+def rve_edge_nm(total_length, fiber_radius_nm: float = 100.0, fiber_volume_fraction: float = 0.04):
+    """Physical RVE edge L = sqrt(ℓ_tot π r_f² / φ), nm (``total_length`` dimensionless)."""
+    total_length = np.asarray(total_length, dtype=np.float64)
+    return np.sqrt(total_length * math.pi * fiber_radius_nm ** 2 / fiber_volume_fraction)
+
+
+def stress_scale_kPa(total_length, params: RVEParams | None = None):
+    """Factor A / L² (kPa per dimensionless stress unit) for networks of total length ``total_length``."""
+    p = params or RVEParams()
+    L = rve_edge_nm(total_length, p.fiber_radius_nm, p.fiber_volume_fraction)
+    return p.A_nN / L ** 2 * _NN_PER_NM2_IN_KPA

@@ -1,0 +1,204 @@
+"""Uniaxial stress of single RVEs: stretch F11 imposed, F22 and F33 such that σ22 = σ33 = 0.
+
+F = diag(λ, F22, F33); the lateral stretches are found by a damped Newton
+method on r = (σ22, σ33) with the 2×2 block of the condensed tangent,
+J = ∂(σ22, σ33)/∂(F22, F33). At small strain that block is nearly singular
+(the network has almost no lateral stiffness before tension builds up;
+FACTS.md measured det ~1e-5), where plain Newton fails, so:
+
+* the step solves (J + μ ‖J‖ I) Δ = -r with μ adapted per RVE (÷4 after an
+  accepted step, ×4 after a rejected one), and is capped at ``max_lateral_step``;
+* a step is accepted only if it lowers |r|; a rejected step rolls that RVE's
+  state back (equilibria depend on the path, so rejected trials leave no trace);
+* each load step starts from the first-order prediction of the lateral
+  stretches from the tangent at the last converged state, clamped to an
+  apparent Poisson's ratio in [0, 3].
+
+Apparent Poisson's ratio (FACTS.md): ν_i = -ln F_ii / ln λ, i = 2, 3.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from netfem.rve.batch import RVESolveError, solve_rve_batch
+from netfem.rve.params import RVEParams
+from netfem.rve.prepare import PreparedNetworks
+from netfem.rve.state import RVEBatchState
+
+
+@dataclass(frozen=True)
+class UniaxialResult:
+    """Uniaxial-stress loading of n RVEs in ``steps`` increments of the stretch.
+
+    Attributes
+    ----------
+    stretch : (steps+1,)          imposed λ = F11 at each step (λ[0] = 1)
+    F : (steps+1, n, 3, 3)        diagonal deformation gradients
+    sigma : (steps+1, n, 3, 3)    Cauchy stress, dimensionless
+    stress_scale_kPa : (n,)       A / L² per RVE
+    lateral_iterations : (steps, n)  lateral Newton iterations per step
+    factorizations : (steps, n)   RVE factorizations per step (all lateral iterations)
+    rve_iterations : (steps, n)   RVE Newton iterations per step
+    lateral_residual : (steps, n) max(|σ22|, |σ33|) / |σ11| at the end of each step
+    rve_residual : (n,)           relative RVE residual at the final state
+    n_negative_pivots : (n,)      of the final state (0: a stable equilibrium)
+    state : RVEBatchState
+    """
+
+    stretch: np.ndarray
+    F: np.ndarray
+    sigma: np.ndarray
+    stress_scale_kPa: np.ndarray
+    lateral_iterations: np.ndarray
+    factorizations: np.ndarray
+    rve_iterations: np.ndarray
+    lateral_residual: np.ndarray
+    rve_residual: np.ndarray
+    n_negative_pivots: np.ndarray
+    state: RVEBatchState
+
+    @property
+    def sigma_kPa(self) -> np.ndarray:
+        return self.sigma * self.stress_scale_kPa[None, :, None, None]
+
+    @property
+    def poisson(self) -> np.ndarray:
+        """(steps+1, n, 2) apparent Poisson's ratios -ln F_ii / ln λ for i = 2, 3 (NaN at λ = 1)."""
+        lnl = np.log(self.stretch)[:, None, None]
+        lat = np.stack([self.F[:, :, 1, 1], self.F[:, :, 2, 2]], axis=-1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(lnl != 0, -np.log(lat) / lnl, np.nan)
+
+    @property
+    def volume_ratio(self) -> np.ndarray:
+        """(steps+1, n) J = det F."""
+        return np.linalg.det(self.F)
+
+
+def solve_uniaxial(prepared: PreparedNetworks, network_ids, stretch: float, steps: int = 20,
+                   params: RVEParams | None = None, threads: int | None = None, lateral_rtol: float = 1e-8,
+                   lateral_atol: float = 1e-13, max_lateral_iterations: int = 60, max_lateral_step: float = 0.02,
+                   raise_on_failure: bool = True) -> UniaxialResult:
+    """Uniaxial stress in direction 1 for RVEs ``network_ids``, λ from 1 to ``stretch`` in ``steps`` steps.
+
+    Converged when max(|σ22|, |σ33|) ≤ lateral_rtol · |σ11| + lateral_atol (dimensionless).
+    Raises ``RVESolveError`` (naming the network, step and residual) if an RVE or the
+    lateral iteration fails and ``raise_on_failure``.
+    """
+    params = params or RVEParams()
+    ids = np.asarray(network_ids, dtype=np.int64).ravel()
+    if not (np.isfinite(stretch) and stretch > 0):
+        raise ValueError(f"stretch must be a positive number, got {stretch!r}")
+    if not (isinstance(steps, (int, np.integer)) and steps >= 1):
+        raise ValueError(f"steps must be a positive integer, got {steps!r}")
+    n = ids.size
+    state = RVEBatchState.create(prepared, ids)
+    trial_backup = state.copy()
+    lam_hist = 1.0 + (stretch - 1.0) * np.arange(steps + 1) / steps
+    lat = np.ones((n, 2))
+    Fh = [np.repeat(np.eye(3)[None], n, axis=0)]
+    sh = [np.zeros((n, 3, 3))]
+    lat_it = np.zeros((steps, n), dtype=np.int64)
+    facts = np.zeros((steps, n), dtype=np.int64)
+    rits = np.zeros((steps, n), dtype=np.int64)
+    lres = np.zeros((steps, n))
+
+    def make_F(lam, lat_):
+        F = np.zeros((n, 3, 3))
+        F[:, 0, 0] = lam
+        F[:, 1, 1] = lat_[:, 0]
+        F[:, 2, 2] = lat_[:, 1]
+        return F
+
+    # Tangent at the undeformed state, for the first prediction.
+    res = solve_rve_batch(prepared, ids, make_F(1.0, lat), state, params, threads=threads)
+    for s in range(1, steps + 1):
+        lam = lam_hist[s]
+        dlam = lam - lam_hist[s - 1]
+        # First-order prediction of the lateral stretches: J Δlat = -∂σ_lat/∂F11 Δλ.
+        T = res.dsigma_dF
+        J = np.stack([np.stack([T[:, 1, 1, 1, 1], T[:, 1, 1, 2, 2]], -1),
+                      np.stack([T[:, 2, 2, 1, 1], T[:, 2, 2, 2, 2]], -1)], -2)
+        b = -np.stack([T[:, 1, 1, 0, 0], T[:, 2, 2, 0, 0]], -1) * dlam
+        with np.errstate(all="ignore"):
+            pred = np.linalg.solve(J + 1e-12 * np.eye(2), b[..., None])[..., 0]
+        # Clamp to apparent Poisson's ratios in [0, 3] (prediction is wild where J is near singular).
+        nu_pred = np.where(np.isfinite(pred), -pred / (lat * dlam / lam_hist[s - 1]), 0.5)
+        nu_pred = np.clip(np.nan_to_num(nu_pred, nan=0.5), 0.0, 3.0)
+        lat = lat * (lam / lam_hist[s - 1]) ** (-nu_pred)
+        mu = np.full(n, 1e-3)
+        F = make_F(lam, lat)
+        res = solve_rve_batch(prepared, ids, F, state, params, threads=threads)
+        facts[s - 1] += res.factorizations
+        rits[s - 1] += res.iterations
+        _check(res, s, raise_on_failure)
+        done = np.zeros(n, dtype=bool)
+        for it in range(max_lateral_iterations + 1):
+            r = np.stack([res.sigma[:, 1, 1], res.sigma[:, 2, 2]], -1)
+            rn = np.abs(r).max(axis=1)
+            tol = lateral_rtol * np.abs(res.sigma[:, 0, 0]) + lateral_atol
+            done = rn <= tol
+            lres[s - 1] = rn / np.maximum(np.abs(res.sigma[:, 0, 0]), 1e-300)
+            if done.all() or it == max_lateral_iterations:
+                break
+            T = res.dsigma_dF
+            J = np.stack([np.stack([T[:, 1, 1, 1, 1], T[:, 1, 1, 2, 2]], -1),
+                          np.stack([T[:, 2, 2, 1, 1], T[:, 2, 2, 2, 2]], -1)], -2)
+            scale = np.abs(J).max(axis=(1, 2))
+            step = np.linalg.solve(J + (mu * scale)[:, None, None] * np.eye(2), -r[..., None])[..., 0]
+            big = np.abs(step).max(axis=1)
+            step *= np.minimum(1.0, max_lateral_step / np.maximum(big, 1e-300))[:, None]
+            step[done] = 0.0
+            trial_backup.copy_from(state)
+            lat_try = lat + step
+            res_try = solve_rve_batch(prepared, ids, make_F(lam, lat_try), state, params, threads=threads)
+            facts[s - 1] += res_try.factorizations
+            rits[s - 1] += res_try.iterations
+            _check(res_try, s, raise_on_failure)
+            rn_try = np.abs(np.stack([res_try.sigma[:, 1, 1], res_try.sigma[:, 2, 2]], -1)).max(axis=1)
+            accept = (rn_try < rn) & ~done & np.isfinite(rn_try)
+            reject = ~accept & ~done
+            lat_it[s - 1] += ~done
+            mu = np.where(accept, np.maximum(mu / 4.0, 1e-12), np.where(reject, mu * 4.0, mu))
+            lat = np.where(accept[:, None], lat_try, lat)
+            # Rejected trials (and converged RVEs, re-solved at unchanged F) go back to their state.
+            keep_old = ~accept
+            state.copy_from(trial_backup, keep_old)
+            res = _merge(res, res_try, accept)
+        if not done.all() and raise_on_failure:
+            r = int(np.flatnonzero(~done)[0])
+            raise RVESolveError(
+                f"uniaxial: lateral stresses of network id {int(ids[r])} did not vanish at step {s} "
+                f"(λ = {lam:.6g}): max(|σ22|, |σ33|)/|σ11| = {lres[s - 1, r]:.3e} after "
+                f"{max_lateral_iterations} iterations, F22, F33 = {lat[r].tolist()}")
+        Fh.append(make_F(lam, lat))
+        sh.append(res.sigma.copy())
+    return UniaxialResult(
+        stretch=lam_hist, F=np.array(Fh), sigma=np.array(sh), stress_scale_kPa=res.stress_scale_kPa,
+        lateral_iterations=lat_it, factorizations=facts, rve_iterations=rits, lateral_residual=lres,
+        rve_residual=res.residual, n_negative_pivots=res.n_negative_pivots, state=state)
+
+
+def _check(res, step, raise_on_failure):
+    if raise_on_failure and not res.converged.all():
+        try:
+            res.check()
+        except RVESolveError as err:
+            raise RVESolveError(f"uniaxial step {step}: {err}") from None
+
+
+def _merge(res, res_try, accept):
+    """Per-RVE choice between two batch results (accepted trials replace the old)."""
+    from dataclasses import fields, replace
+
+    out = {}
+    for f in fields(res):
+        a = getattr(res, f.name)
+        b = getattr(res_try, f.name)
+        if isinstance(a, np.ndarray) and a.shape[:1] == accept.shape:
+            m = accept.reshape((-1,) + (1,) * (a.ndim - 1))
+            out[f.name] = np.where(m, b, a)
+    return replace(res, **out)
