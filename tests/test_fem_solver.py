@@ -118,3 +118,40 @@ def test_failure_at_the_minimum_increment_names_case_step_and_residual():
 def test_options_are_validated():
     with pytest.raises(ValueError, match="rtol"):
         NewtonOptions(rtol=0)
+
+
+class RefusesFirst(StatelessMaterial):
+    """Neo-Hookean whose first converged state is refused (stands in for an RVE at a saddle point)."""
+
+    small_strain = False
+
+    def __init__(self):
+        self.inner, self.name, self.refusals = NeoHookean(G, NU), "refuses-first", 0
+
+    def evaluate(self, F, tangent=True):
+        self._last_max = float(np.abs(F - np.eye(3)).max())
+        return self.inner.evaluate(F, tangent)
+
+    def converged_state_error(self):
+        if self.refusals == 0 and self._last_max > 0:
+            self.refusals += 1
+            return "saddle point (test)"
+        return None
+
+
+def test_a_refused_converged_state_is_cut_back_not_accepted():
+    mat = RefusesFirst()
+    _, prob = rigid_cell_problem(mat, divisions=(2, 2, 2))
+    recs = solve_path(prob, [0.0, 0.04])
+    assert mat.refusals == 1 and recs[1].cutbacks == 1 and recs[1].substep_loads == [0.02, 0.04]
+
+
+def test_resume_from_a_step_repeats_the_uninterrupted_path_bit_for_bit():
+    _, a = rigid_cell_problem(NeoHookean(G, NU), divisions=(3, 3, 3))
+    loads = np.linspace(0.0, 0.1, 5)
+    xs = {}
+    solve_path(a, loads, on_step=lambda k, x, rec: xs.__setitem__(k, x.copy()))
+    _, b = rigid_cell_problem(NeoHookean(G, NU), divisions=(3, 3, 3))
+    recs = solve_path(b, loads, x0=xs[2], resume_from=2, on_step=lambda k, x, rec: xs.__setitem__(("b", k), x.copy()))
+    assert [r.step for r in recs] == [3, 4]
+    np.testing.assert_array_equal(xs["b", 4], xs[4])

@@ -29,6 +29,8 @@ def register(subparsers) -> None:
     p.add_argument("--seed", type=int, required=True, help="pool seed (continuum cases ignore it)")
     p.add_argument("--mesh-file", help="gmsh mesh (.msh) of the case's mesh; default with --config: "
                                        "results/meshes/{mesh}.msh")
+    p.add_argument("--pool", help="network pool (.nc) of the seed, for network cases (issue 5; the "
+                                  "continuum cases ignore it)")
     p.add_argument("--out", help="output .nc (default results/runs/{case}/seed-{seed}.nc)")
     p.add_argument("--results", default="results", help="results directory for the defaults (default: results)")
     p.add_argument("--no-paraview", action="store_true", help="do not write the .xdmf time series")

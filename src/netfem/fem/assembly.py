@@ -338,6 +338,16 @@ class MechanicalProblem:
         scale = float(np.max(np.abs(u))) if u.size else 0.0
         return float(np.max(np.abs(du))) / (scale if scale > 0 else 1.0) if du.size else 0.0
 
+    def converged_state_error(self) -> str | None:
+        """Ask every material with a ``converged_state_error()`` method whether the
+        converged state is acceptable (issue 5: no RVE at a saddle point); a reason or None."""
+        for sec in self.sections:
+            check = getattr(sec.material, "converged_state_error", None)
+            reason = check() if check is not None else None
+            if reason:
+                return f"{sec.region}: {reason}"
+        return None
+
     def accept(self) -> None:
         for sec in self.sections:
             sec.material.accept()

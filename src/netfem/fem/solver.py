@@ -16,7 +16,9 @@ K δx = -r, x ← x + δx, re-evaluate r) the solve has converged when
 over all dofs, reactions included) and ``‖δx‖`` is ``system.increment_norm``
 (max |δu| / max |u|). A solve fails on a :class:`MaterialError`, a singular or
 non-finite linear solve, a residual that grows by ``divergence`` × its first
-value, or ``max_iter`` iterations. A failed (sub-)step is rejected (the
+value, or ``max_iter`` iterations, or when the system refuses the converged state
+(optional ``system.converged_state_error()`` returning a reason, e.g. an RVE
+at a saddle point). A failed (sub-)step is rejected (the
 materials roll back) and the increment is halved, down to a minimum of
 ``nominal increment / 2**max_cutbacks``; then :class:`ConvergenceError` names
 the case, step, load and residual. After a successful sub-step the increment
@@ -106,6 +108,30 @@ class StepRecord:
     time_s: float = 0.0
 
 
+def linear_solve(K, b: np.ndarray) -> np.ndarray:
+    """Solve K x = b with SuperLU.
+
+    First in SuperLU's symmetric mode (minimum degree on Kᵀ + K, diagonal pivots):
+    finite-element tangents are structurally symmetric and this halves the
+    factorization time on the paper's meshes (benchmarks/bench_fem.py). If that
+    hits a zero pivot (e.g. a saddle-point block) or its residual is not at
+    round-off, fall back to the general partial-pivoting LU (COLAMD).
+    """
+    K = K.tocsc()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", spla.MatrixRankWarning)
+        try:
+            lu = spla.splu(K, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                           options=dict(SymmetricMode=True))
+            x = lu.solve(b)
+            scale = np.abs(K).max() * np.abs(x).max() + np.abs(b).max()
+            if np.all(np.isfinite(x)) and np.abs(K @ x - b).max() <= 1e-12 * scale:
+                return x
+        except RuntimeError:
+            pass
+        return np.atleast_1d(spla.splu(K).solve(b))
+
+
 def newton(system: NonlinearSystem, x0: np.ndarray, load: float, options: NewtonOptions) -> NewtonResult:
     """Solve ``system`` at ``load`` from ``x0`` (not modified). Never raises on non-convergence."""
     x = np.array(x0, dtype=np.float64, copy=True)
@@ -120,15 +146,12 @@ def newton(system: NonlinearSystem, x0: np.ndarray, load: float, options: Newton
     if not np.isfinite(rr):
         return NewtonResult(False, x, 0, residuals, increments, "non-finite residual")
     if rr <= options.floor:
-        return NewtonResult(True, x, 0, residuals, increments, lin=lin)
+        return _validated(system, NewtonResult(True, x, 0, residuals, increments, lin=lin))
     for it in range(1, options.max_iter + 1):
-        with warnings.catch_warnings():
-            warnings.simplefilter("error", spla.MatrixRankWarning)
-            try:
-                dx = spla.spsolve(lin.matrix.tocsc(), -lin.residual)
-            except (spla.MatrixRankWarning, RuntimeError) as err:
-                return NewtonResult(False, x, it, residuals, increments, f"singular tangent: {err}")
-        dx = np.atleast_1d(dx)
+        try:
+            dx = linear_solve(lin.matrix, -lin.residual)
+        except (spla.MatrixRankWarning, RuntimeError) as err:
+            return NewtonResult(False, x, it, residuals, increments, f"singular tangent: {err}")
         if not np.all(np.isfinite(dx)):
             return NewtonResult(False, x, it, residuals, increments, "non-finite Newton increment")
         x = x + dx
@@ -142,16 +165,27 @@ def newton(system: NonlinearSystem, x0: np.ndarray, load: float, options: Newton
         if not np.isfinite(rr):
             return NewtonResult(False, x, it, residuals, increments, "non-finite residual")
         if (rr <= options.rtol and increments[-1] <= options.utol) or rr <= options.floor:
-            return NewtonResult(True, x, it, residuals, increments, lin=lin)
+            return _validated(system, NewtonResult(True, x, it, residuals, increments, lin=lin))
         if rr > options.divergence * max(residuals[0], options.floor):
             return NewtonResult(False, x, it, residuals, increments, "diverging residual")
     return NewtonResult(False, x, options.max_iter, residuals, increments,
                         f"no convergence in {options.max_iter} iterations")
 
 
+def _validated(system, res: NewtonResult) -> NewtonResult:
+    """A converged state the system refuses (``converged_state_error()`` returns a reason) is a failure."""
+    check = getattr(system, "converged_state_error", None)
+    reason = check() if check is not None else None
+    if reason:
+        res.converged = False
+        res.reason = f"converged state refused: {reason}"
+    return res
+
+
 def solve_path(system: NonlinearSystem, loads, options: NewtonOptions | None = None,
                x0: np.ndarray | None = None, label: str = "",
-               on_step: Callable[[int, np.ndarray, StepRecord], None] | None = None) -> list[StepRecord]:
+               on_step: Callable[[int, np.ndarray, StepRecord], None] | None = None,
+               resume_from: int | None = None) -> list[StepRecord]:
     """Follow the loading path ``loads`` (step 0 first); return one record per step.
 
     Step 0 is solved at ``loads[0]`` from ``x0`` (zeros by default) without
@@ -159,6 +193,11 @@ def solve_path(system: NonlinearSystem, loads, options: NewtonOptions | None = N
     back on failure. ``on_step(step, x, record)`` is called after every
     accepted step (output, checkpoints), while the system still holds the
     converged state.
+
+    Resuming from a checkpoint of step k (issue 5): restore the system's state
+    (material states), then ``solve_path(system, loads, x0=x_k, resume_from=k)``
+    solves steps k+1, ... exactly as the uninterrupted run would (same start
+    state, same increments) and returns their records only.
 
     Raises
     ------
@@ -171,7 +210,11 @@ def solve_path(system: NonlinearSystem, loads, options: NewtonOptions | None = N
         raise ValueError("loads must be a non-empty 1-D sequence")
     x = np.zeros(system.n_unknowns) if x0 is None else np.asarray(x0, dtype=np.float64).copy()
     records: list[StepRecord] = []
-    for k, target in enumerate(loads):
+    if resume_from is not None and not (0 <= resume_from < loads.size):
+        raise ValueError(f"resume_from must lie in [0, {loads.size - 1}], got {resume_from}")
+    first = 0 if resume_from is None else resume_from + 1
+    for k in range(first, loads.size):
+        target = loads[k]
         t_start = time.perf_counter()
         rec = StepRecord(step=k, load=float(target))
         if k == 0:

@@ -21,6 +21,11 @@ step) and a *trial* state (the last ``evaluate``): ``evaluate`` warm-starts
 from the trial state ("sticky" branch, FACTS.md), ``accept`` copies trial →
 accepted, ``reject`` copies accepted → trial.
 
+Optional: a material may define ``converged_state_error() -> str | None``;
+after a Newton solve has converged the problem asks it, and a returned reason
+(e.g. "RVE 12 at a saddle point") makes the solve count as failed (reject,
+cut back), so such a state is never accepted.
+
 Units: stresses and tangents in kPa; F dimensionless.
 """
 
