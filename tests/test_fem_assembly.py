@@ -179,3 +179,37 @@ def test_extension_point_multipliers_reproduce_elimination():
     np.testing.assert_allclose(u_mult, u_full, atol=1e-11)
     reaction = full.last_f_int[3 * fn["x1"]]
     np.testing.assert_allclose(x_mult[mult.n_free:], -reaction, atol=1e-10 * np.abs(reaction).max())
+
+
+class DeadLoad:
+    """Test-only 0-unknown constraint: a constant nodal force (as the Eq. 5 correction body force would be)."""
+
+    n_unknowns = 0
+
+    def __init__(self, force):
+        self.force = force
+
+    def linearize(self, kin, q, tangent):
+        return ConstraintLinearization(force=-self.force, residual=np.zeros(0), residual_scale=1.0)
+
+    def accept(self):
+        pass
+
+    def reject(self):
+        pass
+
+
+def test_zero_unknown_constraint_adds_a_dead_load():
+    # Hooke, everything fixed except node forces: K_ff u_f = f_ext on the free dofs (linear theory)
+    m = box_mesh((2, 2, 2), distortion=0.1, seed=8)
+    bcs = paper_bcs(m, False)
+    f_ext = np.zeros(3 * m.n_nodes)
+    f_ext[3 * m.face_nodes["y1"] + 1] = 0.01  # pull the y1 face
+    plain = MechanicalProblem(m.nodes, m.hexes, [Section(Hooke(G, NU), np.arange(m.n_elements))], bcs)
+    loaded = MechanicalProblem(m.nodes, m.hexes, [Section(Hooke(G, NU), np.arange(m.n_elements))], bcs,
+                               constraints=[DeadLoad(f_ext)])
+    assert loaded.n_unknowns == plain.n_unknowns
+    xs = []
+    solve_path(loaded, [0.0], on_step=lambda k, x, rec: xs.append(x))
+    K = plain.linearize(np.zeros(plain.n_unknowns), 0.0).matrix.toarray()
+    np.testing.assert_allclose(xs[0], np.linalg.solve(K, f_ext[plain.free_dofs]), rtol=1e-10, atol=1e-14)

@@ -299,22 +299,25 @@ class MechanicalProblem:
                 cl = c.linearize(kin, q_all[off:off + m], tangent)
                 off += m
                 f_int += cl.force
-                rows_q.append(np.asarray(cl.residual, dtype=np.float64))
-                res_scale.append((np.asarray(cl.residual), float(cl.residual_scale)))
+                rows_q.append(np.asarray(cl.residual, dtype=np.float64).reshape(m))
+                if m > 0:
+                    res_scale.append((np.asarray(cl.residual), float(cl.residual_scale)))
                 if tangent:
                     fd = self.free_dofs
                     if cl.K_uu is not None:
                         kuu = sp.csr_matrix(cl.K_uu)[fd][:, fd]
                         K_add = kuu if K_add is None else K_add + kuu
-                    K_fq_cols.append(sp.csr_matrix(cl.K_uq)[fd])
-                    K_qf_rows.append(sp.csr_matrix(cl.K_qu)[:, fd])
-                    K_qq_blocks.append(sp.csr_matrix(cl.K_qq))
+                    if m > 0:
+                        K_fq_cols.append(sp.csr_matrix(cl.K_uq)[fd])
+                        K_qf_rows.append(sp.csr_matrix(cl.K_qu)[:, fd])
+                        K_qq_blocks.append(sp.csr_matrix(cl.K_qq))
             r = np.concatenate([f_int[self.free_dofs]] + rows_q)
             if tangent:
                 if K_add is not None:
-                    K = K + K_add
-                K = sp.bmat([[K, sp.hstack(K_fq_cols)],
-                             [sp.vstack(K_qf_rows), sp.block_diag(K_qq_blocks)]], format="csr")
+                    K = (K + K_add).tocsr()
+                if self.n_extra > 0:  # constraints with 0 unknowns (a body force) only add to K_ff
+                    K = sp.bmat([[K, sp.hstack(K_fq_cols)],
+                                 [sp.vstack(K_qf_rows), sp.block_diag(K_qq_blocks)]], format="csr")
         else:
             r = f_int[self.free_dofs].copy()
         force_scale = float(np.max(np.abs(f_int))) if f_int.size else 0.0

@@ -8,7 +8,8 @@ dimensions
     ``i``, ``j`` (3: tensor/vector components 1, 2, 3).
 per step
     ``applied_stretch``, ``engineering_strain``, ``composite_stress_11`` [kPa],
-    ``reaction_force_1``, ``x1_face_area``, ``lateral_strain_22``/``_33``,
+    ``reaction_force_1``, ``x1_face_area`` (these two: meshed runs only),
+    ``lateral_strain_22``/``_33``,
     ``poisson_ratio_12``/``_13``, ``composite_poisson_ratio`` (NaN at step 0:
     undefined at zero strain), ``newton_iterations``, ``cutbacks``,
     ``n_substeps``, ``step_time_s``.
