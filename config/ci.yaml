@@ -1,4 +1,6 @@
 # The reduced study: the same DAG as config/config.yaml, small enough for CI.
+# Outputs apart from the full study's, which a CI run must never overwrite.
+results_dir: results/ci
 seeds: [1, 2]
 loading:
   final_stretch: 1.10

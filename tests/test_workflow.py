@@ -38,7 +38,7 @@ def ci_workdir(tmp_path_factory):
 @pytest.mark.workflow
 def test_reduced_workflow_produces_every_output(ci_workdir):
     cfg = load_config(REPO / "config" / "ci.yaml")
-    results = ci_workdir / "results"
+    results = ci_workdir / cfg["results_dir"]
     for mesh in cfg["meshes"]:
         assert (results / "meshes" / f"{mesh}.msh").stat().st_size > 0
         assert (results / "meshes" / f"{mesh}.vtu").stat().st_size > 0

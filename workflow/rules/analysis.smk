@@ -8,7 +8,7 @@ rule aggregate:
         config=CONFIG_JSON,
         results=lambda w, output: str(Path(output[0]).parent),
     log:
-        "logs/aggregate.log",
+        f"{RESULTS}/logs/aggregate.log",
     threads: 1
     resources:
         mem_mb=lambda w: 2000,
@@ -32,7 +32,7 @@ rule statistics:
     params:
         out_dir=lambda w, output: str(Path(output.summary).parent),
     log:
-        "logs/statistics.log",
+        f"{RESULTS}/logs/statistics.log",
     threads: 1
     resources:
         mem_mb=lambda w: 1000,
@@ -55,7 +55,7 @@ rule figures:
         names=" ".join(FIGURES),
         out_dir=lambda w, output: str(Path(output.png[0]).parent),
     log:
-        "logs/figures.log",
+        f"{RESULTS}/logs/figures.log",
     threads: 1
     resources:
         mem_mb=lambda w: 2000,
@@ -73,7 +73,7 @@ rule claims:
     output:
         report(f"{RESULTS}/claims.md", caption="../report/claims.rst", category="Claims"),
     log:
-        "logs/claims.log",
+        f"{RESULTS}/logs/claims.log",
     threads: 1
     resources:
         mem_mb=lambda w: 1000,

@@ -11,7 +11,7 @@ from netfem.study.cases import case_seeds, case_spec, mesh_spec, meshes_needed, 
 # Rules call the `netfem` of the interpreter that runs Snakemake (the venv's).
 os.environ["PATH"] = os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", "")
 
-RESULTS = "results"
+RESULTS = config["results_dir"]
 CASES = requested_cases(config)
 # The validated configuration as one shell word, for rules that need all of it.
 CONFIG_JSON = shlex.quote(json.dumps(config, sort_keys=True))

@@ -4,10 +4,14 @@ rule mesh:
         msh=f"{RESULTS}/meshes/{{mesh}}.msh",
         vtu=f"{RESULTS}/meshes/{{mesh}}.vtu",
     params:
-        spec=lambda w: mesh_spec(config, w.mesh),
+        # plain numbers, so that Snakemake records them and reruns on a change
+        fraction=lambda w: mesh_spec(config, w.mesh).cell_fraction,
+        n=lambda w: mesh_spec(config, w.mesh).n,
+        m=lambda w: mesh_spec(config, w.mesh).m,
+        k=lambda w: mesh_spec(config, w.mesh).k,
         out_dir=lambda w, output: str(Path(output.msh).parent),
     log:
-        "logs/mesh/{mesh}.log",
+        f"{RESULTS}/logs/mesh/{{mesh}}.log",
     threads: 1
     resources:
         mem_mb=lambda w: 500 + mesh_elements(w.mesh) // 10,
@@ -15,6 +19,6 @@ rule mesh:
     conda:
         "../envs/netfem.yaml"
     shell:
-        "netfem mesh --name {wildcards.mesh} --cell-fraction {params.spec.cell_fraction}"
-        " --n {params.spec.n} --m {params.spec.m} --k {params.spec.k}"
+        "netfem mesh --name {wildcards.mesh} --cell-fraction {params.fraction}"
+        " --n {params.n} --m {params.m} --k {params.k}"
         " --out-dir {params.out_dir} > {log} 2>&1"

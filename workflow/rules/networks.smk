@@ -6,7 +6,7 @@ rule network_pool:
         size=config["network"]["pool_size"],
         density=config["network"]["seed_density"],
     log:
-        "logs/network_pool/pool-{seed}.log",
+        f"{RESULTS}/logs/network_pool/pool-{{seed}}.log",
     threads: 1
     resources:
         mem_mb=lambda w: 500 + config["network"]["pool_size"],
@@ -27,7 +27,7 @@ rule pool_stats:
                    category="Networks"),
         json=f"{RESULTS}/figures/network_pools.json",
     log:
-        "logs/pool_stats.log",
+        f"{RESULTS}/logs/pool_stats.log",
     threads: 1
     resources:
         mem_mb=lambda w: 1000,

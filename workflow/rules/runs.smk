@@ -9,7 +9,7 @@ rule run_case:
         spec=lambda w: shlex.quote(case_spec(config, w.case).to_json()),
         options=run_options,
     log:
-        "logs/run_case/{case}/seed-{seed}.log",
+        f"{RESULTS}/logs/run_case/{{case}}/seed-{{seed}}.log",
     threads: lambda w: case_spec(config, w.case).threads if case_spec(config, w.case).is_network else 1
     resources:
         mem_mb=lambda w: 1000,

@@ -7,6 +7,11 @@ type: object
 additionalProperties: false
 required: [seeds, cases, meshes]
 properties:
+  results_dir:
+    description: Directory of every output (a reduced study keeps its own, so it never overwrites the full one).
+    type: string
+    minLength: 1
+    default: results
   seeds:
     description: Pool seeds; each network case runs once per seed, continuum cases on the first.
     type: array
