@@ -26,8 +26,8 @@ rule statistics:
         f"{RESULTS}/study.nc",
     output:
         summary=report(f"{RESULTS}/statistics/summary.csv", caption="../report/summary.rst",
-                       category="Statistics"),
-        tests=report(f"{RESULTS}/statistics/tests.csv", caption="../report/tests.rst", category="Statistics"),
+                       category="Tables"),
+        tests=report(f"{RESULTS}/statistics/tests.csv", caption="../report/tests.rst", category="Tables"),
         markdown=f"{RESULTS}/statistics/statistics.md",
     params:
         out_dir=lambda w, output: str(Path(output.summary).parent),
