@@ -59,6 +59,9 @@ _BAD_GEOMETRY = 2
 
 _MU_MIN = 1e-8  # first nonzero damping, relative to the mean |diag K|
 _MU_DROP = 1e-4  # μ = 0 once |g| <= _MU_DROP * max|F| (near convergence)
+_MU_DECAY = 0.125  # μ ← μ/8 per iteration (tried first)
+_MU_BACKTRACK = 4.0  # μ ← 4μ after a step cut below 1/4 ...
+_MU_BT_MIN = 1e-8  # ... and at least this
 _NO_SEARCH = 1e-6  # full Newton steps without line search once |g| <= _NO_SEARCH * max|F| and μ = 0
 _ARMIJO = 1e-4
 _ROUNDOFF = 1e-13  # Armijo slack, relative to Σ_f |ΔW_f|
@@ -103,6 +106,33 @@ def _max_abs(a, n):
 
 
 @numba.njit(cache=True)
+def _neg_geometric_bound(fib_end, L0, x, xb, B, work):
+    """max over interior crosslinks of 2 Σ_f max(-F_f / l_f, 0): a Gershgorin bound on the
+    norm of the negative (compressed-fiber) part of K_ii. ``work`` is (n, ≥1) scratch."""
+    n = work.shape[0]
+    for i in range(n):
+        work[i, 0] = 0.0
+    for f in range(fib_end.shape[0]):
+        ea = fib_end[f, 0]
+        eb = fib_end[f, 1]
+        d0 = (x[eb, 0] if eb >= 0 else xb[-1 - eb, 0]) - (x[ea, 0] if ea >= 0 else xb[-1 - ea, 0])
+        d1 = (x[eb, 1] if eb >= 0 else xb[-1 - eb, 1]) - (x[ea, 1] if ea >= 0 else xb[-1 - ea, 1])
+        d2 = (x[eb, 2] if eb >= 0 else xb[-1 - eb, 2]) - (x[ea, 2] if ea >= 0 else xb[-1 - ea, 2])
+        l = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        k2 = fiber_force(l / L0[f], B) / l
+        if k2 < 0.0:
+            if ea >= 0:
+                work[ea, 0] -= k2
+            if eb >= 0:
+                work[eb, 0] -= k2
+    m = 0.0
+    for i in range(n):
+        if work[i, 0] > m:
+            m = work[i, 0]
+    return 2.0 * m
+
+
+@numba.njit(cache=True)
 def _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x, xb, fpar, budget,
             g, rb, Kx, Lx, D, pos, dx, cnt, out):
     """Damped Newton with energy line search for the interior positions ``x`` (in place).
@@ -119,6 +149,7 @@ def _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x, xb, 
     g_n = g[:n]
     d_n = dx[:n]
     mu = 0.0
+    mu_ref = 0.0
     nfact0 = cnt[C_FACT]
     while True:
         fmax = assemble(fib_end, L0, fib_blk, x, xb, B, g_n, rb, Kx, True)
@@ -137,7 +168,7 @@ def _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x, xb, 
         if rnorm <= _MU_DROP * fmax:
             mu_try = 0.0
         else:
-            mu_try = mu * 0.125
+            mu_try = mu * _MU_DECAY
             if mu_try < _MU_MIN:
                 mu_try = 0.0
         while True:
@@ -148,8 +179,19 @@ def _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x, xb, 
                 break
             if cnt[C_FACT] - nfact0 >= budget:
                 return _NOT_CONVERGED
-            mu_try = _MU_MIN if mu_try == 0.0 else mu_try * 8.0
+            if mu_try == 0.0:
+                # Restart the search near the last damping that worked, or, with no history,
+                # 1/64 of a bound that is certain to work: K + μ_G I is positive definite for
+                # μ_G ≥ ‖negative geometric part‖ (Gershgorin on Σ_f min(F/l, 0)(I - t⊗t)).
+                if mu_ref > 0.0:
+                    mu_try = max(mu_ref * 0.125, _MU_MIN)
+                else:
+                    mu_try = max(_neg_geometric_bound(fib_end, L0, x, xb, B, D) / s / 64.0, _MU_MIN)
+            else:
+                mu_try *= 8.0
         mu = mu_try
+        if mu > 0.0:
+            mu_ref = mu
         for i in range(n):
             for c in range(3):
                 d_n[i, c, 0] = -g_n[i, c]
@@ -211,7 +253,7 @@ def _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x, xb, 
                 mu = max(mu * 8.0, _MU_MIN)
                 continue
             if alpha < 0.25:
-                mu = max(mu * 4.0, _MU_MIN)
+                mu = max(mu * _MU_BACKTRACK, _MU_BT_MIN)
         for i in range(n):
             for c in range(3):
                 x[i, c] += alpha * dxv[i, c]
