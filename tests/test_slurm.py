@@ -228,9 +228,14 @@ def test_every_job_went_through_sbatch(studies):
 
 
 def _describe_difference(a: Path, b: Path) -> str:
-    """For a failure message: which variables/attributes of two netCDF files differ."""
+    """For a failure message: what differs between two versions of an output."""
+    if a.suffix == ".pdf":
+        def undated(p):
+            return re.sub(rb"/CreationDate \(D:[^)]*\)", b"", p.read_bytes())
+        if undated(a) == undated(b):
+            return "only the PDF /CreationDate (matplotlib: savefig(metadata={'CreationDate': None}))"
     if a.suffix != ".nc":
-        return ""
+        return "bytes differ"
     import xarray as xr
 
     with xr.open_dataset(a) as da, xr.open_dataset(b) as db:
@@ -244,12 +249,24 @@ def _describe_difference(a: Path, b: Path) -> str:
     return "; ".join(notes) or "decoded contents identical (container bytes differ)"
 
 
+def _outputs(work: Path) -> list:
+    """Every output file of the DAG (not the rules' log files), from `snakemake --summary`."""
+    proc = subprocess.run([str(SNAKEMAKE), "--summary", *CONFIG], cwd=work, capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    rows = [line.split("\t") for line in proc.stdout.splitlines()[1:] if line.strip()]
+    assert rows, "the DAG has no outputs"
+    return sorted(row[0] for row in rows)
+
+
 @pytest.mark.workflow
 @pytest.mark.slow
 def test_slurm_results_equal_local_bit_for_bit(studies):
-    local, slurm = studies["local"] / "results", studies["slurm"] / "results"
-    files = sorted(p.relative_to(local) for p in local.rglob("*") if p.is_file())
-    assert files, "the local run wrote no results"
-    assert files == sorted(p.relative_to(slurm) for p in slurm.rglob("*") if p.is_file())
+    """Byte equality of every output; logs are excluded (they hold wall times)."""
+    local, slurm = studies["local"], studies["slurm"]
+    files = _outputs(local)
+    assert files == _outputs(slurm)
+    for f in files:
+        assert (local / f).is_file() and (slurm / f).is_file(), f"{f} missing"
     differ = [f for f in files if (local / f).read_bytes() != (slurm / f).read_bytes()]
     assert not differ, "\n".join(f"{f}: {_describe_difference(local / f, slurm / f)}" for f in differ)
