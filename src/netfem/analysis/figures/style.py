@@ -39,7 +39,9 @@ def save_figure(fig, stem: str | Path) -> list[Path]:
         for ext in ("png", "pdf"):
             target = stem.with_suffix(f".{ext}")
             with atomic_path(target) as tmp:
-                fig.savefig(tmp, format=ext)
+                # no creation date in the PDF: same inputs, byte-identical files
+                meta = {"CreationDate": None} if ext == "pdf" else {}
+                fig.savefig(tmp, format=ext, metadata=meta)
             paths.append(target)
     plt.close(fig)
     return paths
