@@ -53,6 +53,28 @@ def test_reduced_workflow_produces_every_output(ci_workdir):
                 n = cfg["loading"]["n_steps"]
                 assert run.sizes["step"] == n + 1
                 assert float(run["applied_stretch"][-1]) == pytest.approx(cfg["loading"]["final_stretch"])
+    # the study dataset: one entry per case and seed, units on the curves
+    with xr.open_dataset(results / "study.nc") as study:
+        assert list(study["case"].values) == cases
+        assert list(study["seed"].values) == cfg["seeds"]
+        assert study.sizes["step"] == cfg["loading"]["n_steps"] + 1
+        assert study["composite_stress_11"].attrs["units"] == "kPa"
+        for coord in ("matrix", "cell_model", "cell_fraction", "stiffness_ratio", "cell_pressure"):
+            assert coord in study.coords
+    # every figure the study supports, as PNG and PDF, not empty
+    figures = sorted((results / "figures").glob("*.png"))
+    assert figures
+    for png in figures:
+        assert png.stat().st_size > 10_000
+        if png.stem != "network_pools":
+            assert png.with_suffix(".pdf").stat().st_size > 1_000
+    # the claims file lists every claim of netfem.analysis.claims with a verdict
+    from netfem.analysis.claims import CLAIMS
+
+    text = (results / "claims.md").read_text()
+    rows = [line for line in text.splitlines() if line.startswith("| 3.") or line.startswith("| 4")]
+    assert len(rows) == len(CLAIMS)
+    assert all(any(v in row for v in ("**reproduced**", "**not reproduced**", "**not run**")) for row in rows)
     # nothing half-written: no temporary files left behind by the atomic writers
     assert not [p for p in results.rglob(".*") if p.is_file()]
 
@@ -67,3 +89,17 @@ def test_rerun_is_a_no_op(ci_workdir):
     )
     assert proc.returncode == 0
     assert "Nothing to be done" in proc.stdout + proc.stderr
+
+
+@pytest.mark.workflow
+def test_report_collects_figures_and_tables(ci_workdir):
+    """`snakemake --report` builds one self-contained HTML file from the captions in workflow/report."""
+    snakemake = Path(sys.executable).with_name("snakemake")
+    proc = subprocess.run(
+        [str(snakemake), "--configfile", "config/ci.yaml", "--report", "report.html"],
+        cwd=ci_workdir, capture_output=True, text=True, timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    html = (ci_workdir / "report.html").read_text(errors="replace")
+    for name in ("fig3_stress_strain.png", "tests.csv", "claims.md", "network_pools.png"):
+        assert name in html
