@@ -345,6 +345,10 @@ def test_surface_outputs_and_accept_reject():
     cp.reject()
     cp.accept()
     assert cp.pressure() == 0.3
+    cp.restore(0.5)  # resume from a checkpoint
+    assert cp.pressure() == 0.5
+    with pytest.raises(ValueError, match="cannot restore"):
+        CellPressure(m, mode="none").restore(0.5)
 
 
 def test_bad_inputs_are_refused_with_a_clear_message():

@@ -35,6 +35,8 @@ Modes (one code path for every cell of issue 5)
     incompressible one plus a diagonal entry (K_c → ∞ is the incompressible
     system itself). At convergence p = -K_c (V/V0 - 1) to solver tolerance.
 ``none``
+    (compressible cell, or a rigid cell whose nodes are all prescribed: there an
+    incompressibility row would be empty and the system singular)
     p ≡ 0, no unknown, no force, no tangent: the problem is bit for bit the one
     without the constraint (compressible cell), while ``cell_volume`` etc. still
     serve the outputs.
@@ -299,6 +301,14 @@ class CellPressure:
 
     def reject(self) -> None:
         self._trial_p = self._accepted_p
+
+    def restore(self, p: float) -> None:
+        """Set the accepted (and trial) pressure, e.g. when resuming from a checkpoint whose
+        unknown vector holds p (``pressure(q=...)`` of that vector)."""
+        p = float(p)
+        if not np.isfinite(p) or (self.mode == "none" and p != 0.0):
+            raise ValueError(f"cannot restore pressure {p} in mode {self.mode!r}")
+        self._trial_p = self._accepted_p = p
 
     # -- outputs
     def unknowns(self, problem, x: np.ndarray) -> np.ndarray:
