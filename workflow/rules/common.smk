@@ -49,6 +49,41 @@ def mesh_elements(name):
     return m.n**3 + 3 * m.n**2 * m.m + 3 * m.n**2 * m.k
 
 
+def run_cost(case):
+    """(Gauss points that hold an RVE, fibers per RVE, load steps) of a case: what its cost scales with."""
+    spec = case_spec(config, case)
+    if spec.mesh is None:
+        return 0, 0, spec.n_steps
+    n_elem = mesh_elements(spec.mesh)
+    if not spec.is_network:
+        return 8 * n_elem, 0, spec.n_steps
+    cell = mesh_spec(config, spec.mesh)
+    n_cell = cell.n**3 + 3 * cell.n**2 * cell.m
+    n_rve = 8 * (n_elem - (n_cell if spec.cell == "rigid" else 0))
+    # ~350 fibers at the default seed density of 21 per unit volume (netfem.network)
+    fibers = 350.0 * config["network"]["seed_density"] / 21.0
+    return n_rve, fibers, spec.n_steps
+
+
+def run_mem_mb(w):
+    """Peak memory: ~400 MB of interpreter, numba and solver; per RVE two states (accepted,
+    trial) of interior positions and dx/dF, ~100 kB at 350 fibers; continuum ~20 kB per Gauss point."""
+    n_gp, fibers, _ = run_cost(w.case)
+    per_gp_kb = 100.0 * fibers / 350.0 if fibers else 20.0
+    return int(400 + n_gp * per_gp_kb / 1024)
+
+
+def run_runtime_min(w):
+    """Wall-time limit (minutes): ~1 ms per RVE solve + tangent at 350 fibers, ~6 macroscopic
+    iterations per step, a factor 3 of headroom; continuum runs take seconds."""
+    n_gp, fibers, steps = run_cost(w.case)
+    if not fibers:
+        return 5 + n_gp // 5000
+    threads = case_spec(config, w.case).threads
+    seconds = n_gp * steps * 6 * 1e-3 * (fibers / 350.0) / threads
+    return int(10 + 3 * seconds / 60)
+
+
 def run_inputs(w):
     spec = case_spec(config, w.case)
     inputs = {}

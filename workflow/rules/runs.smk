@@ -12,8 +12,8 @@ rule run_case:
         f"{RESULTS}/logs/run_case/{{case}}/seed-{{seed}}.log",
     threads: lambda w: case_spec(config, w.case).threads if case_spec(config, w.case).is_network else 1
     resources:
-        mem_mb=lambda w: 1000,
-        runtime=lambda w: 30,
+        mem_mb=run_mem_mb,
+        runtime=run_runtime_min,
     conda:
         "../envs/netfem.yaml"
     shell:
