@@ -51,6 +51,9 @@ class RVEBatchResult:
         -1: not checked, tangent=False).
     min_pivot : (n,) float64
         Smallest pivot / mean |diag K_ii| (NaN if not checked).
+    energy : (n,) float64
+        Stored energy W = Σ_f L0 ∫_1^λ F dλ' of the returned state, dimensionless (units of
+        A × RVE edge = per unit reference volume, so ∂W/∂F = P = J σ F⁻ᵀ at equilibrium).
     stress_scale_kPa : (n,) float64
         A / L² of each RVE's network: sigma * stress_scale_kPa[:, None, None] is in kPa.
     network_ids : (n,) int64
@@ -68,6 +71,7 @@ class RVEBatchResult:
     status: np.ndarray
     n_negative_pivots: np.ndarray
     min_pivot: np.ndarray
+    energy: np.ndarray
     stress_scale_kPa: np.ndarray
     network_ids: np.ndarray
     F: np.ndarray
@@ -128,7 +132,7 @@ def _solve_batch_kernel(int_off, bnd_off, fib_off, blk_off, row_off, ptr_off, X_
         Fw = np.empty((5, 3, 3))
         cnt = np.zeros(4, dtype=np.int64)
         out = np.zeros(2)
-        info = np.zeros(4)
+        info = np.zeros(5)
         no_sens = np.empty((0, 3, 9))
         for r in range(t, n, nchunks):
             k = net_ids[r]
@@ -152,6 +156,7 @@ def _solve_batch_kernel(int_off, bnd_off, fib_off, blk_off, row_off, ptr_off, X_
                 st_has[r] = 1 if (store_sens and want_tangent) else 0
             for q in range(4):
                 icount[r, q] = cnt[q]
+            for q in range(5):
                 finfo[r, q] = info[q]
 
 
@@ -215,7 +220,7 @@ def solve_rve_batch(prepared: PreparedNetworks, network_ids, F, state: RVEBatchS
     sigma = np.zeros((n, 3, 3))
     dsig = np.full((n, 3, 3, 3, 3), np.nan)
     icount = np.zeros((n, 4), dtype=np.int64)
-    finfo = np.zeros((n, 4))
+    finfo = np.zeros((n, 5))
     if n:
         max_int = int(prepared.n_interior.max())
         max_bnd = int(prepared.n_boundary.max())
@@ -233,7 +238,7 @@ def solve_rve_batch(prepared: PreparedNetworks, network_ids, F, state: RVEBatchS
         sigma=sigma, dsigma_dF=dsig, iterations=icount[:, 0].copy(), factorizations=icount[:, 1].copy(),
         substeps=icount[:, 2].copy(), escapes=icount[:, 3].copy(), residual=finfo[:, 0].copy(),
         status=finfo[:, 3].astype(np.int64), n_negative_pivots=finfo[:, 1].astype(np.int64),
-        min_pivot=finfo[:, 2].copy(), stress_scale_kPa=prepared.stress_scale_kPa(params)[ids],
+        min_pivot=finfo[:, 2].copy(), energy=finfo[:, 4].copy(), stress_scale_kPa=prepared.stress_scale_kPa(params)[ids],
         network_ids=ids, F=F.copy(),
     )
     if raise_on_failure:

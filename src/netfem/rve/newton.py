@@ -42,7 +42,7 @@ import numba
 import numpy as np
 
 from netfem.rve.assembly import assemble, line_energy
-from netfem.rve.fiber import fiber_force, fiber_force_dlam
+from netfem.rve.fiber import fiber_energy_change, fiber_force, fiber_force_dlam
 from netfem.rve.ldl import ldl_backsolve_unit, ldl_factor, ldl_solve
 from netfem.rve.params import (I_BUDGET, I_ESCAPES, I_PREDICT, I_RESCUE, I_SUB1, I_SUB2, P_ATOL, P_B,
                                P_LOOSE, P_MAXSTEP, P_RTOL, P_SHIFT)
@@ -257,6 +257,21 @@ def _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x, xb, 
         for i in range(n):
             for c in range(3):
                 x[i, c] += alpha * dxv[i, c]
+
+
+@numba.njit(cache=True)
+def _energy(fib_end, L0, x, xb, B):
+    """Stored energy W = Σ_f L0 ∫_1^λ F dλ' (units of A × RVE length; per unit reference volume)."""
+    W = 0.0
+    for f in range(fib_end.shape[0]):
+        ea = fib_end[f, 0]
+        eb = fib_end[f, 1]
+        d0 = (x[eb, 0] if eb >= 0 else xb[-1 - eb, 0]) - (x[ea, 0] if ea >= 0 else xb[-1 - ea, 0])
+        d1 = (x[eb, 1] if eb >= 0 else xb[-1 - eb, 1]) - (x[ea, 1] if ea >= 0 else xb[-1 - ea, 1])
+        d2 = (x[eb, 2] if eb >= 0 else xb[-1 - eb, 2]) - (x[ea, 2] if ea >= 0 else xb[-1 - ea, 2])
+        lam = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) / L0[f]
+        W += fiber_energy_change(L0[f], 1.0, lam - 1.0, B)
+    return W
 
 
 @numba.njit(cache=True)
@@ -587,7 +602,8 @@ def solve_one(n, net, x, Fstate, sens, has_sens, F1, fpar, ipar, want_tangent, w
               sigma, dsig, info):
     """Solve one RVE from its state (x at Fstate) to F1; update the state on success.
 
-    ``info`` (float64, 4): relative residual, n_negative_pivots, min_pivot (relative), status.
+    ``info`` (float64, 5): relative residual, n_negative_pivots, min_pivot (relative), status,
+    stored energy W.
     """
     for k in range(cnt.shape[0]):
         cnt[k] = 0
@@ -622,6 +638,7 @@ def solve_one(n, net, x, Fstate, sens, has_sens, F1, fpar, ipar, want_tangent, w
         info[1] = -1.0
         info[2] = np.nan
         info[3] = FAILED
+        info[4] = np.nan
         return FAILED
     nneg, minpiv, J = _tangent(n, net, x, F1, fpar, want_tangent, ws, sens, sigma, dsig)
     if want_tangent:
@@ -641,4 +658,5 @@ def solve_one(n, net, x, Fstate, sens, has_sens, F1, fpar, ipar, want_tangent, w
     info[1] = nneg
     info[2] = minpiv
     info[3] = status
+    info[4] = _energy(net[1], net[2], x, ws[2], fpar[P_B])
     return status

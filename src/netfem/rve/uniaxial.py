@@ -1,14 +1,18 @@
 """Uniaxial stress of single RVEs: stretch F11 imposed, F22 and F33 such that σ22 = σ33 = 0.
 
-F = diag(λ, F22, F33); the lateral stretches are found by a damped Newton
-method on r = (σ22, σ33) with the 2×2 block of the condensed tangent,
-J = ∂(σ22, σ33)/∂(F22, F33). At small strain that block is nearly singular
-(the network has almost no lateral stiffness before tension builds up;
-FACTS.md measured det ~1e-5), where plain Newton fails, so:
+F = diag(λ, F22, F33). At equilibrium the RVE's stored energy W (per unit
+reference volume) has ∂W/∂F = P = J σ F⁻ᵀ, so σ22 = σ33 = 0 is a stationary
+point of W(F22, F33) at fixed λ: the lateral stretches are found by a damped
+(modified) Newton *minimization* of W with the gradient (P22, P33) and its 2×2
+Jacobian from the condensed tangent. At small strain that Jacobian is nearly
+singular and the response has kinks (fibers switch between slack and taut;
+FACTS.md measured det ~1e-5), where plain Newton on (σ22, σ33) fails or cycles, so:
 
-* the step solves (J + μ ‖J‖ I) Δ = -r with μ adapted per RVE (÷4 after an
-  accepted step, ×4 after a rejected one), and is capped at ``max_lateral_step``;
-* a step is accepted only if it lowers |r|; a rejected step rolls that RVE's
+* the step solves (H + shift I) Δ = -∇W with H shifted to positive definite
+  plus a damping μ |H| adapted per RVE (÷4 after an accepted step, ×4 after a
+  rejected one), and is capped at ``max_lateral_step``;
+* a step is accepted only if W decreases (Armijo; where the decrease drowns in
+  the round-off of W, if |∇W| decreases); a rejected step rolls that RVE's
   state back (equilibria depend on the path, so rejected trials leave no trace);
 * each load step starts from the first-order prediction of the lateral
   stretches from the tangent at the last converged state, clamped to an
@@ -144,13 +148,15 @@ def solve_uniaxial(prepared: PreparedNetworks, network_ids, stretch: float, step
             lres[s - 1] = rn / np.maximum(np.abs(res.sigma[:, 0, 0]), 1e-300)
             if done.all() or it == max_lateral_iterations:
                 break
-            T = res.dsigma_dF
-            J = np.stack([np.stack([T[:, 1, 1, 1, 1], T[:, 1, 1, 2, 2]], -1),
-                          np.stack([T[:, 2, 2, 1, 1], T[:, 2, 2, 2, 2]], -1)], -2)
-            scale = np.abs(J).max(axis=(1, 2))
-            step = np.linalg.solve(J + (mu * scale)[:, None, None] * np.eye(2), -r[..., None])[..., 0]
-            big = np.abs(step).max(axis=1)
-            step *= np.minimum(1.0, max_lateral_step / np.maximum(big, 1e-300))[:, None]
+            p, H = _lateral_gradient_hessian(res.F, res.sigma, res.dsigma_dF)
+            # Modified Newton on W(F22, F33): shift the 2x2 Hessian to positive definite, damp.
+            w, V = np.linalg.eigh(H)
+            big = np.maximum(np.abs(w[:, 1]), 1e-300)
+            shift = np.maximum(0.0, 1e-6 * big - w[:, 0]) + mu * big
+            Hs = H + shift[:, None, None] * np.eye(2)
+            step = -np.linalg.solve(Hs, p[..., None])[..., 0]
+            size = np.abs(step).max(axis=1)
+            step *= np.minimum(1.0, max_lateral_step / np.maximum(size, 1e-300))[:, None]
             step[done] = 0.0
             trial_backup.copy_from(state)
             lat_try = lat + step
@@ -158,15 +164,21 @@ def solve_uniaxial(prepared: PreparedNetworks, network_ids, stretch: float, step
             facts[s - 1] += res_try.factorizations
             rits[s - 1] += res_try.iterations
             _check(res_try, s, raise_on_failure)
-            rn_try = np.abs(np.stack([res_try.sigma[:, 1, 1], res_try.sigma[:, 2, 2]], -1)).max(axis=1)
-            accept = (rn_try < rn) & ~done & np.isfinite(rn_try)
+            p_try, _ = _lateral_gradient_hessian(res_try.F, res_try.sigma, None)
+            slope = np.einsum("ri,ri->r", p, step)
+            dW = res_try.energy - res.energy
+            # Energy decrease (Armijo), or, where energy differences drown in round-off of W,
+            # a smaller lateral force.
+            resolvable = np.abs(slope) > 1e-12 * np.abs(res.energy)
+            decrease = np.where(resolvable, dW <= 1e-4 * slope,
+                                np.abs(p_try).max(axis=1) < np.abs(p).max(axis=1))
+            accept = decrease & ~done & np.isfinite(res_try.energy)
             reject = ~accept & ~done
             lat_it[s - 1] += ~done
-            mu = np.where(accept, np.maximum(mu / 4.0, 1e-12), np.where(reject, mu * 4.0, mu))
+            mu = np.where(accept, np.maximum(mu / 4.0, 1e-12), np.where(reject, np.maximum(mu * 4.0, 1e-6), mu))
             lat = np.where(accept[:, None], lat_try, lat)
             # Rejected trials (and converged RVEs, re-solved at unchanged F) go back to their state.
-            keep_old = ~accept
-            state.copy_from(trial_backup, keep_old)
+            state.copy_from(trial_backup, ~accept)
             res = _merge(res, res_try, accept)
         if not done.all() and raise_on_failure:
             r = int(np.flatnonzero(~done)[0])
@@ -180,6 +192,23 @@ def solve_uniaxial(prepared: PreparedNetworks, network_ids, stretch: float, step
         stretch=lam_hist, F=np.array(Fh), sigma=np.array(sh), stress_scale_kPa=res.stress_scale_kPa,
         lateral_iterations=lat_it, factorizations=facts, rve_iterations=rits, lateral_residual=lres,
         rve_residual=res.residual, n_negative_pivots=res.n_negative_pivots, state=state)
+
+
+def _lateral_gradient_hessian(F, sigma, dsigma_dF):
+    """∂W/∂(F22, F33) = (P22, P33), P = J σ F⁻ᵀ, and its 2x2 Jacobian, for diagonal F."""
+    J = F[:, 0, 0] * F[:, 1, 1] * F[:, 2, 2]
+    d = np.stack([F[:, 1, 1], F[:, 2, 2]], -1)
+    sg = np.stack([sigma[:, 1, 1], sigma[:, 2, 2]], -1)
+    p = J[:, None] * sg / d
+    if dsigma_dF is None:
+        return p, None
+    T = dsigma_dF
+    dsg = np.stack([np.stack([T[:, 1, 1, 1, 1], T[:, 1, 1, 2, 2]], -1),
+                    np.stack([T[:, 2, 2, 1, 1], T[:, 2, 2, 2, 2]], -1)], -2)  # ∂σ_aa/∂F_bb
+    # ∂P_aa/∂F_bb = (J/F_bb σ_aa + J ∂σ_aa/∂F_bb)/F_aa - δ_ab J σ_aa / F_aa²
+    H = (J[:, None, None] / d[:, None, :] * sg[:, :, None] + J[:, None, None] * dsg) / d[:, :, None]
+    H -= np.eye(2)[None] * (J[:, None] * sg / d ** 2)[:, :, None]
+    return p, 0.5 * (H + np.swapaxes(H, 1, 2))
 
 
 def _check(res, step, raise_on_failure):
