@@ -22,3 +22,9 @@ cases:
   rigid_network_10: {matrix: network, cell: rigid, mesh: cell10}
   cell_equal_compressible: {matrix: network, cell: network, mesh: cell10, cell_pressure: none}
   cell_equal_incompressible: {matrix: network, cell: network, mesh: cell10, cell_pressure: incompressible}
+# A sweep beyond the paper (same machinery as for A, B, φ): the rigid linear
+# case over more cell fractions.
+sweeps:
+  fraction:
+    base: rigid_linear_10
+    vary: {cell_fraction: [0.05, 0.20]}

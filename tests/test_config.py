@@ -165,3 +165,40 @@ def test_snakemake_rejects_bad_config_before_any_job(tmp_path):
     assert proc.returncode != 0
     assert "loading.final_stretch" in proc.stdout + proc.stderr
     assert not (tmp_path / "results").exists()
+
+
+def test_sweep_expands_into_cases_and_meshes():
+    """A grid sweep gives the Cartesian product of its lists; zip gives them element-wise."""
+    cfg = paper_config()
+    cfg["sweeps"] = {
+        "stiff": {"base": "cell_equal_compressible", "vary": {"A_cell_nN": [100.0, 1000.0], "B": [1.0, 2.0, 4.0]}},
+        "frac": {"base": "rigid_linear_10", "mode": "zip", "vary": {"cell_fraction": [0.02, 0.2]}},
+    }
+    validate_config(cfg)
+    stiff = sorted(c for c in cfg["cases"] if c.startswith("stiff_"))
+    assert len(stiff) == 2 * 3
+    specs = [case_spec(cfg, c) for c in stiff]
+    assert {(s.A_cell_nN, s.B) for s in specs} == {(a, b) for a in (100.0, 1000.0) for b in (1.0, 2.0, 4.0)}
+    assert all(s.A_matrix_nN == 340.0 and s.sweep == "stiff" for s in specs)
+    frac = [case_spec(cfg, f"frac_{i:03d}") for i in range(2)]
+    assert [cfg["meshes"][s.mesh]["cell_fraction"] for s in frac] == [0.02, 0.2]
+    assert all(cfg["meshes"][s.mesh]["resolution"] == cfg["meshes"]["cell10"]["resolution"] for s in frac)
+    # idempotent: validating the expanded config (as the rules do with its JSON) changes nothing
+    again = copy.deepcopy(cfg)
+    validate_config(again)
+    assert again == cfg
+    assert "stiff_000" in requested_cases(cfg, runnable_only=False)
+
+
+@pytest.mark.parametrize("sweep,key", [
+    ({"base": "rigid_glass_10", "vary": {"B": [1.0]}}, "sweeps.s.base"),
+    ({"base": "rigid_linear_10", "vary": {"G": [1.0]}}, "sweeps.s.vary.G"),
+    ({"base": "rigid_linear_10", "mode": "zip", "vary": {"B": [1.0], "A_cell_nN": [1.0, 2.0]}}, "sweeps.s.vary"),
+    ({"base": "rigid_linear_10", "vary": {"B": [-1.0]}}, "sweeps.s.vary.B"),
+])
+def test_bad_sweep_is_rejected_naming_the_key(sweep, key):
+    cfg = paper_config()
+    cfg["sweeps"] = {"s": sweep}
+    with pytest.raises(ConfigError) as err:
+        validate_config(cfg)
+    assert key in str(err.value)

@@ -26,6 +26,8 @@ def figures_for(cases):
     names = []
     if any(s.cell in ("none", "rigid") for s in specs):
         names += ["fig3_stress_strain", "fig4_moduli"]
+    if any(s.sweep for s in specs):
+        names.append("fig_sweeps")
     return names
 
 

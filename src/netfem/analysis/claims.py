@@ -20,6 +20,7 @@ import numpy as np
 import xarray as xr
 
 from netfem.analysis.study_statistics import fig4_rows, fig7_rows
+from netfem.analysis.dataset import paper_cases
 
 REPRODUCED, NOT_REPRODUCED, NOT_RUN = "reproduced", "not reproduced", "not run"
 
@@ -253,6 +254,7 @@ CLAIMS: list[Claim] = [
 
 
 def evaluate_claims(ds: xr.Dataset) -> list[dict]:
+    ds = paper_cases(ds)
     rows = []
     for claim in CLAIMS:
         try:

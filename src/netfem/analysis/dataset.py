@@ -36,6 +36,13 @@ ELEMENT_FIELDS = {
 }
 
 
+def paper_cases(ds: xr.Dataset) -> xr.Dataset:
+    """The study without the sweep-generated cases (the paper's figures, tests and claims use these)."""
+    if "sweep" not in ds.coords:
+        return ds
+    return ds.isel(case=np.flatnonzero(ds["sweep"].values == ""))
+
+
 def run_file(results: Path, case: str, seed: int) -> Path:
     return Path(results) / "runs" / case / f"seed-{seed}.nc"
 
@@ -62,6 +69,19 @@ def _case_coordinates(config: dict, cases: list[str]) -> dict[str, tuple]:
                             {"long_name": "A_cell / A_matrix", "units": "1"}),
         "mesh": ("case", np.array([s.mesh or "" for s in specs], dtype=object),
                  {"long_name": "mesh name ('' = constitutive law only)"}),
+        "A_matrix_nN": ("case", np.array([s.A_matrix_nN if s.is_network else np.nan for s in specs]),
+                        {"long_name": "fiber stiffness A of the matrix networks, Eq. (3)", "units": "nN"}),
+        "A_cell_nN": ("case", np.array([s.A_cell_nN if s.cell == "network" else np.nan for s in specs]),
+                      {"long_name": "fiber stiffness A of the cell networks, Eq. (3)", "units": "nN"}),
+        "B": ("case", np.array([s.B if s.is_network else np.nan for s in specs]),
+              {"long_name": "fiber nonlinearity B, Eq. (3)", "units": "1"}),
+        "fiber_volume_fraction": ("case", np.array([s.fiber_volume_fraction if s.is_network else np.nan
+                                                    for s in specs]),
+                                  {"long_name": "fiber volume fraction of the RVE scaling", "units": "1"}),
+        "K_cell_kPa": ("case", np.array([s.K_cell_kPa if s.K_cell_kPa is not None else np.nan for s in specs]),
+                       {"long_name": "cell bulk modulus (cell_pressure = bulk)", "units": "kPa"}),
+        "sweep": ("case", np.array([s.sweep for s in specs], dtype=object),
+                  {"long_name": "parameter sweep that generated the case ('' = a case of the paper)"}),
     }
 
 

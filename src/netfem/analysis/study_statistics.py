@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from netfem.analysis.dataset import paper_cases
 from netfem.analysis.statistics import (
     DegenerateSampleError, bonferroni_pairwise, mean_ci, one_way_anova, t_test_unpaired,
 )
@@ -165,6 +166,7 @@ def fig6b_rows(ds: xr.Dataset) -> list[dict]:
 
 def study_tables(ds: xr.Dataset) -> dict[str, list[dict]]:
     """All tables; empty ones are omitted."""
+    ds = paper_cases(ds)
     tables = {"summary": summary_rows(ds), "fig4": fig4_rows(ds), "fig7": fig7_rows(ds),
               "fig6b": fig6b_rows(ds)}
     return {k: v for k, v in tables.items() if v}

@@ -16,6 +16,7 @@ log = logging.getLogger("netfem.figures")
 FIGURES = {
     "fig3_stress_strain": "fig3_stress_strain",
     "fig4_moduli": "fig4_moduli",
+    "fig_sweeps": "fig_sweeps",
 }
 
 

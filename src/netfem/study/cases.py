@@ -56,6 +56,7 @@ class CaseSpec:
     K_cell_kPa: float | None = None
     eq5_correction: bool = False
     threads: int = 1
+    sweep: str = ""              # the sweep that generated this case ("" for a case of `cases`)
 
     @property
     def is_network(self) -> bool:
@@ -116,13 +117,14 @@ def case_spec(config: dict, name: str) -> CaseSpec:
         nu_m=float(config["continuum"]["nu_m"]),
         A_matrix_nN=float(c.get("A_matrix_nN", fiber["A_nN"])),
         A_cell_nN=float(c.get("A_cell_nN", fiber["A_nN"])),
-        B=float(fiber["B"]),
+        B=float(c.get("B", fiber["B"])),
         fiber_radius_nm=float(fiber["radius_nm"]),
-        fiber_volume_fraction=float(fiber["volume_fraction"]),
+        fiber_volume_fraction=float(c.get("fiber_volume_fraction", fiber["volume_fraction"])),
         cell_pressure=c.get("cell_pressure", "none"),
         K_cell_kPa=c.get("K_cell_kPa"),
         eq5_correction=bool(c.get("eq5_correction", False)),
         threads=int(config["run"]["threads"]),
+        sweep=c.get("sweep", ""),
     )
 
 

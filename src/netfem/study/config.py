@@ -78,8 +78,48 @@ def validate_config(config: dict) -> dict:
             msg = f"config key '{_key_path(err)}': {err.message}"
         more = f" (and {len(errors) - 1} more error(s))" if len(errors) > 1 else ""
         raise ConfigError(msg + more)
+    expand_sweeps(config)
     check_config(config)
     return config
+
+
+def expand_sweeps(config: dict) -> None:
+    """Add the cases (and meshes) of every ``sweeps`` entry to ``config`` (in place; idempotent)."""
+    import itertools
+
+    for name, sweep in config.get("sweeps", {}).items():
+        key = f"sweeps.{name}"
+        base = sweep["base"]
+        if base not in config["cases"]:
+            raise ConfigError(f"config key '{key}.base': unknown case '{base}'")
+        keys = list(sweep["vary"])
+        values = [sweep["vary"][k] for k in keys]
+        if sweep.get("mode", "grid") == "zip":
+            if len({len(v) for v in values}) != 1:
+                raise ConfigError(f"config key '{key}.vary': mode zip needs lists of equal length")
+            combos = list(zip(*values))
+        else:
+            combos = list(itertools.product(*values))
+        base_case = config["cases"][base]
+        for i, combo in enumerate(combos):
+            case = {k: v for k, v in base_case.items() if k != "sweep"}
+            case["sweep"] = name
+            for k, v in zip(keys, combo):
+                if k == "cell_fraction":
+                    mesh = base_case.get("mesh")
+                    if mesh is None or mesh not in config["meshes"]:
+                        raise ConfigError(f"config key '{key}.vary.cell_fraction': base case '{base}' has no mesh")
+                    mesh_name = f"{mesh}_c{round(1000 * v):03d}"
+                    config["meshes"].setdefault(
+                        mesh_name, {"cell_fraction": v, "resolution": config["meshes"][mesh]["resolution"]})
+                    case["mesh"] = mesh_name
+                else:
+                    case[k] = v
+            case_name = f"{name}_{i:03d}"
+            existing = config["cases"].get(case_name)
+            if existing is not None and existing.get("sweep") != name:
+                raise ConfigError(f"config key '{key}': generated case '{case_name}' clashes with a case of `cases`")
+            config["cases"][case_name] = case
 
 
 def check_config(config: dict) -> None:
@@ -108,7 +148,7 @@ def check_config(config: dict) -> None:
                 if k in case:
                     raise ConfigError(f"config key '{key}.{k}': only meaningful for cell: network")
         if case["matrix"] != "network":
-            for k in ("A_matrix_nN", "eq5_correction"):
+            for k in ("A_matrix_nN", "eq5_correction", "B", "fiber_volume_fraction"):
                 if k in case:
                     raise ConfigError(f"config key '{key}.{k}': only meaningful for matrix: network")
         pressure = case.get("cell_pressure", "none")

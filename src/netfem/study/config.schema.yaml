@@ -102,6 +102,36 @@ properties:
           enum: [none, incompressible, bulk]
         K_cell_kPa: {description: Cell bulk modulus for cell_pressure = bulk (kPa), type: number, exclusiveMinimum: 0}
         eq5_correction: {description: Apply the Eq. (5) volume-averaging correction, type: boolean}
+        B: {description: "Fiber nonlinearity B of Eq. (3) for this case (default fiber.B)", type: number, exclusiveMinimum: 0}
+        fiber_volume_fraction: {description: "Fiber volume fraction φ for this case (default fiber.volume_fraction)", type: number, exclusiveMinimum: 0, maximum: 1}
+        sweep: {description: "Set by the sweep expansion: the sweep this case belongs to", type: string}
+  sweeps:
+    description: >
+      Parameter sweeps beyond the paper: each expands into cases named
+      {sweep}_{index:03d}, copies of the base case with the varied parameters
+      (every combination for mode grid, element-wise for mode zip). A swept
+      cell_fraction creates meshes {base mesh}_c{1000 c:03d} at the base mesh's resolution.
+    type: object
+    default: {}
+    propertyNames: {pattern: "^[a-z0-9_]+$"}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [base, vary]
+      properties:
+        base: {description: A case of `cases`, type: string}
+        mode: {enum: [grid, zip], default: grid}
+        vary:
+          type: object
+          minProperties: 1
+          additionalProperties: false
+          properties:
+            A_matrix_nN: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
+            A_cell_nN: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
+            B: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
+            fiber_volume_fraction: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0, maximum: 1}}
+            K_cell_kPa: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
+            cell_fraction: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.4}}
   request:
     description: Case names that `snakemake all` runs (default every runnable case).
     type: array

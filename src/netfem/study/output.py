@@ -23,6 +23,16 @@ meshed runs only
     ``element_region(element)`` (0 matrix, 1 cell).
     The 0 %-cell continuum cases (constitutive law, no mesh) have none of these:
     the dimensions ``node``/``element``/``gauss_point`` are absent from their files.
+network runs (issue 5) also
+    ``element_omega(step, element, i, j)`` (Ω of Eq. 11, element mean of the 8 Gauss points'
+    deformed networks; NaN without network), ``element_network(element)``, the solver counters per
+    step (``newton_iterations_total``, ``newton_residuals(step, newton_iteration)``, ``rve_solves``,
+    ``rve_factorizations``, ``rve_time_s``, ...), the representative RVE (paper Fig. 6a:
+    ``rve_node_position(snapshot, rve_node, i)``, ``rve_fiber_stretch(snapshot, rve_fiber)``,
+    ``rve_fiber_nodes``, ``rve_snapshot_step``/``_strain``); with a cell ``cell_dimension_ratio_1``/``_3``
+    (Fig. 9); with a network cell ``cell_pressure``, ``cell_volume_ratio``,
+    ``cell_traction_network``/``_pressure(step, cell_quad)`` (Fig. 8), ``cell_surface_quads``,
+    ``cell_surface_element``. ``VARIABLES`` defines each.
 global attributes
     ``case`` (name), ``case_spec`` (the CaseSpec JSON), ``seed``, ``netfem_version``,
     ``mesh_name`` ("none" for the constitutive-law cases), ``model``,
@@ -31,7 +41,8 @@ global attributes
 ParaView: ``seed-{seed}.xdmf`` beside the ``.nc`` (meshed runs only; XDMF 3
 with inline XML data, no HDF5 needed; "time" = step index), with point data
 ``displacement`` and cell data ``cauchy_stress`` (element mean, 9 components
-row-major), ``cauchy_stress_11`` and ``region``. Use "Warp By Vector" on
+row-major), ``cauchy_stress_11`` and ``region`` (network runs also ``omega``, ``omega_11``,
+``omega_33``). Use "Warp By Vector" on
 ``displacement`` to see the deformed shape.
 """
 
@@ -71,6 +82,54 @@ VARIABLES = {
     "reference_coordinates": ("1", "reference node coordinates (unit length)"),
     "connectivity": ("1", "element node indices, gmsh hexahedron order"),
     "element_region": ("1", "element region: 0 matrix, 1 cell"),
+    # network runs (issue 5)
+    "element_omega": ("1", "network orientation tensor Omega (Eq. 11) per element: mean of its 8 Gauss "
+                           "points' deformed networks (NaN: no network)"),
+    "element_network": ("1", "pool index of the network of each element (all 8 Gauss points)"),
+    "newton_iterations_total": ("1", "Newton iterations of the step including failed (cut-back) attempts"),
+    "newton_residuals": ("1", "relative residual before each Newton iteration of the step's last sub-step "
+                              "(NaN padded)"),
+    "rve_evaluations": ("1", "material evaluations (macroscopic iterates) in the step, all sections"),
+    "rve_solves": ("1", "RVE solves in the step (Gauss points x evaluations)"),
+    "rve_factorizations": ("1", "RVE LDL^T factorizations in the step (Newton, PD tests, tangents)"),
+    "rve_iterations": ("1", "RVE Newton iterations in the step"),
+    "rve_substeps": ("1", "RVE solves in the step that needed sub-steps"),
+    "rve_loose": ("1", "RVE solves in the step accepted at the loose residual tolerance"),
+    "rve_saddle_escapes": ("1", "RVE saddle-point escapes in the step"),
+    "rve_time_s": ("s", "wall time of the RVE batches in the step"),
+    "cell_pressure": ("kPa", "cytoplasmic pressure p (Eq. 10; > 0 pushes outward; 0 for a compressible cell)"),
+    "cell_volume_ratio": ("1", "total cell volume / reference cell volume"),
+    "cell_dimension_ratio_1": ("1", "cell stretch along the x1 axis over the composite's: "
+                                    "(X1_a + u1_a)/X1_a / (1 + engineering_strain), a the cell-surface node on x1"),
+    "cell_dimension_ratio_3": ("1", "cell stretch along the x3 axis over the composite's: "
+                                    "(X3_c + u3_c)/X3_c / (1 + lateral_strain_33), c the cell-surface node on x3"),
+    "cell_traction_network": ("kPa", "n.sigma.n on each cell-surface quad: sigma the owning cell element's mean "
+                                     "network Cauchy stress, n the current outward unit normal"),
+    "cell_traction_pressure": ("kPa", "pressure part of n.sigma.n on each cell-surface quad: -p"),
+    "cell_surface_quads": ("1", "node indices of the cell-surface quads (normal out of the cell)"),
+    "cell_surface_element": ("1", "cell element owning each cell-surface quad"),
+    "rve_node_position": ("1", "crosslink positions of the representative RVE (RVE units, cube [-0.5, 0.5]^3 "
+                               "deformed) at the snapshot steps"),
+    "rve_fiber_stretch": ("1", "fiber stretch (current / rest length) of the representative RVE at the snapshots"),
+    "rve_fiber_nodes": ("1", "fiber end nodes of the representative RVE's network"),
+    "rve_snapshot_step": ("1", "load step of each representative-RVE snapshot"),
+    "rve_snapshot_strain": ("1", "engineering strain of each representative-RVE snapshot"),
+}
+
+#: Dimensions of the variables ``run_dataset`` takes in ``extra`` (network runs).
+EXTRA_DIMS = {
+    "element_omega": ("step", "element", "i", "j"),
+    "element_network": ("element",),
+    "newton_residuals": ("step", "newton_iteration"),
+    "cell_traction_network": ("step", "cell_quad"),
+    "cell_traction_pressure": ("step", "cell_quad"),
+    "cell_surface_quads": ("cell_quad", "quad_node"),
+    "cell_surface_element": ("cell_quad",),
+    "rve_node_position": ("snapshot", "rve_node", "i"),
+    "rve_fiber_stretch": ("snapshot", "rve_fiber"),
+    "rve_fiber_nodes": ("rve_fiber", "fiber_end"),
+    "rve_snapshot_step": ("snapshot",),
+    "rve_snapshot_strain": ("snapshot",),
 }
 
 PER_STEP = [
@@ -80,13 +139,16 @@ PER_STEP = [
 ]
 
 
-def run_dataset(spec, seed: int, per_step: dict, scalars: dict, fields: dict | None, attrs: dict) -> xr.Dataset:
+def run_dataset(spec, seed: int, per_step: dict, scalars: dict, fields: dict | None, attrs: dict,
+                extra: dict | None = None) -> xr.Dataset:
     """Assemble the run dataset.
 
     ``per_step``: name → (n_steps+1,) arrays (names of ``PER_STEP``; missing ones are skipped);
     ``scalars``: name → float; ``fields``: None (constitutive-law case) or a dict with
     ``displacement`` (n_steps+1, n_nodes, 3), ``gauss_stress`` (n_steps+1, n_el, 8, 3, 3),
-    ``reference_coordinates``, ``connectivity``, ``element_region``.
+    ``reference_coordinates``, ``connectivity``, ``element_region``;
+    ``extra`` (network runs): name → array, dimensions from ``EXTRA_DIMS`` (else ``("step",)``),
+    units and long names from ``VARIABLES``.
     """
     n = len(per_step["applied_stretch"])
     data = {}
@@ -104,6 +166,10 @@ def run_dataset(spec, seed: int, per_step: dict, scalars: dict, fields: dict | N
         data["reference_coordinates"] = (("node", "i"), np.asarray(fields["reference_coordinates"]))
         data["connectivity"] = (("element", "element_node"), np.asarray(fields["connectivity"], dtype=np.int64))
         data["element_region"] = ("element", np.asarray(fields["element_region"], dtype=np.int8))
+    for name, value in (extra or {}).items():
+        if name not in VARIABLES:
+            raise ValueError(f"extra variable {name} has no entry in VARIABLES")
+        data[name] = (EXTRA_DIMS.get(name, ("step",)), np.asarray(value))
     coords = {"step": np.arange(n)}
     if fields is not None:
         coords.update(i=[1, 2, 3], j=[1, 2, 3], gauss_point=np.arange(8))
@@ -111,7 +177,7 @@ def run_dataset(spec, seed: int, per_step: dict, scalars: dict, fields: dict | N
     for name in ds.data_vars:
         units, long_name = VARIABLES[name]
         ds[name].attrs.update(units=units, long_name=long_name)
-    for big in ("displacement", "gauss_stress"):
+    for big in ("displacement", "gauss_stress", "element_omega"):
         if big in ds:
             ds[big].encoding.update(zlib=True, complevel=4)
     ds.attrs.update(
@@ -144,10 +210,17 @@ def write_paraview(ds: xr.Dataset, target: str | Path) -> Path:
                 writer.write_data(
                     float(k),
                     point_data={"displacement": u},
-                    cell_data={"cauchy_stress": [s.reshape(-1, 9)], "cauchy_stress_11": [s[:, 0, 0]],
-                               "region": [region]},
+                    cell_data=_cell_data(ds, k, s, region),
                 )
     return target
+
+
+def _cell_data(ds: xr.Dataset, k, s: np.ndarray, region: np.ndarray) -> dict:
+    out = {"cauchy_stress": [s.reshape(-1, 9)], "cauchy_stress_11": [s[:, 0, 0]], "region": [region]}
+    if "element_omega" in ds:  # network runs: Ω (Eq. 11) per element
+        om = ds["element_omega"].sel(step=k).values
+        out.update(omega=[om.reshape(-1, 9)], omega_11=[om[:, 0, 0]], omega_33=[om[:, 2, 2]])
+    return out
 
 
 def write_run(ds: xr.Dataset, out: str | Path, paraview: bool = True) -> list[Path]:

@@ -7,7 +7,8 @@
 - continuum matrix with a mesh → hex8 finite elements with the boundary
   conditions of Fig. 1b (``cell: rigid``: cell elements carry no material and
   all their nodes are fixed; ``cell: none``: every element is matrix);
-- network matrix or cell → ``ValueError`` (issue 5).
+- network matrix (``cell`` none, rigid or network) → the FE² run of
+  :mod:`netfem.study.multiscale` with the run's network pool (issue 5).
 """
 
 from __future__ import annotations
@@ -34,11 +35,18 @@ log = logging.getLogger("netfem.run")
 
 def check_runnable(spec: CaseSpec) -> None:
     """Raise ValueError naming the case if its model is not implemented in this version."""
-    if spec.matrix == "network" or spec.cell == "network":
-        raise ValueError(
-            f"case '{spec.name}': the fiber-network model (matrix '{spec.matrix}', cell '{spec.cell}') "
-            "is not implemented yet (multiscale FE², issue 5)"
-        )
+    if spec.matrix == "network":
+        if spec.cell not in ("none", "rigid", "network"):
+            raise ValueError(f"case '{spec.name}': unknown cell model '{spec.cell}'")
+        if spec.mesh is None:
+            raise ValueError(f"case '{spec.name}': a network case needs a mesh")
+        if spec.cell == "network" and spec.cell_pressure not in ("none", "incompressible", "bulk"):
+            raise ValueError(f"case '{spec.name}': unknown cell_pressure '{spec.cell_pressure}'")
+        if spec.eq5_correction:
+            raise ValueError(f"case '{spec.name}': eq5_correction is not implemented")
+        return
+    if spec.cell == "network":
+        raise ValueError(f"case '{spec.name}': a network cell needs a network matrix (got '{spec.matrix}')")
     if spec.matrix not in ("linear", "neohookean"):
         raise ValueError(f"case '{spec.name}': unknown matrix model '{spec.matrix}'")
     if spec.cell not in ("none", "rigid"):
@@ -172,9 +180,24 @@ def run_meshed(spec: CaseSpec, seed: int, mesh: HexMesh, options: NewtonOptions 
     return run_dataset(spec, seed, per_step, scalars, fields, attrs)
 
 
-def run_case(spec: CaseSpec, seed: int, mesh: HexMesh | None = None, options: NewtonOptions | None = None):
-    """Run ``spec`` (with ``mesh`` if the case is meshed) → ``xarray.Dataset`` (see :mod:`netfem.study.output`)."""
+def run_case(spec: CaseSpec, seed: int, mesh: HexMesh | None = None, options: NewtonOptions | None = None,
+             pool=None, checkpoint: str | Path | None = None):
+    """Run ``spec`` (with ``mesh`` if the case is meshed) → ``xarray.Dataset`` (see :mod:`netfem.study.output`).
+
+    Network cases need ``pool`` (a ``NetworkPool``, the seed's pool) and may give a
+    ``checkpoint`` path (resume, :mod:`netfem.study.checkpoint`).
+    """
     check_runnable(spec)
+    if spec.is_network:
+        if mesh is None:
+            raise ValueError(f"case '{spec.name}' needs mesh '{spec.mesh}' (pass --mesh-file)")
+        if pool is None:
+            raise ValueError(f"case '{spec.name}' is a network case: it needs the seed's pool (pass --pool)")
+        if mesh.name != spec.mesh:
+            log.warning("case %s: running on mesh '%s' instead of '%s'", spec.name, mesh.name, spec.mesh)
+        from netfem.study.multiscale import run_network
+
+        return run_network(spec, seed, mesh, pool, options=options, checkpoint=checkpoint)
     if mesh is None:
         if needs_mesh(spec):
             raise ValueError(f"case '{spec.name}' needs mesh '{spec.mesh}' (pass --mesh-file)")
@@ -198,14 +221,39 @@ def load_mesh(path: str | Path) -> HexMesh:
 
 def run_to_files(spec: CaseSpec, seed: int, out: str | Path, mesh: HexMesh | None = None,
                  mesh_file: str | Path | None = None, paraview: bool = True,
-                 options: NewtonOptions | None = None) -> list[Path]:
-    """Run a case and write ``out`` (.nc) plus, for meshed runs, ``out`` with suffix .xdmf."""
+                 options: NewtonOptions | None = None, pool=None, pool_file: str | Path | None = None,
+                 resume: bool = True) -> list[Path]:
+    """Run a case and write ``out`` (.nc) plus, for meshed runs, ``out`` with suffix .xdmf.
+
+    Network cases read their pool from ``pool_file`` (or take ``pool``) and keep a
+    checkpoint ``{out}.checkpoint.npz`` while they run: a killed run given the same
+    arguments resumes from its last converged step (``resume=False``: start over).
+    The checkpoint is removed once the output is written.
+    """
     check_runnable(spec)
     if mesh is None and needs_mesh(spec):
         if mesh_file is None:
             raise ValueError(f"case '{spec.name}' needs mesh '{spec.mesh}': give --mesh-file")
         mesh = load_mesh(mesh_file)
-    ds = run_case(spec, seed, mesh=mesh, options=options)
+    checkpoint = None
+    if spec.is_network:
+        if pool is None:
+            if pool_file is None:
+                raise ValueError(f"case '{spec.name}' is a network case: give --pool (the seed's network pool)")
+            from netfem.network.pool import read_pool
+
+            pool = read_pool(pool_file)
+        from netfem.study.checkpoint import checkpoint_path, remove_checkpoint
+
+        checkpoint = checkpoint_path(out)
+        if not resume:
+            remove_checkpoint(checkpoint)
+    ds = run_case(spec, seed, mesh=mesh, options=options, pool=pool, checkpoint=checkpoint)
     if mesh_file is not None:
         ds.attrs["mesh_file"] = str(mesh_file)
-    return write_run(ds, out, paraview=paraview)
+    if pool_file is not None:
+        ds.attrs["pool_file"] = str(pool_file)
+    written = write_run(ds, out, paraview=paraview)
+    if checkpoint is not None:
+        remove_checkpoint(checkpoint)
+    return written

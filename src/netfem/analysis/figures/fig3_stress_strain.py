@@ -12,6 +12,7 @@ import xarray as xr
 
 from netfem.analysis.figures.style import MATRIX_COLOURS, MATRIX_LABELS, MATRIX_LINES, figure
 from netfem.analysis.statistics import mean_ci_band
+from netfem.analysis.dataset import paper_cases
 
 
 def _curves(ds: xr.Dataset, case: str):
@@ -22,6 +23,7 @@ def _curves(ds: xr.Dataset, case: str):
 
 
 def plot(ds: xr.Dataset):
+    ds = paper_cases(ds)
     cases = [str(c) for c in ds["case"].values
              if ds["cell_model"].sel(case=c).item() in ("none", "rigid")]
     if not cases or "composite_stress_11" not in ds:

@@ -19,6 +19,7 @@ from netfem.analysis.figures.style import MATRIX_COLOURS, MATRIX_LABELS, figure
 from netfem.analysis.statistics import mean_ci
 from netfem.analysis.study_statistics import fig4_rows
 from netfem.theory.hashin import hashin_rigid
+from netfem.analysis.dataset import paper_cases
 
 
 def _final(ds, case, var):
@@ -31,6 +32,7 @@ def _final(ds, case, var):
 
 
 def plot(ds: xr.Dataset):
+    ds = paper_cases(ds)
     cases = [str(c) for c in ds["case"].values if ds["cell_model"].sel(case=c).item() in ("none", "rigid")]
     if not cases or "E_secant_kPa" not in ds:
         return None

@@ -1,0 +1,129 @@
+"""Load stepping with a first-order predictor, cut-back and resumable state (the FE² loading path).
+
+``netfem.fem.solver.solve_path`` starts the Newton solve of every (sub-)step
+from the last converged unknowns. For the multiscale runs that wastes
+iterations *and* shapes the result: every macroscopic iterate is a point of
+each RVE's loading path (the RVEs warm-start from the previous iterate,
+FACTS.md "sticky" branch), and the first iterate of a step from the old
+unknowns jumps the elements next to the loaded face by Δu/h (several % of
+strain) while leaving the interior unchanged. Here each (sub-)step starts from
+the secant prediction
+
+    x⁰(s) = x_a + (s - s_a) / (s_a - s_b) · (x_a - x_b)
+
+of the last two accepted (sub-)step solutions (x_a at load s_a, x_b at s_b),
+so the first iterate is already close to the solution and every RVE sees a
+small, nearly monotone increment (FACTS.md: 20 steps of 0.5 % are the path).
+Before two accepted states exist, ``first_guess(s)`` (e.g. the affine field of
+the boundary conditions) or the last solution is used.
+
+Cut-back is that of ``solve_path``: a failed Newton solve (MaterialError,
+diverging, too many iterations, a refused converged state such as an RVE at a
+saddle point) is rejected (materials roll back) and the increment halved, down
+to ``nominal / 2**max_cutbacks``; after a success it doubles again. The
+prediction is always made for the load actually tried.
+
+Resume: the whole state between two output steps is :class:`PathState`; a
+checkpoint that stores it (and the materials' accepted states) restarts the
+path bit for bit (``follow_path(..., state=restored)``).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from netfem.fem.solver import ConvergenceError, NewtonOptions, StepRecord, _message, newton
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class PathState:
+    """Where the path stands after output step ``step`` converged.
+
+    x : (n_unknowns,) unknowns at load ``load``.
+    x_prev, load_prev : the accepted (sub-)step before it (None at the start).
+    """
+
+    step: int
+    load: float
+    x: np.ndarray
+    x_prev: np.ndarray | None = None
+    load_prev: float | None = None
+
+    def predict(self, load: float, first_guess: Callable[[float], np.ndarray] | None) -> np.ndarray:
+        """First Newton iterate for ``load`` (see the module docstring)."""
+        if self.x_prev is not None and self.load_prev is not None and self.load != self.load_prev:
+            return self.x + ((load - self.load) / (self.load - self.load_prev)) * (self.x - self.x_prev)
+        if first_guess is not None:
+            return np.asarray(first_guess(load), dtype=np.float64)
+        return self.x.copy()
+
+    def advance(self, x: np.ndarray, load: float) -> None:
+        self.x_prev, self.load_prev = self.x, self.load
+        self.x, self.load = x, float(load)
+
+
+def follow_path(system, loads, state: PathState, options: NewtonOptions | None = None, label: str = "",
+                on_step: Callable[[int, np.ndarray, StepRecord, PathState], None] | None = None,
+                first_guess: Callable[[float], np.ndarray] | None = None,
+                predictor: bool = True) -> list[StepRecord]:
+    """Solve output steps ``state.step + 1, ..., len(loads) - 1`` of the load path ``loads``.
+
+    ``state`` (modified in place) holds the converged step ``state.step`` at
+    ``loads[state.step]``; the system's materials must hold its accepted state.
+    ``on_step(k, x, record, state)`` runs after each converged output step,
+    while the system still holds the converged state (outputs, checkpoints).
+    ``predictor=False`` starts every Newton solve from the last solution (as
+    ``solve_path``). Raises :class:`ConvergenceError` naming ``label``, the step and load.
+    """
+    options = options or NewtonOptions()
+    loads = np.asarray(loads, dtype=np.float64)
+    if loads.ndim != 1 or loads.size < 1:
+        raise ValueError("loads must be a non-empty 1-D sequence")
+    if not (0 <= state.step < loads.size):
+        raise ValueError(f"state.step must lie in [0, {loads.size - 1}], got {state.step}")
+    if float(loads[state.step]) != state.load:
+        raise ValueError(f"state.load {state.load} differs from loads[{state.step}] = {loads[state.step]}")
+    records: list[StepRecord] = []
+    min_dt = 0.5 ** options.max_cutbacks
+    for k in range(state.step + 1, loads.size):
+        t_start = time.perf_counter()
+        target = float(loads[k])
+        start = float(loads[k - 1])
+        span = target - start
+        rec = StepRecord(step=k, load=target)
+        t, dt = 0.0, 1.0
+        while t < 1.0:
+            dt = min(dt, 1.0 - t)
+            trial = target if t + dt >= 1.0 else start + (t + dt) * span
+            x0 = state.predict(trial, first_guess) if predictor else state.x.copy()
+            res = newton(system, x0, trial, options)
+            rec.iterations_total += res.iterations
+            if res.converged:
+                system.accept()
+                state.advance(res.x, trial)
+                t = 1.0 if trial == target else t + dt
+                rec.iterations += res.iterations
+                rec.substep_loads.append(trial)
+                rec.residuals.append(res.residuals)
+                dt = 2.0 * dt
+            else:
+                system.reject()
+                rec.cutbacks += 1
+                log.info("%s step %d: Newton failed at load %.6g (%s); cutting the increment back",
+                         label or "run", k, trial, res.reason)
+                dt = 0.5 * dt
+                if dt < min_dt * (1.0 - 1e-12):
+                    raise ConvergenceError(_message(label, k, start + t * span, trial, res))
+        state.step = k
+        rec.time_s = time.perf_counter() - t_start
+        records.append(rec)
+        if on_step is not None:
+            on_step(k, state.x, rec, state)
+    return records

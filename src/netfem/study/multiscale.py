@@ -1,0 +1,449 @@
+"""The network cases of the paper (§2.2): FE² runs of a mesh whose elements hold fiber-network RVEs.
+
+``run_network(spec, seed, mesh, pool)`` builds the model of a network case
+and follows the loading path of Fig. 1b (20 steps of 0.5 % on the x1 face):
+
+``cell: none`` (rigid_network_00)
+    every element is ECM (on the 5 % mesh, as in the paper §2.2.1);
+``cell: rigid`` (rigid_network_05/10/15)
+    all nodes of the cell elements fixed, cell elements without material;
+``cell: network`` (cell_*)
+    cell elements hold networks too, with their own fiber constant A_cell
+    (§2.2.2 a-c); ``cell_pressure`` "incompressible" adds the cytoplasmic
+    pressure p of Eq. (10) as a Lagrange multiplier keeping the *total* cell
+    volume, "bulk" a finite cell bulk modulus (p = -K_c (V/V0 - 1)), both via
+    ``netfem.fem.constraints.CellPressure`` in one saddle-point Newton system.
+
+Network assignment (paper §2.2.1): element e uses network ``assign_networks(
+n_elements, pool_size, seed)[e]`` of the run's pool at all 8 Gauss points,
+drawn with replacement by ``numpy.random.default_rng(SeedSequence([seed,
+ASSIGNMENT_KEY]))``. The key is a constant, *independent of the case*: with
+the same seed (the same pool, ``results/networks/pool-{seed}.nc``, which
+every case of that seed already shares) and the same mesh, every case puts
+the same network in the same element. A seed is then one microstructure
+sample tested under every model (common random numbers): differences between
+cases on one mesh (compressible vs incompressible cell, the three stiffness
+ratios, rigid_network_00 vs _05 on the 5 % mesh) come from the physics, not
+from a reshuffle of the networks. Different seeds remain independent samples
+(different pools, different assignments).
+
+Solver (FACTS.md, "Multiscale coupling"): every RVE warm-starts from its state
+at the previous macroscopic iterate (``NetworkMaterial``); full Newton steps
+on the macroscopic problem with the RVEs' consistent tangents; each step
+starts from a secant prediction (``netfem.study.continuation``); load
+cut-back on any failure, including a converged state with an RVE at a saddle
+point. The undeformed state (step 0) is not solved: at F = I every RVE is
+stress free (its reference state is its equilibrium), the materials are only
+evaluated there once to store their tangents (the RVE predictor's ∂x/∂F).
+
+Resume: after every converged step a checkpoint (``netfem.study.checkpoint``)
+is written; a run given a ``checkpoint`` path restarts from a matching one.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numba
+import numpy as np
+
+from netfem.fem.assembly import MechanicalProblem
+from netfem.fem.boundary import paper_bcs
+from netfem.fem.composite import CompositeProbe, moduli
+from netfem.fem.materials import Section
+from netfem.fem.materials.network import COUNTERS, NetworkMaterial
+from netfem.fem.solver import NewtonOptions
+from netfem.mesh.model import CELL, MATRIX, HexMesh
+from netfem.network.pool import NetworkPool
+from netfem.rve import RVEParams, prepare_networks
+from netfem.rve.prepare import PreparedNetworks
+from netfem.study import checkpoint as ckpt
+from netfem.study.cases import CaseSpec
+from netfem.study.continuation import PathState, follow_path
+from netfem.study.network_fields import (DeformedNetworks, cell_axis_nodes, cell_dimension_ratios,
+                                         fiber_stretches)
+
+log = logging.getLogger("netfem.run")
+
+#: Second entropy word of the element → network assignment (case independent; module docstring).
+ASSIGNMENT_KEY = 0x6E6574  # "net"
+#: Strains at which the representative cell RVE is stored (paper Fig. 6a).
+SNAPSHOT_STRAINS = (0.01, 0.05, 0.10)
+
+
+def assign_networks(n_elements: int, pool_size: int, seed: int) -> np.ndarray:
+    """(n_elements,) int64: the pool network of each element, with replacement (module docstring)."""
+    if not (isinstance(n_elements, (int, np.integer)) and n_elements >= 0):
+        raise ValueError(f"n_elements must be a non-negative integer, got {n_elements!r}")
+    if not (isinstance(pool_size, (int, np.integer)) and pool_size >= 1):
+        raise ValueError(f"pool_size must be a positive integer, got {pool_size!r}")
+    if not (isinstance(seed, (int, np.integer)) and seed >= 0):
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), ASSIGNMENT_KEY]))
+    return rng.integers(0, int(pool_size), size=int(n_elements)).astype(np.int64)
+
+
+def rve_params(spec: CaseSpec, A_nN: float) -> RVEParams:
+    """RVE parameters of a section with fiber constant ``A_nN`` (the rest from the spec)."""
+    return RVEParams(A_nN=float(A_nN), B=spec.B, fiber_radius_nm=spec.fiber_radius_nm,
+                     fiber_volume_fraction=spec.fiber_volume_fraction)
+
+
+@dataclass
+class NetworkModel:
+    """A network case set up on a mesh: the problem and what the outputs need."""
+
+    spec: CaseSpec
+    mesh: HexMesh
+    problem: MechanicalProblem
+    materials: list            # NetworkMaterial of each section, in section order
+    element_networks: np.ndarray
+    pressure: object = None    # CellPressure of a network cell (also for mode "none": outputs), else None
+    first_guess_unit: np.ndarray = field(default=None)  # (n_unknowns,) uniaxial-strain guess per unit load
+
+    @property
+    def network_cell(self) -> bool:
+        return self.spec.cell == "network"
+
+
+def build_network_model(spec: CaseSpec, mesh: HexMesh, prepared: PreparedNetworks, seed: int,
+                        threads: int | None = None) -> NetworkModel:
+    """Sections, boundary conditions and cell pressure of a network case (module docstring)."""
+    if spec.matrix != "network":
+        raise ValueError(f"case '{spec.name}': build_network_model needs a network matrix, got '{spec.matrix}'")
+    threads = spec.threads if threads is None else int(threads)
+    threads = max(1, min(threads, numba.config.NUMBA_NUM_THREADS))
+    region = np.asarray(mesh.element_region)
+    nets = assign_networks(mesh.n_elements, prepared.n_networks, seed)
+    constraints = []
+    pressure = None
+    if spec.cell == "none":
+        groups = [("matrix", np.arange(mesh.n_elements), spec.A_matrix_nN)]
+        rigid = False
+    elif spec.cell == "rigid":
+        if not np.any(region == CELL):
+            raise ValueError(f"case '{spec.name}': mesh '{mesh.name}' has no cell elements for a rigid cell")
+        groups = [("matrix", np.nonzero(region == MATRIX)[0], spec.A_matrix_nN)]
+        rigid = True
+    elif spec.cell == "network":
+        if not np.any(region == CELL):
+            raise ValueError(f"case '{spec.name}': mesh '{mesh.name}' has no cell elements")
+        groups = [("matrix", np.nonzero(region == MATRIX)[0], spec.A_matrix_nN),
+                  ("cell", np.nonzero(region == CELL)[0], spec.A_cell_nN)]
+        rigid = False
+        from netfem.fem.constraints import CellPressure
+
+        mode = spec.cell_pressure
+        pressure = CellPressure(mesh, mode=mode, K_cell_kPa=spec.K_cell_kPa if mode == "bulk" else None)
+        if mode != "none":
+            constraints.append(pressure)
+    else:
+        raise ValueError(f"case '{spec.name}': unknown cell model '{spec.cell}'")
+    materials, sections = [], []
+    for name, elements, A in groups:
+        mat = NetworkMaterial(prepared, nets[elements], rve_params(spec, A), threads=threads,
+                              elements=elements, name=f"{name} network (A = {A:g} nN)")
+        materials.append(mat)
+        sections.append(Section(mat, elements, region=name))
+    problem = MechanicalProblem(mesh.nodes, mesh.hexes, sections, paper_bcs(mesh, rigid_cell=rigid),
+                                constraints=constraints, label=spec.name)
+    # Uniaxial-strain guess u = load (X1 - X1_min) e1 for the first step (before the secant predictor has
+    # two states): every free RVE starts from F = diag(1 + ε, 1, 1) instead of F = I.
+    unit = np.zeros(problem.n_unknowns)
+    u1 = np.zeros((mesh.n_nodes, 3))
+    u1[:, 0] = mesh.nodes[:, 0] - mesh.nodes[:, 0].min()
+    unit[:problem.n_free] = u1.ravel()[problem.free_dofs]
+    return NetworkModel(spec, mesh, problem, materials, nets, pressure, unit)
+
+
+# ----------------------------------------------------------------------------- recording
+class NetworkRecorder:
+    """Per-step output arrays of a network run (every array has the step as its first axis).
+
+    ``arrays`` is exactly what a checkpoint stores and the dataset is built from.
+    """
+
+    def __init__(self, model: NetworkModel, pool: NetworkPool, n_steps: int):
+        self.model = model
+        mesh, problem = model.mesh, model.problem
+        n = n_steps + 1
+        self.n = n
+        self.probe = CompositeProbe(mesh, small_strain=False)
+        self.deformed = [DeformedNetworks(m, pool) for m in model.materials]
+        self.axis_nodes = cell_axis_nodes(mesh)
+        nq = np.asarray(mesh.cell_surface_quads).shape[0] if model.network_cell else 0
+        a = {
+            "displacement": np.full((n, mesh.n_nodes, 3), np.nan),
+            "gauss_stress": np.full((n, mesh.n_elements, 8, 3, 3), np.nan),
+            "element_omega": np.full((n, mesh.n_elements, 3, 3), np.nan),
+            "newton_iterations": np.zeros(n, np.int64), "newton_iterations_total": np.zeros(n, np.int64),
+            "cutbacks": np.zeros(n, np.int64), "n_substeps": np.zeros(n, np.int64),
+            "step_time_s": np.zeros(n),
+            "newton_residuals": np.full((n, 64), np.nan),
+            "cell_pressure": np.full(n, np.nan), "cell_volume_ratio": np.full(n, np.nan),
+            "cell_dimension_ratio_1": np.full(n, np.nan), "cell_dimension_ratio_3": np.full(n, np.nan),
+            "cell_traction_network": np.full((n, nq), np.nan), "cell_traction_pressure": np.full((n, nq), np.nan),
+        }
+        for c in COUNTERS:
+            a[f"rve_{c}" if not c.startswith("rve_") else c] = np.zeros(n)
+        for key in ("reaction_force_1", "x1_face_area", "composite_stress_11", "engineering_strain",
+                    "lateral_strain_22", "lateral_strain_33", "poisson_ratio_12", "poisson_ratio_13",
+                    "composite_poisson_ratio"):
+            a[key] = np.full(n, np.nan)
+        # representative RVE (paper Fig. 6a): Gauss point 0 of the network element nearest the cell centre
+        # (the origin), among the cell elements of a network cell, else among all network elements
+        s_i = len(model.materials) - 1 if model.network_cell else 0
+        mat = model.materials[s_i]
+        centroid = mesh.nodes[mesh.hexes[mat.elements]].mean(axis=1)
+        k = int(np.argmin(np.linalg.norm(centroid, axis=1)))
+        self.rep = (s_i, 8 * k)
+        net = pool[int(mat.point_networks[8 * k])]
+        self.rep_element = int(mat.elements[k])
+        self.rep_network = int(mat.point_networks[8 * k])
+        self.rep_fibers = net.fiber_nodes
+        self.rep_length0 = net.fiber_length0
+        strains = (model.spec.stretches() - 1.0)
+        snap = sorted({int(1 + np.argmin(np.abs(strains[1:] - s))) for s in SNAPSHOT_STRAINS}) if n > 1 else []
+        self.snapshot_steps = np.array(snap, dtype=np.int64)
+        a["rve_node_position"] = np.full((len(snap), net.n_nodes, 3), np.nan)
+        a["rve_fiber_stretch"] = np.full((len(snap), net.n_fibers), np.nan)
+        self.arrays = a
+
+    def record(self, k: int, x: np.ndarray, load: float, rec=None, counters: dict | None = None) -> None:
+        """Store step k; the problem holds the converged state at unknowns ``x``."""
+        a, problem, mesh, model = self.arrays, self.model.problem, self.model.mesh, self.model
+        u = problem.displacement(x, load)
+        a["displacement"][k] = u
+        a["gauss_stress"][k] = problem.gauss_cauchy()
+        m = self.probe.measure(u, problem.last_f_int, 1.0 + load)  # paper_bcs: load = λ1 - 1
+        for key, val in m.items():
+            a[key][k] = val
+        for mat, dn in zip(model.materials, self.deformed):
+            a["element_omega"][k, mat.elements] = dn.element_omega(mat.accepted)
+        if rec is not None:
+            a["newton_iterations"][k] = rec.iterations
+            a["newton_iterations_total"][k] = rec.iterations_total
+            a["cutbacks"][k] = rec.cutbacks
+            a["n_substeps"][k] = len(rec.substep_loads)
+            a["step_time_s"][k] = rec.time_s
+            res = rec.residuals[-1][:a["newton_residuals"].shape[1]]
+            a["newton_residuals"][k, :len(res)] = res
+        else:
+            a["n_substeps"][k] = 1
+        for name, val in (counters or {}).items():
+            a[f"rve_{name}" if not name.startswith("rve_") else name][k] = val
+        if model.network_cell:
+            pc = model.pressure
+            p = pc.pressure(pc.unknowns(problem, x)) if pc.n_unknowns else 0.0
+            a["cell_pressure"][k] = p
+            a["cell_volume_ratio"][k] = pc.volume_ratio(u)
+            # n·σ·n with σ the cell element's mean network Cauchy stress and n its current outward normal
+            normals = pc.surface_normals(u)
+            owner = np.asarray(mesh.cell_surface_element)
+            sig = a["gauss_stress"][k, owner].mean(axis=1)
+            a["cell_traction_network"][k] = np.einsum("qi,qij,qj->q", normals, sig, normals)
+            a["cell_traction_pressure"][k] = -p
+        if self.axis_nodes != (-1, -1) and model.spec.cell != "none":
+            r1, r3 = cell_dimension_ratios(mesh, u, self.axis_nodes, m["engineering_strain"],
+                                           m["lateral_strain_33"])
+            a["cell_dimension_ratio_1"][k], a["cell_dimension_ratio_3"][k] = r1, r3
+        hit = np.flatnonzero(self.snapshot_steps == k)
+        if hit.size:
+            s_i, p = self.rep
+            xyz = model.materials[s_i].node_positions(p)
+            a["rve_node_position"][hit[0]] = xyz
+            a["rve_fiber_stretch"][hit[0]] = fiber_stretches(xyz, self.rep_fibers, self.rep_length0)
+
+
+# ----------------------------------------------------------------------------- the run
+def _meta(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool, options: NewtonOptions) -> dict:
+    return {
+        "spec": spec.to_json(), "seed": int(seed),
+        "mesh": ckpt.fingerprint(mesh.nodes, mesh.hexes, mesh.element_region),
+        "pool": ckpt.fingerprint(pool.node_xyz, pool.fiber_nodes, pool.boundary_face, pool.node_offset,
+                                 pool.fiber_offset),
+        "newton_options": json.dumps(options.__dict__, sort_keys=True),
+    }
+
+
+def _state_arrays(model: NetworkModel) -> dict:
+    out = {}
+    for i, mat in enumerate(model.materials):
+        st = mat.accepted
+        out.update({f"state{i}_x": st.x, f"state{i}_F": st.F, f"state{i}_sens": st.sens,
+                    f"state{i}_has_sens": st.has_sens})
+    return out
+
+
+def _restore(model: NetworkModel, recorder: NetworkRecorder, arrays: dict) -> PathState:
+    for i, mat in enumerate(model.materials):
+        st = mat.accepted
+        for name in ("x", "F", "sens", "has_sens"):
+            src = arrays[f"state{i}_{name}"]
+            dst = getattr(st, name)
+            if src.shape != dst.shape or src.dtype != dst.dtype:
+                raise ValueError(f"checkpoint: state{i}_{name} has shape {src.shape}, expected {dst.shape}")
+            np.copyto(dst, src)
+        mat.trial.copy_from(st)
+    for name, dst in recorder.arrays.items():
+        src = arrays[f"rec_{name}"]
+        if src.shape != dst.shape:
+            raise ValueError(f"checkpoint: record {name} has shape {src.shape}, expected {dst.shape}")
+        np.copyto(dst, src)
+    has_prev = bool(arrays["path_has_prev"])
+    return PathState(step=int(arrays["path_step"]), load=float(arrays["path_load"]), x=arrays["path_x"].copy(),
+                     x_prev=arrays["path_x_prev"].copy() if has_prev else None,
+                     load_prev=float(arrays["path_load_prev"]) if has_prev else None)
+
+
+def run_network(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool,
+                options: NewtonOptions | None = None, checkpoint: str | Path | None = None,
+                after_step: Callable[[int], None] | None = None, predictor: bool = True,
+                prepared: PreparedNetworks | None = None):
+    """Run network case ``spec`` with pool ``pool`` (seed ``seed``) on ``mesh`` → ``xarray.Dataset``.
+
+    ``checkpoint``: path of the checkpoint (``netfem.study.checkpoint``); restart
+    from it if it matches this run, rewrite it after every converged step
+    (removing it is the caller's job, after the output is written).
+    ``after_step(k)``: called after step k is recorded and checkpointed (tests).
+    ``predictor``: the secant predictor of ``netfem.study.continuation``.
+    """
+    from netfem.study.output import run_dataset
+
+    t0 = time.perf_counter()
+    options = options or NewtonOptions()
+    if not isinstance(pool, NetworkPool):
+        raise ValueError(f"pool must be a NetworkPool, got {type(pool).__name__}")
+    prepared = prepared if prepared is not None else prepare_networks(pool)
+    if prepared.n_networks != len(pool):
+        raise ValueError("prepared networks and pool differ in size")
+    model = build_network_model(spec, mesh, prepared, seed)
+    problem = model.problem
+    stretches = spec.stretches()
+    loads = stretches - 1.0  # paper_bcs: u1 = load · L1 on the x1 face
+    recorder = NetworkRecorder(model, pool, spec.n_steps)
+    meta = _meta(spec, seed, mesh, pool, options)
+    restored = ckpt.read_checkpoint(checkpoint, meta) if checkpoint is not None else None
+    elapsed_before = 0.0
+    if restored is not None:
+        meta_r, arrays = restored
+        state = _restore(model, recorder, arrays)
+        elapsed_before = float(meta_r.get("elapsed_s", 0.0))
+        log.info("%s seed %d: resuming from checkpoint %s at step %d", spec.name, seed, checkpoint, state.step)
+    else:
+        # Step 0: the undeformed, stress-free state (module docstring); evaluate once for the tangents.
+        x0 = np.zeros(problem.n_unknowns)
+        problem.linearize(x0, 0.0, tangent=True)
+        reason = problem.converged_state_error()
+        if reason:
+            raise ValueError(f"case '{spec.name}': the undeformed state is refused ({reason})")
+        problem.accept()
+        counters = _take_counters(model)
+        recorder.record(0, x0, 0.0, None, counters)
+        state = PathState(step=0, load=0.0, x=x0)
+        log.info("%s seed %d: %d elements, %d RVEs (%s), %d unknowns, %d thread(s)", spec.name, seed,
+                 mesh.n_elements, sum(m.n_points for m in model.materials),
+                 " + ".join(f"{m.n_points} {s.region}" for m, s in zip(model.materials, problem.sections)),
+                 problem.n_unknowns, model.materials[0].threads)
+        if checkpoint is not None:
+            _write_checkpoint(checkpoint, meta, model, recorder, state, time.perf_counter() - t0)
+        if after_step is not None:
+            after_step(0)
+
+    def on_step(k, x, rec, st):
+        counters = _take_counters(model)
+        recorder.record(k, x, st.load, rec, counters)
+        a = recorder.arrays
+        log.info("%s step %2d/%d: stretch %.4f  sigma11 %.6g kPa  nu* %.4f  Newton %d%s  RVE fact/solve %.2f  "
+                 "%.1f s", spec.name, k, spec.n_steps, stretches[k], a["composite_stress_11"][k],
+                 a["composite_poisson_ratio"][k], rec.iterations,
+                 f" (cut-backs {rec.cutbacks})" if rec.cutbacks else "",
+                 counters["factorizations"] / max(counters["rve_solves"], 1), rec.time_s)
+        if checkpoint is not None:
+            _write_checkpoint(checkpoint, meta, model, recorder, st, elapsed_before + time.perf_counter() - t0)
+        if after_step is not None:
+            after_step(k)
+
+    first_guess = (lambda s: s * model.first_guess_unit) if predictor else None
+    follow_path(problem, loads, state, options=options, label=spec.name, on_step=on_step,
+                first_guess=first_guess, predictor=predictor)
+    a = recorder.arrays
+    E_t, E_s = moduli(a["engineering_strain"], a["composite_stress_11"])
+    per_step = {k: a[k] for k in ("engineering_strain", "composite_stress_11", "reaction_force_1", "x1_face_area",
+                                  "lateral_strain_22", "lateral_strain_33", "poisson_ratio_12", "poisson_ratio_13",
+                                  "composite_poisson_ratio", "newton_iterations", "cutbacks", "n_substeps",
+                                  "step_time_s")}
+    per_step["applied_stretch"] = stretches
+    vol = problem.wdet.sum(axis=1)
+    region = np.asarray(mesh.element_region)
+    cell_frac = float(vol[region == CELL].sum() / vol.sum()) if spec.cell != "none" else 0.0
+    fields = {"displacement": a["displacement"], "gauss_stress": a["gauss_stress"],
+              "reference_coordinates": mesh.nodes, "connectivity": mesh.hexes, "element_region": region}
+    extra = {name: a[name] for name in ("element_omega", "newton_iterations_total", "newton_residuals",
+                                        "rve_evaluations", "rve_solves", "rve_factorizations", "rve_iterations",
+                                        "rve_substeps", "rve_loose", "rve_saddle_escapes", "rve_time_s")}
+    extra["element_network"] = model.element_networks
+    if spec.cell != "none":
+        extra.update(cell_dimension_ratio_1=a["cell_dimension_ratio_1"],
+                     cell_dimension_ratio_3=a["cell_dimension_ratio_3"])
+    if model.network_cell:
+        extra.update(cell_pressure=a["cell_pressure"], cell_volume_ratio=a["cell_volume_ratio"],
+                     cell_traction_network=a["cell_traction_network"],
+                     cell_traction_pressure=a["cell_traction_pressure"],
+                     cell_surface_quads=np.asarray(mesh.cell_surface_quads),
+                     cell_surface_element=np.asarray(mesh.cell_surface_element))
+    extra.update(rve_node_position=a["rve_node_position"], rve_fiber_stretch=a["rve_fiber_stretch"],
+                 rve_fiber_nodes=recorder.rep_fibers, rve_snapshot_step=recorder.snapshot_steps,
+                 rve_snapshot_strain=(stretches - 1.0)[recorder.snapshot_steps])
+    A_by = {s.region: m.params.A_nN for s, m in zip(problem.sections, model.materials)}
+    attrs = {
+        "mesh_name": mesh.name,
+        "model": (f"FE2: hex8 total-Lagrangian FE, 2x2x2 Gauss, a fiber-network RVE (Eq. 1) at every Gauss point "
+                  f"of the network elements (A: {A_by} nN, B = {spec.B}); cell {spec.cell}"
+                  + (" (all cell nodes fixed, cell elements without material)" if spec.cell == "rigid" else "")
+                  + (f", cell pressure {spec.cell_pressure}" if model.network_cell else "")),
+        "composite_stress_definition": "x1-face reaction force / current x1-face area (Cauchy)",
+        "newton_options": options.__dict__,
+        "n_nodes": mesh.n_nodes, "n_elements": mesh.n_elements, "n_free_dofs": problem.n_free,
+        "n_rves": int(sum(m.n_points for m in model.materials)),
+        "pool_size": len(pool), "pool_seed_attr": str(pool.attrs.get("seed", "")),
+        "network_assignment": f"numpy.random.default_rng(SeedSequence([seed, {ASSIGNMENT_KEY:#x}])).integers("
+                              f"0, pool_size, n_elements); element e uses pool network element_network[e] "
+                              "at its 8 Gauss points",
+        "predictor": "secant (netfem.study.continuation)" if predictor else "none",
+        "rve_params": {s.region: m.params.__dict__ for s, m in zip(problem.sections, model.materials)},
+        "threads": model.materials[0].threads,
+        "representative_rve": json.dumps({"element": recorder.rep_element, "gauss_point": 0,
+                                          "network": recorder.rep_network,
+                                          "region": problem.sections[recorder.rep[0]].region}),
+        "cell_dimension_definition": "r1 = (X1_a + u1_a)/X1_a / (1 + strain_11), r3 = (X3_c + u3_c)/X3_c / "
+                                     "(1 + lateral_strain_33); a, c the cell-surface nodes on the x1, x3 axes",
+        "resumed": restored is not None,
+    }
+    scalars = {"E_tangent_kPa": E_t, "E_secant_kPa": E_s, "cell_volume_fraction": cell_frac,
+               "run_time_s": elapsed_before + time.perf_counter() - t0}
+    return run_dataset(spec, seed, per_step, scalars, fields, attrs, extra=extra)
+
+
+def _take_counters(model: NetworkModel) -> dict:
+    total: dict = {}
+    for mat in model.materials:
+        for k, v in mat.take_counters().items():
+            total[k] = total.get(k, 0) + v
+    return total
+
+
+def _write_checkpoint(path, meta, model, recorder, state: PathState, elapsed: float) -> None:
+    arrays = {f"rec_{k}": v for k, v in recorder.arrays.items()}
+    arrays.update(_state_arrays(model))
+    has_prev = state.x_prev is not None
+    arrays.update(path_step=np.int64(state.step), path_load=np.float64(state.load), path_x=state.x,
+                  path_has_prev=np.bool_(has_prev),
+                  path_x_prev=state.x_prev if has_prev else np.zeros(0),
+                  path_load_prev=np.float64(state.load_prev if has_prev else np.nan))
+    ckpt.write_checkpoint(path, {**meta, "step": int(state.step), "elapsed_s": float(elapsed)}, arrays)
