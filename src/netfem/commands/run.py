@@ -29,11 +29,14 @@ def register(subparsers) -> None:
     p.add_argument("--seed", type=int, required=True, help="pool seed (continuum cases ignore it)")
     p.add_argument("--mesh-file", help="gmsh mesh (.msh) of the case's mesh; default with --config: "
                                        "results/meshes/{mesh}.msh")
-    p.add_argument("--pool", help="network pool (.nc) of the seed, for network cases (issue 5; the "
-                                  "continuum cases ignore it)")
+    p.add_argument("--pool", help="network pool (.nc) of the seed, for network cases (default with --config: "
+                                  "results/networks/pool-{seed}.nc; the continuum cases ignore it)")
     p.add_argument("--out", help="output .nc (default results/runs/{case}/seed-{seed}.nc)")
     p.add_argument("--results", default="results", help="results directory for the defaults (default: results)")
     p.add_argument("--no-paraview", action="store_true", help="do not write the .xdmf time series")
+    p.add_argument("--restart", action="store_true",
+                   help="network cases: ignore a checkpoint {out}.checkpoint.npz and start over (by default "
+                        "a killed run resumes from its last converged step when the checkpoint matches)")
     p.set_defaults(func=main)
 
 
@@ -61,7 +64,11 @@ def main(args) -> int:
     log.info("case %s seed %d: matrix %s, cell %s, mesh %s → %s", spec.name, args.seed, spec.matrix,
              spec.cell, mesh_file or "none (constitutive law)", out)
     try:
-        written = run_to_files(spec, args.seed, out, mesh_file=mesh_file, paraview=not args.no_paraview)
+        pool_file = args.pool
+        if pool_file is None and spec.is_network and args.config is not None:
+            pool_file = results / "networks" / f"pool-{args.seed}.nc"
+        written = run_to_files(spec, args.seed, out, mesh_file=mesh_file, paraview=not args.no_paraview,
+                               pool_file=pool_file, resume=not args.restart)
     except ConvergenceError as err:
         log.error("%s", err)
         return 1

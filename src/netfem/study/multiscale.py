@@ -323,6 +323,17 @@ def run_network(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool,
     if prepared.n_networks != len(pool):
         raise ValueError("prepared networks and pool differ in size")
     model = build_network_model(spec, mesh, prepared, seed)
+    threads_before = numba.get_num_threads()
+    numba.set_num_threads(model.materials[0].threads)  # also the Ω kernel's threads
+    try:
+        return _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predictor, t0)
+    finally:
+        numba.set_num_threads(threads_before)
+
+
+def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predictor, t0):
+    from netfem.study.output import run_dataset
+
     problem = model.problem
     stretches = spec.stretches()
     loads = stretches - 1.0  # paper_bcs: u1 = load · L1 on the x1 face
