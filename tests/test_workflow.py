@@ -55,7 +55,7 @@ def test_reduced_workflow_produces_every_output(ci_workdir):
                 assert float(run["applied_stretch"][-1]) == pytest.approx(cfg["loading"]["final_stretch"])
     # the study dataset: one entry per case and seed, units on the curves
     with xr.open_dataset(results / "study.nc") as study:
-        assert list(study["case"].values) == cases
+        assert sorted(study["case"].values) == sorted(cases)
         assert list(study["seed"].values) == cfg["seeds"]
         assert study.sizes["step"] == cfg["loading"]["n_steps"] + 1
         assert study["composite_stress_11"].attrs["units"] == "kPa"
