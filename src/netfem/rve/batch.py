@@ -43,17 +43,18 @@ class RVEBatchResult:
     escapes : (n,) int64
         Saddle escapes performed.
     residual : (n,) float64
-        max |interior residual| / max |fiber force| at the returned state.
+        max |interior residual| / max(max |fiber force|, atol/rtol) at the returned state.
     status : (n,) int64
         0 ok, 1 loose (accepted at residual ≤ loose_rtol after the budget), -1 failed.
     n_negative_pivots : (n,) int64
-        Negative pivots of the converged K_ii + ε diag|K_ii| (0: a minimum; > 0: saddle;
-        -1: not checked, tangent=False).
+        Pivots of the converged K_ii + ε diag|K_ii| below -1e-12 mean|diag K_ii| (0: a minimum;
+        > 0: a saddle that survived the escapes; -1: not checked, tangent=False).
     min_pivot : (n,) float64
         Smallest pivot / mean |diag K_ii| (NaN if not checked).
     energy : (n,) float64
         Stored energy W = Σ_f L0 ∫_1^λ F dλ' of the returned state, dimensionless (units of
-        A × RVE edge = per unit reference volume, so ∂W/∂F = P = J σ F⁻ᵀ at equilibrium).
+        A × RVE edge = per unit reference volume, so ∂W/∂F = P = J σ F⁻ᵀ at equilibrium);
+        NaN unless tangent=True.
     stress_scale_kPa : (n,) float64
         A / L² of each RVE's network: sigma * stress_scale_kPa[:, None, None] is in kPa.
     network_ids : (n,) int64
@@ -104,7 +105,7 @@ class RVEBatchResult:
             r = int(bad[0])
             raise RVESolveError(
                 f"{bad.size} RVE(s) failed to reach equilibrium; first: RVE {r} (network id "
-                f"{int(self.network_ids[r])}), F = {np.array2string(self.F[r], precision=6, separator=', ')}, "
+                f"{int(self.network_ids[r])}), F = {[[float(f'{v:.6g}') for v in row] for row in self.F[r]]}, "
                 f"relative residual {self.residual[r]:.3e} after {int(self.factorizations[r])} factorizations "
                 f"and {int(self.substeps[r])} sub-steps")
 

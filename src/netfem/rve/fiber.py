@@ -17,10 +17,12 @@ import math
 import numba
 import numpy as np
 
-#: Gauss-Legendre nodes and weights on [-1, 1] (4 points, exact to degree 7),
-#: used for the energy change ∫ F dl between two fiber lengths.
-_GL_X = np.array([-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526])
-_GL_W = np.array([0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538])
+#: Gauss-Legendre nodes and weights on [-1, 1] (4 points, exact to degree 7; 8 points, degree 15),
+#: for the energy change ∫ F dl between two fiber lengths: 4 points for the small steps of a
+#: line search, 8 for intervals longer than _GL_SWITCH in stretch (total energies).
+_GL4_X, _GL4_W = np.polynomial.legendre.leggauss(4)
+_GL8_X, _GL8_W = np.polynomial.legendre.leggauss(8)
+_GL_SWITCH = 0.01
 
 
 @numba.njit(cache=True)
@@ -51,6 +53,10 @@ def fiber_energy_change(L0, lam0, dlam, B):
     h = 0.5 * dlam
     m = lam0 + h
     s = 0.0
-    for q in range(4):
-        s += _GL_W[q] * fiber_force(m + h * _GL_X[q], B)
+    if abs(dlam) <= _GL_SWITCH:
+        for q in range(4):
+            s += _GL4_W[q] * fiber_force(m + h * _GL4_X[q], B)
+    else:
+        for q in range(8):
+            s += _GL8_W[q] * fiber_force(m + h * _GL8_X[q], B)
     return L0 * h * s

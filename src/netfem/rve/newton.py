@@ -57,6 +57,7 @@ _CONVERGED = 0
 _NOT_CONVERGED = 1
 _BAD_GEOMETRY = 2
 
+_PIVOT_ROUNDOFF = 1e-12  # pivots above -this × mean|diag K| count as non-negative
 _MU_MIN = 1e-8  # first nonzero damping, relative to the mean |diag K|
 _MU_DROP = 1e-4  # μ = 0 once |g| <= _MU_DROP * max|F| (near convergence)
 _MU_DECAY = 0.125  # μ ← μ/8 per iteration (tried first)
@@ -73,7 +74,10 @@ C_ITER, C_FACT, C_SUB, C_ESC = 0, 1, 2, 3
 
 @numba.njit(cache=True)
 def _factor_shifted(n, colptr, rowidx, rowptr, rowk, rowq, Kx, Lx, D, pos, nblk, shift, damp, stop):
-    """Copy K into L, add ε|diag| + damp to the diagonal, factor. Returns (n_nonpositive, min_pivot)."""
+    """Copy K into L, add ε max(|K_cc|, 1e-3 s) + damp to the diagonal (s: mean |diag K|; the
+    floor regularises dofs with an exactly zero diagonal, e.g. a crosslink whose fibers all lie
+    in a plane and carry no force), factor. Returns (n_nonpositive, min_pivot)."""
+    floor = 1e-3 * _diag_scale(n, colptr, Kx)
     for q in range(nblk):
         for a in range(3):
             for b in range(3):
@@ -81,7 +85,7 @@ def _factor_shifted(n, colptr, rowidx, rowptr, rowk, rowq, Kx, Lx, D, pos, nblk,
     for j in range(n):
         c0 = colptr[j]
         for a in range(3):
-            Lx[c0, a, a] += shift * abs(Kx[c0, a, a]) + damp
+            Lx[c0, a, a] += shift * max(abs(Kx[c0, a, a]), floor) + damp
     return ldl_factor(n, colptr, rowidx, rowptr, rowk, rowq, Lx, D, pos, stop)
 
 
@@ -397,8 +401,18 @@ def _tangent(n, net, x, F, fpar, want_tangent, ws, sens_out, sigma, dsig):
     if not want_tangent:
         return -1, np.nan, J
     s = _diag_scale(n, colptr, Kx)
-    nneg, minpiv = _factor_shifted(n, colptr, rowidx, rowptr, rowk, rowq, Kx, Lx, D, pos, nblk,
-                                   fpar[P_SHIFT], 0.0, False)
+    _factor_shifted(n, colptr, rowidx, rowptr, rowk, rowq, Kx, Lx, D, pos, nblk, fpar[P_SHIFT], 0.0, False)
+    # Inertia: pivots below -_PIVOT_ROUNDOFF s are negative eigenvalues (a saddle); pivots within
+    # round-off of zero belong to force-free mechanisms (fibers at rest carry F ~ ±1e-16).
+    nneg = 0
+    minpiv = np.inf
+    for j in range(n):
+        for a in range(3):
+            d = D[j, a]
+            if d < minpiv:
+                minpiv = d
+            if d < -_PIVOT_ROUNDOFF * s:
+                nneg += 1
     R = Fw[2]
     for i in range(3):
         for j in range(3):
@@ -627,8 +641,9 @@ def solve_one(n, net, x, Fstate, sens, has_sens, F1, fpar, ipar, want_tangent, w
         cnt[C_SUB] = ipar[I_SUB2]
         status = _attempt(n, net, x, x0, F0, F1, ipar[I_SUB2], ipar[I_RESCUE], use_pred, sens, fpar, ws,
                           cnt, out)
-    fm = out[1]
-    info[0] = out[0] / fm if fm > 0.0 else out[0]
+    # Residual relative to the largest fiber force (floored at atol/rtol for force-free states).
+    fm = max(out[1], fpar[P_ATOL] / fpar[P_RTOL])
+    info[0] = out[0] / fm
     if status == FAILED:
         for i in range(n):
             for c in range(3):
@@ -649,7 +664,7 @@ def solve_one(n, net, x, Fstate, sens, has_sens, F1, fpar, ipar, want_tangent, w
         if not _escape(n, net, x, F1, fpar, budget, ws, cnt, out):
             break
         cnt[C_ESC] += 1
-        info[0] = out[0] / out[1] if out[1] > 0.0 else out[0]
+        info[0] = out[0] / max(out[1], fpar[P_ATOL] / fpar[P_RTOL])
         nneg, minpiv, J = _tangent(n, net, x, F1, fpar, want_tangent, ws, sens, sigma, dsig)
         cnt[C_FACT] += 1
     for a in range(3):
@@ -658,5 +673,5 @@ def solve_one(n, net, x, Fstate, sens, has_sens, F1, fpar, ipar, want_tangent, w
     info[1] = nneg
     info[2] = minpiv
     info[3] = status
-    info[4] = _energy(net[1], net[2], x, ws[2], fpar[P_B])
+    info[4] = _energy(net[1], net[2], x, ws[2], fpar[P_B]) if want_tangent else np.nan
     return status
