@@ -134,7 +134,7 @@ def boundary_stress_sum(xb, rb):
 def line_energy(fib_end, L0, x, dx, alpha, xb, B):
     """Energy change and slope along x + α dx (boundary fixed).
 
-    Returns (ΔW, dW/dα at α, Σ_f |ΔW_f|); ΔW = +inf if a fiber collapses or
+    Returns (ΔW, dW/dα at α, Σ_f |ΔW_f|); (+inf, 0, 0) if a fiber collapses or
     exceeds ``LAMBDA_MAX``. Σ|ΔW_f| bounds the round-off of ΔW (Armijo slack).
     """
     dW = 0.0
@@ -179,7 +179,7 @@ def line_energy(fib_end, L0, x, dx, alpha, xb, B):
         l0 = math.sqrt(d0x * d0x + d0y * d0y + d0z * d0z)
         l1 = math.sqrt(d1x * d1x + d1y * d1y + d1z * d1z)
         if l1 < LENGTH_MIN or l1 > LAMBDA_MAX * L0[f]:
-            return np.inf, 0.0, np.inf
+            return np.inf, 0.0, 0.0
         # l1 - l0 without cancellation: (|d0 + αu|² - |d0|²) / (l1 + l0).
         dl = alpha * (2.0 * (d0x * ux + d0y * uy + d0z * uz) + alpha * (ux * ux + uy * uy + uz * uz)) / (l1 + l0)
         w = fiber_energy_change(L0[f], l0 / L0[f], dl / L0[f], B)

@@ -132,7 +132,7 @@ def _solve_batch_kernel(int_off, bnd_off, fib_off, blk_off, row_off, ptr_off, X_
         x0 = np.empty((max_int, 3))
         Fw = np.empty((5, 3, 3))
         cnt = np.zeros(4, dtype=np.int64)
-        out = np.zeros(2)
+        out = np.zeros(3)
         info = np.zeros(5)
         no_sens = np.empty((0, 3, 9))
         for r in range(t, n, nchunks):

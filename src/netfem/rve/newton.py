@@ -63,7 +63,8 @@ _MU_DROP = 1e-4  # μ = 0 once |g| <= _MU_DROP * max|F| (near convergence)
 _MU_DECAY = 0.125  # μ ← μ/8 per iteration (tried first)
 _MU_BACKTRACK = 4.0  # μ ← 4μ after a step cut below 1/4 ...
 _MU_BT_MIN = 1e-8  # ... and at least this
-_NO_SEARCH = 1e-6  # full Newton steps without line search once |g| <= _NO_SEARCH * max|F| and μ = 0
+_NO_SEARCH = 1e-6  # full Newton steps without line search once |g| <= _NO_SEARCH * max|F|, μ = 0 ...
+_NO_SEARCH_STEP = 1e-6  # ... and the step moves no crosslink by more than this (fibers can be ~1e-3 short)
 _ARMIJO = 1e-4
 _ROUNDOFF = 1e-13  # Armijo slack, relative to Σ_f |ΔW_f|
 _MAX_EXPAND = 16.0
@@ -142,7 +143,7 @@ def _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x, xb, 
     """Damped Newton with energy line search for the interior positions ``x`` (in place).
 
     ``cnt`` accumulates iterations and factorizations; ``out`` receives
-    (max|g|, max|F|). Returns _CONVERGED, _NOT_CONVERGED (budget) or _BAD_GEOMETRY.
+    (max|g|, max|F|, damping μ of the last step: 0 means the undamped K was positive definite). Returns _CONVERGED, _NOT_CONVERGED (budget) or _BAD_GEOMETRY.
     """
     B = fpar[P_B]
     rtol = fpar[P_RTOL]
@@ -162,6 +163,7 @@ def _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x, xb, 
         rnorm = _max_abs(g_n, n)
         out[0] = rnorm
         out[1] = fmax
+        out[2] = mu
         if not math.isfinite(rnorm):
             return _BAD_GEOMETRY
         if rnorm <= rtol * fmax + atol:
@@ -207,6 +209,11 @@ def _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x, xb, 
                 v = d_n[i, c, 0]
                 if abs(v) > m:
                     m = abs(v)
+        if not math.isfinite(m):
+            # Overflow in the solve (pivots at round-off of a singular direction): damp and retry.
+            cnt[C_ITER] += 1
+            mu = max(mu * 8.0, _MU_MIN)
+            continue
         if m > max_step:
             sc = max_step / m
             for i in range(n):
@@ -222,18 +229,18 @@ def _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x, xb, 
             continue
         dxv = d_n[:, :, 0]
         alpha = 1.0
-        if mu == 0.0 and rnorm <= _NO_SEARCH * fmax:
-            # Asymptotic regime of Newton's method on a positive definite K: full steps.
+        if mu == 0.0 and rnorm <= _NO_SEARCH * fmax and m <= _NO_SEARCH_STEP:
+            # Asymptotic regime of Newton's method on a positive definite K: full (tiny) steps.
             for i in range(n):
                 for c in range(3):
                     x[i, c] += dxv[i, c]
             continue
         dW, sl, aW = line_energy(fib_end, L0, x, dxv, alpha, xb, B)
-        if dW <= _ARMIJO * alpha * slope + _ROUNDOFF * aW:
+        if math.isfinite(dW) and dW <= _ARMIJO * alpha * slope + _ROUNDOFF * aW:
             # Expand while the energy keeps falling steeply (floppy, stiffening modes).
             while alpha < _MAX_EXPAND and sl < 0.1 * slope:
                 dW2, sl2, aW2 = line_energy(fib_end, L0, x, dxv, 2.0 * alpha, xb, B)
-                if dW2 < dW:
+                if dW2 < dW:  # (inf is never smaller)
                     alpha *= 2.0
                     dW = dW2
                     sl = sl2
@@ -250,7 +257,7 @@ def _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x, xb, 
                     a_new = 0.25 * alpha
                 alpha = a_new
                 dW, sl, aW = line_energy(fib_end, L0, x, dxv, alpha, xb, B)
-                if dW <= _ARMIJO * alpha * slope + _ROUNDOFF * aW:
+                if math.isfinite(dW) and dW <= _ARMIJO * alpha * slope + _ROUNDOFF * aW:
                     ok = True
                     break
             if not ok:
@@ -365,7 +372,9 @@ def _attempt(n, net, x, x0, F0, F1, nsub, budget, use_pred, sens, fpar, ws, cnt,
             _affine_guess(x, n, Fp, Fa, M, Minv)
         code = _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x[:n], xb, fpar, budget,
                        g, rb, Kx, Lx, D, pos, dx, cnt, out)
-        if code == _NOT_CONVERGED and out[0] <= fpar[P_LOOSE] * out[1] + fpar[P_ATOL]:
+        # Budget spent: accept a small residual only where the last step needed no damping (K
+        # positive definite there), i.e. near a minimum; a creeping saddle region goes to sub-steps.
+        if code == _NOT_CONVERGED and out[0] <= fpar[P_LOOSE] * out[1] + fpar[P_ATOL] and out[2] == 0.0:
             worst = LOOSE
         elif code != _CONVERGED:
             return FAILED

@@ -74,6 +74,13 @@ def solve_path(prepared: PreparedNetworks, network_ids, F_final, steps: int = 20
     if state is None:
         state = RVEBatchState.create(prepared, ids)
     F0 = state.F.copy()
+    t = np.arange(1, steps + 1) / steps
+    Fs = F0[None] + t[:, None, None, None] * (Ff - F0)[None]
+    J = np.linalg.det(Fs)
+    if np.any(J <= 0):
+        s, r = np.argwhere(J <= 0)[0]
+        raise ValueError(f"the path to F_final passes through det F = {J[s, r]:.6g} <= 0 at step {s + 1} "
+                         f"(RVE {r}): F = {Fs[s, r].tolist()}")
     Fh = [F0]
     sig = [np.zeros((ids.size, 3, 3)) if np.allclose(F0, np.eye(3)) else np.full((ids.size, 3, 3), np.nan)]
     results = []
