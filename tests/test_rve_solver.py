@@ -14,8 +14,8 @@ from rve_networks import cubic_lattice, fiber_chain, kinked_pair, lattice_stress
 from rve_reference import ReferenceRVE, force
 
 from netfem.network.pool import generate_pool
-from netfem.rve import (FAILED, RVEBatchState, RVEParams, RVESolveError, prepare_networks, solve_path,
-                        solve_rve_batch, stress_scale_kPa)
+from netfem.rve import (FAILED, RVEBatchState, RVEParams, RVESolveError, first_piola, prepare_networks,
+                        solve_path, solve_rve_batch, stress_scale_kPa)
 from netfem.rve.assembly import fiber_stress_sum
 
 B = 2.5
@@ -205,6 +205,29 @@ def test_tangent_matches_central_differences_of_full_solves(pool_prepared, pool_
             Tfd[:, :, :, k, l] = (sig[0] - sig[1]) / (2 * h)
     for r in range(4):
         np.testing.assert_allclose(T[r], Tfd[r], rtol=0, atol=1e-6 * np.abs(T[r]).max())
+
+
+def test_energy_derivative_is_first_piola_and_its_tangent(pool_prepared, pool_path):
+    # Virial theorem / hyperelasticity of the network: at equilibrium ∂W/∂F = P = J σ F⁻ᵀ with σ
+    # from Eq. (1); and ∂P/∂F from the condensed tangent matches central differences of P.
+    p = RVEParams(rtol=1e-12)
+    h = 1e-6
+    ids = np.arange(4)
+    base = pool_path.final
+    P, dP = first_piola(base.F, base.sigma, base.dsigma_dF)
+    rng = np.random.default_rng(8)
+    for trial in range(2):
+        E = rng.normal(size=(3, 3))
+        W, Pd = [], []
+        for sgn in (1, -1):
+            st = pool_path.state.copy()
+            r = solve_rve_batch(pool_prepared, ids, base.F + sgn * h * E, st, p)
+            W.append(r.energy)
+            Pd.append(first_piola(r.F, r.sigma)[0])
+        dW = (W[0] - W[1]) / (2 * h)
+        np.testing.assert_allclose(dW, np.einsum("rij,ij->r", P, E), rtol=1e-6)
+        dPfd = (Pd[0] - Pd[1]) / (2 * h)
+        np.testing.assert_allclose(np.einsum("rijkl,kl->rij", dP, E), dPfd, rtol=0, atol=1e-6 * np.abs(dPfd).max())
 
 
 def test_compiled_solver_agrees_with_reference(pool, pool_prepared, pool_path):

@@ -12,6 +12,7 @@ Typical use (FE² coupling)::
 """
 
 from netfem.rve.batch import STATUS_NAMES, RVEBatchResult, RVESolveError, solve_rve_batch
+from netfem.rve.kinematics import first_piola
 from netfem.rve.newton import FAILED, LOOSE, OK
 from netfem.rve.params import RVEParams, rve_edge_nm, stress_scale_kPa
 from netfem.rve.path import PathResult, solve_path
@@ -22,6 +23,6 @@ from netfem.rve.uniaxial import UniaxialResult, solve_uniaxial
 __all__ = [
     "FAILED", "LOOSE", "OK", "STATUS_NAMES",
     "PathResult", "PreparedNetworks", "RVEBatchResult", "RVEBatchState", "RVEParams", "RVESolveError",
-    "UniaxialResult", "prepare_networks", "rve_edge_nm", "solve_path", "solve_rve_batch", "solve_uniaxial",
+    "UniaxialResult", "first_piola", "prepare_networks", "rve_edge_nm", "solve_path", "solve_rve_batch", "solve_uniaxial",
     "stress_scale_kPa",
 ]
