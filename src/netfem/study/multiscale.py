@@ -112,14 +112,22 @@ class NetworkModel:
 
 
 def build_network_model(spec: CaseSpec, mesh: HexMesh, prepared: PreparedNetworks, seed: int,
-                        threads: int | None = None) -> NetworkModel:
-    """Sections, boundary conditions and cell pressure of a network case (module docstring)."""
+                        threads: int | None = None, element_networks=None) -> NetworkModel:
+    """Sections, boundary conditions and cell pressure of a network case (module docstring).
+
+    ``element_networks`` (n_elements,) overrides the seeded assignment (tests: one network everywhere).
+    """
     if spec.matrix != "network":
         raise ValueError(f"case '{spec.name}': build_network_model needs a network matrix, got '{spec.matrix}'")
     threads = spec.threads if threads is None else int(threads)
     threads = max(1, min(threads, numba.config.NUMBA_NUM_THREADS))
     region = np.asarray(mesh.element_region)
-    nets = assign_networks(mesh.n_elements, prepared.n_networks, seed)
+    if element_networks is None:
+        nets = assign_networks(mesh.n_elements, prepared.n_networks, seed)
+    else:
+        nets = np.asarray(element_networks, dtype=np.int64)
+        if nets.shape != (mesh.n_elements,):
+            raise ValueError(f"element_networks must have shape ({mesh.n_elements},), got {nets.shape}")
     constraints = []
     pressure = None
     if spec.cell == "none":
@@ -397,7 +405,8 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
               "reference_coordinates": mesh.nodes, "connectivity": mesh.hexes, "element_region": region}
     extra = {name: a[name] for name in ("element_omega", "newton_iterations_total", "newton_residuals",
                                         "rve_evaluations", "rve_solves", "rve_factorizations", "rve_iterations",
-                                        "rve_substeps", "rve_loose", "rve_saddle_escapes", "rve_time_s")}
+                                        "rve_substeps", "rve_loose", "rve_saddle_escapes", "rve_rescues",
+                                        "rve_time_s")}
     extra["element_network"] = model.element_networks
     if spec.cell != "none":
         extra.update(cell_dimension_ratio_1=a["cell_dimension_ratio_1"],

@@ -96,6 +96,7 @@ VARIABLES = {
     "rve_substeps": ("1", "RVE solves in the step that needed sub-steps"),
     "rve_loose": ("1", "RVE solves in the step accepted at the loose residual tolerance"),
     "rve_saddle_escapes": ("1", "RVE saddle-point escapes in the step"),
+    "rve_rescues": ("1", "RVEs re-solved along external sub-steps after a failed or saddle batch solve"),
     "rve_time_s": ("s", "wall time of the RVE batches in the step"),
     "cell_pressure": ("kPa", "cytoplasmic pressure p (Eq. 10; > 0 pushes outward; 0 for a compressible cell)"),
     "cell_volume_ratio": ("1", "total cell volume / reference cell volume"),

@@ -31,6 +31,7 @@ this section's fiber constant, ``params.A_nN``); F dimensionless.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 
@@ -45,7 +46,7 @@ log = logging.getLogger(__name__)
 
 #: Counter names of :meth:`NetworkMaterial.take_counters`.
 COUNTERS = ("evaluations", "rve_solves", "factorizations", "rve_iterations", "substeps", "loose",
-            "saddle_escapes", "rve_time_s")
+            "saddle_escapes", "rescues", "rve_time_s")
 
 
 class NetworkMaterial:
@@ -65,12 +66,16 @@ class NetworkMaterial:
     elements : (k,) int, optional
         Mesh element numbers of the section, only for messages.
     name : str
+    rescue_substeps : tuple of int
+        External sub-step counts tried, in order, for RVEs that fail or end at a saddle
+        point in a batch solve (``_rescue``); () disables the rescue.
     """
 
     small_strain = False
 
     def __init__(self, prepared: PreparedNetworks, element_networks, params: RVEParams | None = None,
-                 threads: int = 1, elements=None, name: str = "fiber network (Eq. 1)"):
+                 threads: int = 1, elements=None, name: str = "fiber network (Eq. 1)",
+                 rescue_substeps: tuple = (4, 16)):
         if not isinstance(prepared, PreparedNetworks):
             raise ValueError(f"prepared must be PreparedNetworks, got {type(prepared).__name__}")
         ids = np.asarray(element_networks)
@@ -91,6 +96,9 @@ class NetworkMaterial:
         if self.elements.shape != ids.shape:
             raise ValueError("elements and element_networks must have the same length")
         self.name = name
+        self.rescue_substeps = tuple(int(m) for m in rescue_substeps)
+        if any(m < 1 for m in self.rescue_substeps):
+            raise ValueError(f"rescue_substeps must be positive integers, got {rescue_substeps!r}")
         self.accepted = RVEBatchState.create(prepared, self.point_networks)
         self.trial = self.accepted.copy()
         self.last: RVEBatchResult | None = None
@@ -128,6 +136,9 @@ class NetworkMaterial:
         c["substeps"] += int(np.count_nonzero(res.substeps))
         c["loose"] += int(np.count_nonzero(res.status == LOOSE))
         c["saddle_escapes"] += int(res.escapes.sum())
+        bad = np.flatnonzero((res.status == FAILED) | (tangent & (res.n_negative_pivots > 0)))
+        if bad.size and self.rescue_substeps:
+            res = self._rescue(res, bad, F, tangent)
         self.last = res
         failed = np.flatnonzero(res.status == FAILED)
         if failed.size:
@@ -142,6 +153,100 @@ class NetworkMaterial:
         sigma = res.sigma_kPa
         P, A = cauchy_to_first_piola(F, sigma, res.dsigma_dF_kPa if tangent else None)
         return MaterialResponse(P=P, dPdF=A, sigma=sigma)
+
+    def _rescue(self, res: RVEBatchResult, bad: np.ndarray, F: np.ndarray, tangent: bool) -> RVEBatchResult:
+        """Second chances for RVEs ``bad`` of a batch solve: failed ones along external sub-steps,
+        saddle points by an escape along the most negative curvature direction (both deterministic:
+        same inputs, same path, so runs stay reproducible and resumable)."""
+        t0 = time.perf_counter()
+        self._counters["rescues"] += int(bad.size)
+        failed = bad[res.status[bad] == FAILED]
+        if failed.size:
+            res = self._resolve_in_substeps(res, failed, F)
+        if tangent:
+            saddle = bad[(res.status[bad] != FAILED) & (res.n_negative_pivots[bad] > 0)]
+            if saddle.size:
+                res = self._escape_saddles(res, saddle, F)
+        self._counters["rve_time_s"] += time.perf_counter() - t0
+        return res
+
+    def _count(self, r: RVEBatchResult) -> None:
+        self._counters["factorizations"] += int(r.factorizations.sum())
+        self._counters["rve_iterations"] += int(r.iterations.sum())
+
+    def _resolve_in_substeps(self, res, bad, F):
+        """Re-solve failed RVEs from their warm start along ``rescue_substeps`` equal increments of F
+        (as ``netfem.rve.solve_path``). A failed RVE keeps its trial state, so this starts where the
+        batch started; the sub-steps become part of that RVE's loading path. The first sub-step
+        count that succeeds for all of them wins; otherwise the batch result stands."""
+        ids = self.point_networks[bad]
+        start = self.trial.subset(bad)
+        F1 = F[bad]
+        for m in self.rescue_substeps:
+            st = start.copy()
+            F0 = st.F.copy()
+            r = None
+            for j in range(1, m + 1):
+                r = solve_rve_batch(self.prepared, ids, F0 + (j / m) * (F1 - F0), st, self.params,
+                                    tangent=True, threads=self.threads)
+                self._count(r)
+                if np.any(r.status == FAILED):
+                    r = None
+                    break
+            if r is not None:
+                log.debug("%s: %d failed RVE(s) solved in %d sub-steps", self.name, bad.size, m)
+                return self._merge(res, bad, st, r)
+        return res
+
+    def _escape_saddles(self, res, bad, F, amplitude: float = 1e-2):
+        """Push saddle-point RVEs along the eigenvector of the most negative eigenvalue of the
+        interior stiffness K_ii (dense, numpy), largest crosslink move ``amplitude`` (RVE units),
+        then re-solve at the same F (the damped Newton descends into a minimum); + then - direction.
+
+        The saddles met in the paper meshes are shallow (compressed fibers around mechanisms:
+        λ_min/λ_max ~ -1e-8, escape changes the stress by ~3e-4 relative), but a converged state
+        must be a minimum (FACTS.md), and the kernel's own pivot-direction escape does not take them."""
+        todo = bad
+        for sign in (1.0, -1.0):
+            if todo.size == 0:
+                break
+            st = self.trial.subset(todo)
+            for i, p in enumerate(todo):
+                k = int(self.point_networks[p])
+                x = st.positions(i)
+                v = _most_negative_mode(self.prepared, k, x, st.F[i], self.params.B)
+                x += (sign * amplitude) * v
+            st.has_sens[:] = False  # at unchanged F the predictor has nothing to predict
+            r = solve_rve_batch(self.prepared, self.point_networks[todo], F[todo], st, self.params,
+                                tangent=True, threads=self.threads)
+            self._count(r)
+            good = (r.status != FAILED) & (r.n_negative_pivots == 0)
+            if good.any():
+                self._counters["saddle_escapes"] += int(good.sum())
+                res = self._merge(res, todo[good], st.subset(np.flatnonzero(good)), _take(r, good))
+            todo = todo[~good]
+        if todo.size:
+            log.debug("%s: %d RVE(s) stay at a saddle point after the escape", self.name, todo.size)
+        return res
+
+    def _merge(self, res: RVEBatchResult, idx: np.ndarray, st, r: RVEBatchResult) -> RVEBatchResult:
+        """Write sub-batch state ``st`` / result ``r`` (RVEs ``idx`` of the batch) into trial / ``res``."""
+        tr = self.trial
+        for i, p in enumerate(idx):
+            a, b = tr.offset[p], tr.offset[p + 1]
+            c, d = st.offset[i], st.offset[i + 1]
+            tr.x[a:b] = st.x[c:d]
+            if tr.stores_sensitivities:
+                tr.sens[a:b] = st.sens[c:d]
+        tr.F[idx] = st.F
+        tr.has_sens[idx] = st.has_sens
+        merged = {}
+        for name in ("sigma", "dsigma_dF", "iterations", "factorizations", "substeps", "escapes", "residual",
+                     "status", "n_negative_pivots", "min_pivot"):
+            arr = getattr(res, name).copy()
+            arr[idx] = getattr(r, name)
+            merged[name] = arr
+        return dataclasses.replace(res, **merged)
 
     def accept(self) -> None:
         self.accepted.copy_from(self.trial)
@@ -161,7 +266,8 @@ class NetworkMaterial:
         if saddle.size:
             p = int(saddle[0])
             return (f"{saddle.size} RVE(s) at a saddle point (first: {self._where(p)}, "
-                    f"{int(res.n_negative_pivots[p])} negative pivot(s))")
+                    f"{int(res.n_negative_pivots[p])} negative pivot(s), smallest relative pivot "
+                    f"{res.min_pivot[p]:.3e})")
         return None
 
     # -- bookkeeping for outputs and benchmarks
@@ -177,3 +283,52 @@ class NetworkMaterial:
         own node numbering), from ``state`` (default: accepted)."""
         st = self.accepted if state is None else state
         return self.prepared.node_positions(int(self.point_networks[p]), st.positions(p), st.F[p])
+
+
+def _take(r: RVEBatchResult, mask: np.ndarray) -> RVEBatchResult:
+    """The RVEs ``mask`` of a batch result."""
+    out = {}
+    for f in dataclasses.fields(r):
+        v = getattr(r, f.name)
+        out[f.name] = v[mask] if isinstance(v, np.ndarray) and v.shape[:1] == mask.shape else v
+    return dataclasses.replace(r, **out)
+
+
+def _most_negative_mode(prepared: PreparedNetworks, k: int, x_int: np.ndarray, F: np.ndarray,
+                        B: float) -> np.ndarray:
+    """(n_int, 3) unit (max-norm) eigenvector of the most negative eigenvalue of network k's interior
+    stiffness at interior positions ``x_int`` (elimination order) and boundary at F X_b.
+
+    Dense assembly of the truss stiffness (Eqs. 3-4 in units of A): per fiber
+    k1 t⊗t + k2 (I - t⊗t) with k1 = (dF/dλ)/L0 = λ exp(B E_f)/L0 and k2 = F/l.
+    Only called for the rare RVEs flagged as saddles (n_int ≲ 200: a few ms).
+    """
+    import scipy.linalg
+
+    fo, fe = prepared.fib_off[k], prepared.fib_off[k + 1]
+    ends = prepared.fib_end[fo:fe]
+    L0 = prepared.fib_L0[fo:fe]
+    xb = prepared.X_bnd[prepared.bnd_off[k]:prepared.bnd_off[k + 1]] @ np.asarray(F).T
+
+    def pos(e):
+        return np.where((e >= 0)[:, None], x_int[np.maximum(e, 0)], xb[np.maximum(-1 - e, 0)])
+
+    a, b = ends[:, 0], ends[:, 1]
+    d = pos(b) - pos(a)
+    length = np.linalg.norm(d, axis=1)
+    t = d / length[:, None]
+    lam = length / L0
+    E = 0.5 * (lam * lam - 1.0)  # Eq. (4)
+    k1 = lam * np.exp(B * E) / L0
+    k2 = np.expm1(B * E) / B / length  # Eq. (3) / l
+    tt = t[:, :, None] * t[:, None, :]
+    kf = k1[:, None, None] * tt + k2[:, None, None] * (np.eye(3) - tt)
+    n = x_int.shape[0]
+    H = np.zeros((n, 3, n, 3))
+    for ea, eb, sgn in ((a, a, 1.0), (b, b, 1.0), (a, b, -1.0), (b, a, -1.0)):
+        m = (ea >= 0) & (eb >= 0)
+        np.add.at(H, (ea[m], slice(None), eb[m], slice(None)), sgn * kf[m])
+    H = H.reshape(3 * n, 3 * n)
+    _, v = scipy.linalg.eigh(H, subset_by_index=[0, 0])
+    v = v[:, 0].reshape(n, 3)
+    return v / np.abs(v).max()

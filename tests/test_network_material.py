@@ -1,0 +1,130 @@
+"""NetworkMaterial: the RVE batch behind the finite-element material interface (issue 5).
+
+Reference values come from the RVE package itself (``netfem.rve.solve_rve_batch``
+on fresh states) and from central finite differences of re-solved RVEs.
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from netfem.fem.assembly import MechanicalProblem
+from netfem.fem.boundary import affine_bcs
+from netfem.fem.materials import MaterialError, Section, cauchy_to_first_piola
+from netfem.fem.materials.network import NetworkMaterial
+from netfem.mesh.box import box_mesh
+from netfem.network import generate_pool
+from netfem.rve import RVEBatchState, RVEParams, prepare_networks, solve_rve_batch
+
+
+@pytest.fixture(scope="module")
+def prepared():
+    # ~110-130 fibers per network (seed density 7 instead of 21): small and fast
+    return prepare_networks(generate_pool(11, 3, seed_density=7.0))
+
+
+def _F(n, scale=0.02, seed=0):
+    rng = np.random.default_rng(seed)
+    return np.eye(3) + scale * rng.uniform(-1, 1, (n, 3, 3)) + np.diag([0.02, 0, 0])
+
+
+def test_evaluate_equals_the_rve_batch_in_piola_form(prepared):
+    # σ from solve_rve_batch on a fresh state, P = J σ F⁻ᵀ: the material adds nothing else
+    mat = NetworkMaterial(prepared, [0, 2], RVEParams(A_nN=340.0), threads=1)
+    F = _F(16)
+    resp = mat.evaluate(F)
+    ref_state = RVEBatchState.create(prepared, np.repeat([0, 2], 8))
+    ref = solve_rve_batch(prepared, np.repeat([0, 2], 8), F, ref_state, RVEParams(A_nN=340.0))
+    P, A = cauchy_to_first_piola(F, ref.sigma_kPa, ref.dsigma_dF_kPa)
+    np.testing.assert_array_equal(resp.sigma, ref.sigma_kPa)
+    np.testing.assert_array_equal(resp.P, P)
+    np.testing.assert_array_equal(resp.dPdF, A)
+    # A only scales the stress (Eq. 3): A = 3400 nN gives 10x the stress at the same F
+    mat10 = NetworkMaterial(prepared, [0, 2], RVEParams(A_nN=3400.0))
+    np.testing.assert_allclose(mat10.evaluate(F).sigma, 10.0 * resp.sigma, rtol=1e-12, atol=1e-14)
+
+
+def test_tangent_matches_central_differences_of_P(prepared):
+    # dP/dF from the condensed RVE tangent vs (P(F + h E_kl) - P(F - h E_kl)) / 2h, each
+    # evaluation warm-started from the same converged state (reject() between them)
+    mat = NetworkMaterial(prepared, [1], RVEParams())
+    F = _F(8, 0.01, seed=3)
+    mat.evaluate(F)
+    mat.accept()
+    base = mat.evaluate(F)
+    mat.reject()
+    h = 1e-6
+    fd = np.empty((8, 3, 3, 3, 3))
+    for k in range(3):
+        for L in range(3):
+            E = np.zeros((3, 3))
+            E[k, L] = h
+            Pp = mat.evaluate(F + E, tangent=False).P
+            mat.reject()
+            Pm = mat.evaluate(F - E, tangent=False).P
+            mat.reject()
+            fd[..., k, L] = (Pp - Pm) / (2 * h)
+    scale = np.abs(base.dPdF).max()
+    assert np.abs(fd - base.dPdF).max() <= 1e-5 * scale
+
+
+def test_reject_rolls_back_and_accept_commits(prepared):
+    mat = NetworkMaterial(prepared, [0], RVEParams())
+    F1 = _F(8, 0.01, seed=1)
+    F2 = F1 + np.diag([0.01, 0.0, 0.0])
+    mat.evaluate(F1)
+    mat.accept()
+    x_acc = mat.accepted.x.copy()
+    s1 = mat.evaluate(F2).sigma
+    assert not np.array_equal(mat.trial.x, x_acc)     # the trial state followed the iterate
+    np.testing.assert_array_equal(mat.accepted.x, x_acc)
+    mat.reject()
+    np.testing.assert_array_equal(mat.trial.x, x_acc)  # back to the accepted state
+    np.testing.assert_array_equal(mat.evaluate(F2).sigma, s1)  # same start, same answer, bit for bit
+    mat.accept()
+    np.testing.assert_array_equal(mat.accepted.x, mat.trial.x)
+
+
+def test_saddle_points_are_refused_naming_element_and_gauss_point(prepared):
+    mat = NetworkMaterial(prepared, [0, 1], RVEParams(), elements=[7, 9])
+    mat.evaluate(_F(16, 0.01))
+    assert mat.converged_state_error() is None
+    piv = mat.last.n_negative_pivots.copy()
+    piv[11] = 2
+    mat.last = dataclasses.replace(mat.last, n_negative_pivots=piv)
+    reason = mat.converged_state_error()
+    assert "saddle" in reason and "element 9, Gauss point 3" in reason
+
+
+def test_failed_rve_raises_material_error_with_element_and_gauss_point(prepared):
+    # A budget of one factorization everywhere and no rescue: a 10 % jump cannot converge
+    hopeless = RVEParams(max_factorizations=1, rescue_factorizations=1, loose_rtol=1e-10, substeps=(1, 1),
+                         saddle_escapes=0)
+    mesh = box_mesh((1, 1, 1))
+    mat = NetworkMaterial(prepared, [2], hopeless, elements=[0], rescue_substeps=())
+    F = np.diag([1.1, 0.9, 0.95])
+    problem = MechanicalProblem(mesh.nodes, mesh.hexes, [Section(mat, [0])], affine_bcs(mesh, F))
+    with pytest.raises(MaterialError, match=r"did not reach equilibrium.*element 0, Gauss point \d"):
+        problem.linearize(np.zeros(problem.n_unknowns), 1.0)
+    # the failed RVEs kept their (undeformed) warm start
+    np.testing.assert_array_equal(mat.trial.x, mat.accepted.x)
+
+
+def test_inverted_F_is_a_material_error(prepared):
+    mat = NetworkMaterial(prepared, [0], RVEParams())
+    F = np.repeat(np.eye(3)[None], 8, axis=0)
+    F[5] = np.diag([1.0, 1.0, -1.0])
+    with pytest.raises(MaterialError, match="det F") as err:
+        mat.evaluate(F)
+    assert list(err.value.points) == [5]
+
+
+def test_bad_inputs_are_value_errors(prepared):
+    with pytest.raises(ValueError, match="element_networks"):
+        NetworkMaterial(prepared, [0, 3])  # pool of 3
+    with pytest.raises(ValueError, match="threads"):
+        NetworkMaterial(prepared, [0], threads=0)
+    mat = NetworkMaterial(prepared, [0])
+    with pytest.raises(ValueError, match="points"):
+        mat.evaluate(np.repeat(np.eye(3)[None], 4, axis=0))
