@@ -59,7 +59,7 @@ def test_reduced_workflow_produces_every_output(ci_workdir):
         assert list(study["seed"].values) == cfg["seeds"]
         assert study.sizes["step"] == cfg["loading"]["n_steps"] + 1
         assert study["composite_stress_11"].attrs["units"] == "kPa"
-        for coord in ("matrix", "cell_model", "cell_fraction", "stiffness_ratio", "cell_pressure"):
+        for coord in ("matrix", "cell_model", "cell_fraction", "stiffness_ratio", "pressure_model"):
             assert coord in study.coords
     # every figure the study supports, as PNG and PDF, not empty
     figures = sorted((results / "figures").glob("*.png"))

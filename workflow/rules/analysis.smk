@@ -46,7 +46,8 @@ rule statistics:
 rule figures:
     """The paper's figures (PNG for the report, PDF for print)."""
     input:
-        f"{RESULTS}/study.nc",
+        study=f"{RESULTS}/study.nc",
+        runs=RUNS,  # field maps and RVE pictures read the run files
     output:
         png=[report(f"{RESULTS}/figures/{name}.png", caption=f"../report/{name}.rst", category="Figures")
              for name in FIGURES],
@@ -54,6 +55,7 @@ rule figures:
     params:
         names=" ".join(FIGURES),
         out_dir=lambda w, output: str(Path(output.png[0]).parent),
+        results=lambda w, input: str(Path(input.study).parent),
     log:
         f"{RESULTS}/logs/figures.log",
     threads: 1
@@ -63,7 +65,8 @@ rule figures:
     conda:
         "../envs/netfem.yaml"
     shell:
-        "netfem figures --study {input} --only {params.names} --out-dir {params.out_dir} > {log} 2>&1"
+        "netfem figures --study {input.study} --results {params.results} --only {params.names}"
+        " --out-dir {params.out_dir} > {log} 2>&1"
 
 
 rule claims:

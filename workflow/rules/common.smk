@@ -23,9 +23,21 @@ RUNS = [
 def figures_for(cases):
     """Figures the requested cases support (names of netfem.commands.figures.FIGURES)."""
     specs = [case_spec(config, c) for c in cases]
+    paper = [s for s in specs if not s.sweep]
     names = []
-    if any(s.cell in ("none", "rigid") for s in specs):
+    if any(s.cell in ("none", "rigid") for s in paper):
         names += ["fig3_stress_strain", "fig4_moduli"]
+    if any(s.cell == "rigid" for s in paper):
+        names.append("fig2_stress_maps_rigid")
+    cells = [s for s in paper if s.cell == "network"]
+    if cells:
+        names += ["fig5_stress_maps_cell", "fig6a_rve_fibers", "fig6b_orientation", "fig7_poisson",
+                  "fig8_traction", "fig9_cell_shape"]
+    if any(s.cell_pressure == "bulk" for s in cells):
+        names.append("fig_bulk_cells")
+    same = lambda a, b: (a.A_cell_nN, a.A_matrix_nN, a.cell_pressure) == (b.A_cell_nN, b.A_matrix_nN, b.cell_pressure)
+    if any(same(a, b) and a.mesh != b.mesh for a in cells for b in cells):
+        names.append("fig_mesh_refinement")
     if any(s.sweep for s in specs):
         names.append("fig_sweeps")
     return names

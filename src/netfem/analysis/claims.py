@@ -215,9 +215,9 @@ def _omega_pressure(ds):
     if "element_omega_11" not in ds:
         return _not_run("network-cell cases with orientation tensors")
     parts, flags = [], []
-    for c_comp in _cases(ds, cell_model="network", cell_pressure="none"):
+    for c_comp in _cases(ds, cell_model="network", pressure_model="none"):
         ratio = float(ds["stiffness_ratio"].sel(case=c_comp))
-        inc = [c for c in _cases(ds, cell_model="network", cell_pressure="incompressible")
+        inc = [c for c in _cases(ds, cell_model="network", pressure_model="incompressible")
                if float(ds["stiffness_ratio"].sel(case=c)) == ratio]
         if not inc:
             continue

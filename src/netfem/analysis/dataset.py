@@ -10,7 +10,7 @@ element : int     element index, padded with NaN to the largest mesh of the stud
 Run-level curves (``composite_stress_11``, ...) become ``(case, seed, step)``;
 run-level scalars (``E_secant_kPa``, ...) ``(case, seed)``; element fields
 (element-mean Cauchy σ11, orientation tensor components) ``(case, seed, step,
-element)``. Per-Gauss-point tensors stay in the run files (they would make the
+element)``; cell-surface tractions ``(case, seed, step, cell_quad)``. Per-Gauss-point tensors stay in the run files (they would make the
 study file gigabytes); ``run_file(case, seed)`` names them.
 """
 
@@ -60,7 +60,7 @@ def _case_coordinates(config: dict, cases: list[str]) -> dict[str, tuple]:
                    {"long_name": "matrix model"}),
         "cell_model": ("case", np.array([s.cell for s in specs], dtype=object),
                        {"long_name": "cell model (none, rigid, network)"}),
-        "cell_pressure": ("case", np.array([s.cell_pressure for s in specs], dtype=object),
+        "pressure_model": ("case", np.array([s.cell_pressure for s in specs], dtype=object),
                           {"long_name": "cytoplasmic pressure model of a network cell"}),
         "cell_fraction": ("case", np.array([fraction(s) for s in specs]),
                           {"long_name": "cell volume fraction", "units": "1"}),
@@ -162,11 +162,24 @@ def aggregate_runs(config: dict, cases: list[str], results: str | Path = "result
                 data[name] = (("case", "seed", "step", "element"), fields[name],
                               {"long_name": long_name, "units": units})
 
+    n_quad = max((ds.sizes.get("cell_quad", 0) for ds in runs.values()), default=0)
+    for name in ("cell_traction_network", "cell_traction_pressure"):
+        if not any(name in ds for ds in runs.values()):
+            continue
+        arr = np.full(shape_c + (n_quad,), np.nan)
+        for (case, seed), ds in runs.items():
+            if name in ds:
+                arr[cases.index(case), seeds.index(seed), :, :ds.sizes["cell_quad"]] = ds[name].values
+        data[name] = (("case", "seed", "step", "cell_quad"), arr, dict(next(
+            ds[name].attrs for ds in runs.values() if name in ds)))
+
     coords = {"case": ("case", np.array(cases, dtype=object)), "seed": ("seed", np.array(seeds)),
               "step": ("step", np.arange(n_steps + 1))}
     coords.update(_case_coordinates(config, cases))
     if n_elem:
         coords["element"] = ("element", np.arange(n_elem))
+    if n_quad:
+        coords["cell_quad"] = ("cell_quad", np.arange(n_quad))
     out = xr.Dataset(data, coords=coords)
     for name, a in attrs.items():
         out[name].attrs.update(a)

@@ -107,7 +107,7 @@ def fig7_rows(ds: xr.Dataset) -> list[dict]:
     cases = [str(c) for c in ds["case"].values if _coord(ds, "cell_model", c) == "network"]
     var = "composite_poisson_ratio"
     for pressure in ("none", "incompressible", "bulk"):
-        group = {c: _runs(ds, c, var) for c in cases if _coord(ds, "cell_pressure", c) == pressure
+        group = {c: _runs(ds, c, var) for c in cases if _coord(ds, "pressure_model", c) == pressure
                  and _coord(ds, "mesh", c) == _coord(ds, "mesh", cases[0])}
         group = {c: v for c, v in group.items() if v.size >= 2}
         if len(group) < 2:
@@ -126,7 +126,7 @@ def fig7_rows(ds: xr.Dataset) -> list[dict]:
                          "test": "Bonferroni (pooled MSE)", **r.as_dict()})
     by_ratio: dict[float, dict[str, str]] = {}
     for c in cases:
-        by_ratio.setdefault(float(_coord(ds, "stiffness_ratio", c)), {})[_coord(ds, "cell_pressure", c)] = c
+        by_ratio.setdefault(float(_coord(ds, "stiffness_ratio", c)), {})[_coord(ds, "pressure_model", c)] = c
     for ratio, d in sorted(by_ratio.items()):
         if "none" in d and "incompressible" in d:
             label = {"figure": "7", "quantity": "nu*", "stiffness_ratio": ratio,
@@ -152,7 +152,7 @@ def fig6b_rows(ds: xr.Dataset) -> list[dict]:
     cases = [str(c) for c in ds["case"].values if _coord(ds, "cell_model", c) == "network"]
     by_ratio: dict[float, dict[str, str]] = {}
     for c in cases:
-        by_ratio.setdefault(float(_coord(ds, "stiffness_ratio", c)), {})[_coord(ds, "cell_pressure", c)] = c
+        by_ratio.setdefault(float(_coord(ds, "stiffness_ratio", c)), {})[_coord(ds, "pressure_model", c)] = c
     for ratio, d in sorted(by_ratio.items()):
         if "none" not in d or "incompressible" not in d:
             continue

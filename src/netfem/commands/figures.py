@@ -11,12 +11,22 @@ import xarray as xr
 from netfem.analysis.figures.style import save_figure
 
 log = logging.getLogger("netfem.figures")
+logging.getLogger("fontTools").setLevel(logging.WARNING)  # PDF font subsetting chatter
 
-#: figure name → module of netfem.analysis.figures
+#: figure name → "module:function" of netfem.analysis.figures; each function takes (ds, results)
 FIGURES = {
-    "fig3_stress_strain": "fig3_stress_strain",
-    "fig4_moduli": "fig4_moduli",
-    "fig_sweeps": "fig_sweeps",
+    "fig2_stress_maps_rigid": "fig2_stress_maps:plot_rigid",
+    "fig3_stress_strain": "fig3_stress_strain:plot",
+    "fig4_moduli": "fig4_moduli:plot",
+    "fig5_stress_maps_cell": "fig2_stress_maps:plot_deformable",
+    "fig6a_rve_fibers": "fig6_orientation:plot_rve",
+    "fig6b_orientation": "fig6_orientation:plot_omega",
+    "fig7_poisson": "fig7_poisson:plot",
+    "fig8_traction": "fig8_traction:plot",
+    "fig9_cell_shape": "fig9_cell_shape:plot",
+    "fig_bulk_cells": "fig_bulk_and_refinement:plot_bulk",
+    "fig_mesh_refinement": "fig_bulk_and_refinement:plot_refinement",
+    "fig_sweeps": "fig_sweeps:plot",
 }
 
 
@@ -37,8 +47,9 @@ def run(args) -> int:
     with xr.open_dataset(path) as ds:
         ds = ds.load()
     for name in names:
-        module = importlib.import_module(f"netfem.analysis.figures.{FIGURES[name]}")
-        fig = module.plot(ds)
+        module_name, function = FIGURES[name].split(":")
+        module = importlib.import_module(f"netfem.analysis.figures.{module_name}")
+        fig = getattr(module, function)(ds, args.results)
         if fig is None:
             raise ValueError(f"figure {name}: the study holds none of the cases it needs")
         for p in save_figure(fig, Path(args.out_dir) / name):

@@ -22,7 +22,7 @@ def _curves(ds: xr.Dataset, case: str):
     return strain, stress
 
 
-def plot(ds: xr.Dataset):
+def plot(ds: xr.Dataset, results="results"):
     ds = paper_cases(ds)
     cases = [str(c) for c in ds["case"].values
              if ds["cell_model"].sel(case=c).item() in ("none", "rigid")]

@@ -31,7 +31,7 @@ def _final(ds, case, var):
     return vals[np.isfinite(vals)]
 
 
-def plot(ds: xr.Dataset):
+def plot(ds: xr.Dataset, results="results"):
     ds = paper_cases(ds)
     cases = [str(c) for c in ds["case"].values if ds["cell_model"].sel(case=c).item() in ("none", "rigid")]
     if not cases or "E_secant_kPa" not in ds:

@@ -31,7 +31,7 @@ def _final(ds, case, var):
     return (float(vals[0]), 0.0) if vals.size else (np.nan, np.nan)
 
 
-def plot(ds: xr.Dataset):
+def plot(ds: xr.Dataset, results="results"):
     if "sweep" not in ds.coords:
         return None
     config = json.loads(ds.attrs.get("config", "{}"))

@@ -1,0 +1,78 @@
+"""Small accessors shared by the figure modules (study dataset + run files)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from netfem.analysis.dataset import run_file
+from netfem.analysis.statistics import mean_ci
+
+
+def cases_where(ds: xr.Dataset, **coords) -> list[str]:
+    """Cases whose coordinates equal ``coords`` (floats compared exactly; use as found in the data)."""
+    out = []
+    for c in ds["case"].values:
+        if all(ds[k].sel(case=c).item() == v for k, v in coords.items()):
+            out.append(str(c))
+    return out
+
+
+def has_runs(ds: xr.Dataset, case: str) -> bool:
+    return bool(ds["has_run"].sel(case=case).any())
+
+
+def seeds_of(ds: xr.Dataset, case: str) -> list[int]:
+    return [int(s) for s, ok in zip(ds["seed"].values, ds["has_run"].sel(case=case).values) if ok]
+
+
+def final_mean_ci(ds: xr.Dataset, case: str, var: str) -> tuple[float, float, int]:
+    ok = ds["has_run"].sel(case=case).values
+    v = ds[var].sel(case=case)
+    if "step" in v.dims:
+        v = v.isel(step=-1)
+    vals = v.values[ok]
+    vals = vals[np.isfinite(vals)]
+    if vals.size >= 2:
+        ci = mean_ci(vals)
+        return ci.mean, ci.half_width, ci.n
+    return (float(vals[0]), 0.0, 1) if vals.size else (np.nan, np.nan, 0)
+
+
+def seed_mean(ds: xr.Dataset, case: str, var: str) -> np.ndarray:
+    """``var`` of ``case`` averaged over its runs (NaN-aware), seed dimension dropped."""
+    ok = ds["has_run"].sel(case=case).values
+    return np.nanmean(ds[var].sel(case=case).values[ok], axis=0)
+
+
+def open_run(ds: xr.Dataset, results: str | Path, case: str) -> xr.Dataset:
+    """The first run file of ``case`` (geometry, snapshots); FileNotFoundError names it."""
+    seeds = seeds_of(ds, case)
+    if not seeds:
+        raise FileNotFoundError(f"case '{case}' has no run")
+    path = run_file(Path(results), case, seeds[0])
+    if not path.is_file():
+        raise FileNotFoundError(f"run file of case '{case}' not found: {path}")
+    return xr.load_dataset(path)
+
+
+def symmetry_face_polygons(run: xr.Dataset, axis: int = 2, deformed_step: int | None = -1):
+    """Element faces lying on the plane x_axis = 0: (polygons (k,4,2) in the other two coordinates,
+    element index (k,)). Coordinates are deformed by the run's displacement at ``deformed_step``."""
+    X = run["reference_coordinates"].values
+    if deformed_step is not None and "displacement" in run:
+        X = X + run["displacement"].isel(step=deformed_step).values
+    X0 = run["reference_coordinates"].values
+    hexes = run["connectivity"].values
+    faces = np.array([[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]])
+    keep = [a for a in range(3) if a != axis]
+    polys, elems = [], []
+    for e, h in enumerate(hexes):
+        for f in faces:
+            nodes = h[f]
+            if np.all(np.abs(X0[nodes, axis]) < 1e-12):
+                polys.append(X[nodes][:, keep])
+                elems.append(e)
+    return np.array(polys), np.array(elems, dtype=np.int64)

@@ -1,0 +1,104 @@
+"""Fig. 6: (a) a representative cell RVE's fibers coloured by stretch at the snapshot strains
+(compressible vs incompressible cell), (b) ⟨Ω11⟩ and ⟨Ω33⟩ of the cell elements vs strain.
+
+(a) draws the run's representative cell RVE (the cell element nearest the cell
+centre, Gauss point 0; see ``netfem.study.output``) of the first seed. (b)
+averages each cell element's Ω over the runs, then shows mean and 95 % CI over
+the cell elements (the paper's n = 112 on the coarse mesh).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+from matplotlib.collections import LineCollection
+
+from netfem.analysis.dataset import paper_cases
+from netfem.analysis.figures._data import cases_where, has_runs, open_run, seed_mean
+from netfem.analysis.figures.style import PRESSURE_LABELS, figure
+from netfem.analysis.statistics import mean_ci_band
+
+
+def _pairs(ds):
+    """{stiffness ratio: {pressure: case}} of the network-cell cases on the deformable-cell mesh."""
+    out: dict[float, dict[str, str]] = {}
+    cases = [c for c in cases_where(ds, cell_model="network") if has_runs(ds, c)]
+    if not cases:
+        return out
+    mesh = ds["mesh"].sel(case=cases[0]).item()
+    for c in cases:
+        if ds["mesh"].sel(case=c).item() == mesh:
+            out.setdefault(float(ds["stiffness_ratio"].sel(case=c)), {})[ds["pressure_model"].sel(case=c).item()] = c
+    return out
+
+
+def plot_rve(ds: xr.Dataset, results="results"):
+    ds = paper_cases(ds)
+    pairs = _pairs(ds)
+    ratio = 1.0 if 1.0 in pairs else (next(iter(pairs)) if pairs else None)
+    if ratio is None:
+        return None
+    rows = [(p, pairs[ratio][p]) for p in ("none", "incompressible") if p in pairs[ratio]]
+    runs = [(p, open_run(ds, results, c)) for p, c in rows]
+    runs = [(p, r) for p, r in runs if "rve_fiber_stretch" in r]
+    if not runs:
+        return None
+    n_snap = max(r.sizes["snapshot"] for _, r in runs)
+    fig, axes = figure(2.0 * n_snap + 1.0, 2.1 * len(runs) + 0.3, ncols=n_snap, nrows=len(runs))
+    lam = np.concatenate([r["rve_fiber_stretch"].values.ravel() for _, r in runs])
+    vmin, vmax = np.nanpercentile(lam, [1, 99])
+    lc = None
+    for row, (pressure, run) in enumerate(runs):
+        fib = run["rve_fiber_nodes"].values
+        for k in range(n_snap):
+            ax = axes[row][k]
+            if k >= run.sizes["snapshot"]:
+                ax.axis("off")
+                continue
+            x = run["rve_node_position"].isel(snapshot=k).values
+            # projection on the 1-3 plane: stretch direction right, compressed direction up
+            segs = np.stack([x[fib[:, 0]][:, [0, 2]], x[fib[:, 1]][:, [0, 2]]], axis=1)
+            lc = LineCollection(segs, array=run["rve_fiber_stretch"].isel(snapshot=k).values, cmap="coolwarm",
+                                linewidths=0.8)
+            lc.set_clim(vmin, vmax)
+            ax.add_collection(lc)
+            ax.set_xlim(-0.65, 0.65)
+            ax.set_ylim(-0.65, 0.65)
+            ax.set_aspect("equal")
+            ax.set_xticks([])
+            ax.set_yticks([])
+            for side in ax.spines.values():
+                side.set_visible(False)
+            strain = float(run["rve_snapshot_strain"].isel(snapshot=k))
+            ax.set_title(f"{PRESSURE_LABELS[pressure]}, {100 * strain:.0f} %", fontsize=8)
+    fig.colorbar(lc, ax=axes, shrink=0.8, label="fiber stretch λ$_f$")
+    fig.suptitle(f"representative cell RVE (A$_c$/A$_m$ = {ratio:g}), projected on the 1-3 plane", fontsize=9)
+    return fig
+
+
+def plot_omega(ds: xr.Dataset, results="results"):
+    ds = paper_cases(ds)
+    pairs = _pairs(ds)
+    if not pairs or "element_omega_11" not in ds:
+        return None
+    ratios = sorted(pairs, reverse=True)
+    fig, axes = figure(7.0, 2.4, ncols=len(ratios), sharey=True)
+    for ax, ratio in zip(axes[0], ratios):
+        for pressure, ls in (("none", "-"), ("incompressible", "--"), ("bulk", ":")):
+            case = pairs[ratio].get(pressure)
+            if case is None:
+                continue
+            region = ds["element_region"].sel(case=case).values
+            strain = 100 * seed_mean(ds, case, "engineering_strain")
+            for comp, colour in (("element_omega_11", "#d62728"), ("element_omega_33", "#1f77b4")):
+                per_elem = seed_mean(ds, case, comp)[:, region == 1]      # (step, cell element)
+                mean, hw = mean_ci_band(per_elem.T, axis=0)
+                ax.fill_between(strain, mean - hw, mean + hw, color=colour, alpha=0.15, lw=0)
+                ax.plot(strain, mean, color=colour, ls=ls,
+                        label=f"Ω{comp[-2:]} {PRESSURE_LABELS[pressure]}")
+        ax.axhline(1 / 3, color="0.6", lw=0.8, ls=":")
+        ax.set_title(f"A$_c$/A$_m$ = {ratio:g}")
+        ax.set_xlabel("engineering strain (%)")
+    axes[0][0].set_ylabel("cell-element mean Ω")
+    axes[0][-1].legend(frameon=False, fontsize=7)
+    return fig

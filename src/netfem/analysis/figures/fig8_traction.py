@@ -1,0 +1,71 @@
+"""Fig. 8: normal traction n·σ·n on the cell surface at the final step.
+
+Columns: compressible cell (network stress), incompressible cell (network
+stress), incompressible cell (network stress − pressure, the total). Rows:
+stiffness ratios. Averaged over the runs (same mesh); drawn on the reference
+cell surface seen from the first octant, direction 1 to the right.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+from netfem.analysis.dataset import paper_cases
+from netfem.analysis.figures._data import open_run, seed_mean
+from netfem.analysis.figures.fig6_orientation import _pairs
+from netfem.analysis.figures.style import figure
+
+
+def plot(ds: xr.Dataset, results="results"):
+    ds = paper_cases(ds)
+    pairs = _pairs(ds)
+    if not pairs or "cell_traction_network" not in ds:
+        return None
+    ratios = sorted(pairs, reverse=True)
+    columns = [("none", "network", "compressible: network"),
+               ("incompressible", "network", "incompressible: network"),
+               ("incompressible", "total", "incompressible: network − p")]
+    panels = []
+    for ratio in ratios:
+        row = []
+        for pressure, part, title in columns:
+            case = pairs[ratio].get(pressure)
+            if case is None:
+                row.append(None)
+                continue
+            t = seed_mean(ds, case, "cell_traction_network")[-1]
+            if part == "total":
+                t = t + seed_mean(ds, case, "cell_traction_pressure")[-1]
+            run = open_run(ds, results, case)
+            quads = run["cell_surface_quads"].values
+            X = run["reference_coordinates"].values
+            row.append((title, X[quads], t[:quads.shape[0]]))
+        panels.append(row)
+    vals = np.concatenate([p[2] for row in panels for p in row if p is not None])
+    lim = np.nanpercentile(np.abs(vals), 98) if vals.size else 1.0
+    fig, axes = figure(7.0, 2.3 * len(ratios), ncols=3, nrows=len(ratios), subplot_kw={"projection": "3d"})
+    coll = None
+    for r, (ratio, row) in enumerate(zip(ratios, panels)):
+        for k, panel in enumerate(row):
+            ax = axes[r][k]
+            if panel is None:
+                ax.axis("off")
+                continue
+            title, polys, t = panel
+            coll = Poly3DCollection(polys, array=t, cmap="RdBu_r", edgecolor="k", linewidths=0.1)
+            coll.set_clim(-lim, lim)
+            ax.add_collection3d(coll)
+            rmax = np.abs(polys).max()
+            ax.set_xlim(0, rmax), ax.set_ylim(0, rmax), ax.set_zlim(0, rmax)
+            ax.view_init(elev=25, azim=35)
+            ax.set_box_aspect((1, 1, 1))
+            ax.set_xticks([]), ax.set_yticks([]), ax.set_zticks([])
+            ax.set_xlabel("1"), ax.set_ylabel("2"), ax.set_zlabel("3")
+            ax.set_title(title if r == 0 else "", fontsize=8)
+            if k == 0:
+                ax.text2D(-0.05, 0.5, f"A$_c$/A$_m$ = {ratio:g}", transform=ax.transAxes, rotation=90,
+                          va="center", fontsize=8)
+    fig.colorbar(coll, ax=axes, shrink=0.7, label="n·σ·n (kPa), > 0 tension")
+    return fig

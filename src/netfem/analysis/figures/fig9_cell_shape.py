@@ -1,0 +1,43 @@
+"""Fig. 9: cell dimension over the composite's, direction 3 against direction 1, along the loading.
+
+(a) compressible, (b) incompressible (and (c) finite bulk modulus, if run)
+cells; one curve per stiffness ratio, mean over runs. A ratio > 1 on the x axis:
+the cell stretches more than the composite in direction 1; on the y axis: it
+contracts less than the composite in direction 3.
+"""
+
+from __future__ import annotations
+
+import xarray as xr
+
+from netfem.analysis.dataset import paper_cases
+from netfem.analysis.figures._data import seed_mean
+from netfem.analysis.figures.fig6_orientation import _pairs
+from netfem.analysis.figures.style import PRESSURE_LABELS, figure
+
+RATIO_COLOURS = {10.0: "#d62728", 1.0: "#2ca02c", 0.1: "#1f77b4"}
+
+
+def plot(ds: xr.Dataset, results="results"):
+    ds = paper_cases(ds)
+    pairs = _pairs(ds)
+    if not pairs or "cell_dimension_ratio_1" not in ds:
+        return None
+    pressures = [p for p in ("none", "incompressible", "bulk") if any(p in v for v in pairs.values())]
+    fig, axes = figure(max(3.6, 2.5 * len(pressures)), 2.8, ncols=len(pressures), sharex=True, sharey=True)
+    for ax, pressure, letter in zip(axes[0], pressures, "abc"):
+        for ratio in sorted(pairs, reverse=True):
+            case = pairs[ratio].get(pressure)
+            if case is None:
+                continue
+            r1 = seed_mean(ds, case, "cell_dimension_ratio_1")
+            r3 = seed_mean(ds, case, "cell_dimension_ratio_3")
+            ax.plot(r1, r3, marker=".", ms=3, color=RATIO_COLOURS.get(ratio, "k"),
+                    label=f"A$_c$/A$_m$ = {ratio:g}")
+        ax.axhline(1, color="0.6", lw=0.8, ls=":")
+        ax.axvline(1, color="0.6", lw=0.8, ls=":")
+        ax.set_title(f"({letter}) {PRESSURE_LABELS[pressure]}", loc="left")
+        ax.set_xlabel("cell / composite dimension, direction 1")
+    axes[0][0].set_ylabel("cell / composite dimension, direction 3")
+    axes[0][0].legend(frameon=False, fontsize=7)
+    return fig
