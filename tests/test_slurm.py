@@ -82,6 +82,10 @@ def test_start_cluster_is_idempotent(slurm_cluster):
     assert _cluster_answers()
 
 
+# What _workflow_copy puts in a run directory (plus Snakemake's own state and our log).
+WORKFLOW_COPY = {"Snakefile", "workflow", "config", "src", ".snakemake", "snakemake.out"}
+
+
 def _workflow_copy(work: Path) -> Path:
     work.mkdir()
     shutil.copy(REPO / "Snakefile", work / "Snakefile")
@@ -249,24 +253,34 @@ def _describe_difference(a: Path, b: Path) -> str:
     return "; ".join(notes) or "decoded contents identical (container bytes differ)"
 
 
-def _outputs(work: Path) -> list:
-    """Every output file of the DAG (not the rules' log files), from `snakemake --summary`."""
+def _summary(work: Path) -> tuple[list, set]:
+    """(outputs, log files) of the DAG's jobs, from `snakemake --summary`."""
     proc = subprocess.run([str(SNAKEMAKE), "--summary", *CONFIG], cwd=work, capture_output=True,
                           text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-4000:]
     rows = [line.split("\t") for line in proc.stdout.splitlines()[1:] if line.strip()]
     assert rows, "the DAG has no outputs"
-    return sorted(row[0] for row in rows)
+    logs = {log.strip() for row in rows for log in row[3].split(",") if log.strip() not in ("", "-")}
+    return sorted(row[0] for row in rows), logs
+
+
+def _written_files(work: Path, logs: set) -> list:
+    """Every file the jobs wrote outside .snakemake/ except the rules' logs (wall times):
+    the declared outputs and any side file (e.g. a ParaView series beside a run)."""
+    return sorted(str(p.relative_to(work)) for p in work.rglob("*")
+                  if p.is_file() and not p.is_symlink() and str(p.relative_to(work)) not in logs
+                  and p.relative_to(work).parts[0] not in WORKFLOW_COPY)
 
 
 @pytest.mark.workflow
 @pytest.mark.slow
 def test_slurm_results_equal_local_bit_for_bit(studies):
-    """Byte equality of every output; logs are excluded (they hold wall times)."""
+    """Byte equality of every output and side file; logs are excluded (they hold wall times)."""
     local, slurm = studies["local"], studies["slurm"]
-    files = _outputs(local)
-    assert files == _outputs(slurm)
-    for f in files:
-        assert (local / f).is_file() and (slurm / f).is_file(), f"{f} missing"
+    outputs, logs = _summary(local)
+    assert (outputs, logs) == _summary(slurm)
+    files = _written_files(local, logs)
+    assert set(outputs) <= set(files), f"declared but not written: {sorted(set(outputs) - set(files))}"
+    assert files == _written_files(slurm, logs)
     differ = [f for f in files if (local / f).read_bytes() != (slurm / f).read_bytes()]
     assert not differ, "\n".join(f"{f}: {_describe_difference(local / f, slurm / f)}" for f in differ)
