@@ -93,7 +93,8 @@ def test_kinked_pair_slack_and_taut():
     lam = 1.01
     res, st = solve(prep, 0, np.diag([lam, 1.0, 1.0]))
     assert st.x[0, 1] == pytest.approx(np.sqrt(L0 ** 2 - lam ** 2 / 4), rel=1e-9)
-    assert np.abs(res.sigma[0]).max() < 1e-12
+    # Force-free state: fiber forces, hence σ, vanish down to the absolute force tolerance atol.
+    assert np.abs(res.sigma[0]).max() < 10 * RVEParams().atol
     # Taut (λ > 2 L0): straight, σ11 = λ F(λ/(2 L0)) / J with J = λ, from the affine guess y = h.
     lam = 1.1
     res, st = solve(prep, 0, np.diag([lam, 1.0, 1.0]))
@@ -115,7 +116,7 @@ def test_kinked_pair_saddle_is_escaped():
     res, _ = solve(prep, 0, F, state)
     assert res.escapes[0] >= 1 and res.n_negative_pivots[0] == 0
     assert np.hypot(state.x[0, 1], state.x[0, 2]) == pytest.approx(np.sqrt(L0 ** 2 - lam ** 2 / 4), rel=1e-8)
-    assert np.abs(res.sigma[0]).max() < 1e-12
+    assert np.abs(res.sigma[0]).max() < 10 * RVEParams().atol
 
 
 @pytest.mark.parametrize("F", [np.diag([1.1, 1.05, 1.02]),

@@ -47,8 +47,9 @@ class RVEBatchResult:
     status : (n,) int64
         0 ok, 1 loose (accepted at residual ≤ loose_rtol after the budget), -1 failed.
     n_negative_pivots : (n,) int64
-        Pivots of the converged K_ii + ε diag|K_ii| below -1e-12 mean|diag K_ii| (0: a minimum;
-        > 0: a saddle that survived the escapes; -1: not checked, tangent=False).
+        Pivots of the converged K_ii + ε diag|K_ii| below -(1e-12 mean|diag K_ii| + 4 τ / l_min)
+        (τ = rtol max|F| + atol, the force tolerance; l_min the shortest fiber): 0 for a minimum,
+        > 0 for a saddle that survived the escapes, -1 when not checked (tangent=False).
     min_pivot : (n,) float64
         Smallest pivot / mean |diag K_ii| (NaN if not checked).
     energy : (n,) float64

@@ -411,8 +411,22 @@ def _tangent(n, net, x, F, fpar, want_tangent, ws, sens_out, sigma, dsig):
         return -1, np.nan, J
     s = _diag_scale(n, colptr, Kx)
     _factor_shifted(n, colptr, rowidx, rowptr, rowk, rowq, Kx, Lx, D, pos, nblk, fpar[P_SHIFT], 0.0, False)
-    # Inertia: pivots below -_PIVOT_ROUNDOFF s are negative eigenvalues (a saddle); pivots within
-    # round-off of zero belong to force-free mechanisms (fibers at rest carry F ~ ±1e-16).
+    # Inertia: pivots below -thr are negative eigenvalues (a saddle). Above it they are zero modes
+    # of force-free mechanisms, whose fibers carry forces at the level of the residual tolerance
+    # τ = rtol max|F| + atol (either sign), i.e. geometric stiffness down to -4 τ / l_min at a
+    # connectivity-4 crosslink, plus round-off.
+    fmax = 0.0
+    lmin = np.inf
+    for f in range(fib_end.shape[0]):
+        ea = fib_end[f, 0]
+        eb = fib_end[f, 1]
+        d0 = (x[eb, 0] if eb >= 0 else xb[-1 - eb, 0]) - (x[ea, 0] if ea >= 0 else xb[-1 - ea, 0])
+        d1 = (x[eb, 1] if eb >= 0 else xb[-1 - eb, 1]) - (x[ea, 1] if ea >= 0 else xb[-1 - ea, 1])
+        d2 = (x[eb, 2] if eb >= 0 else xb[-1 - eb, 2]) - (x[ea, 2] if ea >= 0 else xb[-1 - ea, 2])
+        l = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        lmin = min(lmin, l)
+        fmax = max(fmax, abs(fiber_force(l / L0[f], B)))
+    thr = _PIVOT_ROUNDOFF * s + 4.0 * (fpar[P_RTOL] * fmax + fpar[P_ATOL]) / lmin
     nneg = 0
     minpiv = np.inf
     for j in range(n):
@@ -420,7 +434,7 @@ def _tangent(n, net, x, F, fpar, want_tangent, ws, sens_out, sigma, dsig):
             d = D[j, a]
             if d < minpiv:
                 minpiv = d
-            if d < -_PIVOT_ROUNDOFF * s:
+            if d < -thr:
                 nneg += 1
     R = Fw[2]
     for i in range(3):

@@ -80,10 +80,10 @@ class RVEParams:
     fiber_radius_nm: float = 100.0
     fiber_volume_fraction: float = 0.04
     rtol: float = 1e-10
-    atol: float = 1e-14
+    atol: float = 1e-12
     loose_rtol: float = 1e-6
     max_factorizations: int = 60
-    rescue_factorizations: int = 3000
+    rescue_factorizations: int = 20000
     substeps: tuple[int, int] = (4, 16)
     tangent_shift: float = 1e-10
     max_step: float = 0.05

@@ -84,7 +84,7 @@ class UniaxialResult:
 
 def solve_uniaxial(prepared: PreparedNetworks, network_ids, stretch: float, steps: int = 20,
                    params: RVEParams | None = None, threads: int | None = None, lateral_rtol: float = 1e-8,
-                   lateral_atol: float = 1e-13, max_lateral_iterations: int = 60, max_lateral_step: float = 0.02,
+                   lateral_atol: float = 1e-10, max_lateral_iterations: int = 60, max_lateral_step: float = 0.02,
                    raise_on_failure: bool = True) -> UniaxialResult:
     """Uniaxial stress in direction 1 for RVEs ``network_ids``, λ from 1 to ``stretch`` in ``steps`` steps.
 
@@ -134,10 +134,20 @@ def solve_uniaxial(prepared: PreparedNetworks, network_ids, stretch: float, step
         nu_pred = np.clip(np.nan_to_num(nu_pred, nan=0.5), 0.0, 3.0)
         lat = lat * (lam / lam_hist[s - 1]) ** (-nu_pred)
         mu = np.full(n, 1e-3)
-        F = make_F(lam, lat)
-        res = solve_rve_batch(prepared, ids, F, state, params, threads=threads)
+        lat_prev = Fh[-1][:, 1:, 1:].diagonal(axis1=1, axis2=2).copy()
+        trial_backup.copy_from(state)
+        res = solve_rve_batch(prepared, ids, make_F(lam, lat), state, params, threads=threads)
         facts[s - 1] += res.factorizations
         rits[s - 1] += res.iterations
+        if not res.converged.all():
+            # The predicted laterals were too far: start those RVEs from the last step's laterals.
+            bad = ~res.converged
+            lat[bad] = lat_prev[bad]
+            state.copy_from(trial_backup, bad)
+            res2 = solve_rve_batch(prepared, ids, make_F(lam, lat), state, params, threads=threads)
+            facts[s - 1] += res2.factorizations
+            rits[s - 1] += res2.iterations
+            res = _merge(res, res2, bad)
         _check(res, s, raise_on_failure)
         done = np.zeros(n, dtype=bool)
         for it in range(max_lateral_iterations + 1):
@@ -163,7 +173,7 @@ def solve_uniaxial(prepared: PreparedNetworks, network_ids, stretch: float, step
             res_try = solve_rve_batch(prepared, ids, make_F(lam, lat_try), state, params, threads=threads)
             facts[s - 1] += res_try.factorizations
             rits[s - 1] += res_try.iterations
-            _check(res_try, s, raise_on_failure)
+            # An RVE that fails at a trial is a rejected trial (it kept its state; NaN never decreases).
             p_try, _ = _lateral_gradient_hessian(res_try.F, res_try.sigma, None)
             slope = np.einsum("ri,ri->r", p, step)
             dW = res_try.energy - res.energy
@@ -172,7 +182,7 @@ def solve_uniaxial(prepared: PreparedNetworks, network_ids, stretch: float, step
             resolvable = np.abs(slope) > 1e-12 * np.abs(res.energy)
             decrease = np.where(resolvable, dW <= 1e-4 * slope,
                                 np.abs(p_try).max(axis=1) < np.abs(p).max(axis=1))
-            accept = decrease & ~done & np.isfinite(res_try.energy)
+            accept = decrease & ~done & res_try.converged & np.isfinite(res_try.energy)
             reject = ~accept & ~done
             lat_it[s - 1] += ~done
             mu = np.where(accept, np.maximum(mu / 4.0, 1e-12), np.where(reject, np.maximum(mu * 4.0, 1e-6), mu))
