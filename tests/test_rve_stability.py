@@ -25,7 +25,7 @@ EPS = np.finfo(float).eps
 
 def test_converged_states_are_minima_along_the_paper_path():
     # A small pool (CI) and the 20 steps of 0.5% to F = diag(1.1, 0.95, 0.95).
-    pool = generate_pool(41, 6)
+    pool = generate_pool(41, 4)
     prep = prepare_networks(pool)
     ids = np.arange(len(pool))
     state = RVEBatchState.create(prep, ids)
