@@ -11,15 +11,6 @@ Typical use (FE² coupling)::
     trial.copy_from(accepted)                          # step rejected: roll back
 """
 
-import os as _os
-
-# Numba's OpenMP threading layer (GNU libgomp) keeps its idle threads spinning after every
-# parallel region; on a 2-core machine that made the next BLAS/LAPACK call (numpy's OpenBLAS
-# threads) ~50x slower (eigvalsh of a 400x400 matrix: 0.01 s -> 1.2 s). Passive waiting avoids
-# it. libgomp reads this once, when numba first starts its thread pool, so it is set here, before
-# any RVE batch runs (an explicit setting in the environment wins).
-_os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
-
 from netfem.rve.batch import STATUS_NAMES, RVEBatchResult, RVESolveError, solve_rve_batch
 from netfem.rve.kinematics import first_piola
 from netfem.rve.newton import FAILED, LOOSE, OK
