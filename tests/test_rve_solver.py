@@ -335,6 +335,15 @@ def test_input_validation(pool_prepared):
         solve_rve_batch(pool_prepared, ids, F, st, threads=0)
 
 
+def test_node_positions_in_original_numbering(pool, pool_prepared, pool_path):
+    # prepared.node_positions maps a state back to the network's own node numbering (for Ω, Eq. 11,
+    # or fiber forces): boundary crosslinks at F X, interior ones where the reference puts them.
+    k = 2
+    x = pool_prepared.node_positions(k, pool_path.state.positions(k), F_GENERAL)
+    ref, xr = to_reference(pool_prepared, pool[k], k, pool_path.state.positions(k))
+    np.testing.assert_array_equal(x, ref.positions(xr, F_GENERAL))
+
+
 def test_physical_scale():
     # σ_kPa = σ̂ A / L², L² = ℓ_tot π r_f² / φ (nm²), nN/nm² = 1e6 kPa (DESIGN §3).
     lt = 45.0

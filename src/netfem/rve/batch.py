@@ -5,6 +5,11 @@ outer loop over RVEs is a ``numba.prange`` over threads; every thread
 allocates its workspace once per call and reuses it for all its RVEs (no
 allocation inside Newton iterations). RVEs are dealt to threads round-robin
 (r = t, t + T, ...), which spreads the slow tail of hard solves evenly.
+
+Numba's on-disk cache (``cache=True``) is keyed on each function's own source
+file only: after editing a kernel module that this one calls (fiber.py,
+assembly.py, ldl.py, newton.py), delete ``src/netfem/rve/__pycache__/*.nb[ci]``
+or the batch kernel keeps running the old code.
 """
 
 from __future__ import annotations
