@@ -9,3 +9,20 @@ import sys
 def print_json(obj) -> None:
     json.dump(obj, sys.stdout, indent=2, sort_keys=True)
     sys.stdout.write("\n")
+
+
+def add_study_argument(parser) -> None:
+    parser.add_argument("--study", default="results/study.nc", help="study dataset from `netfem aggregate`")
+
+
+def load_study(path):
+    """The study dataset in memory; FileNotFoundError (a clean CLI error) naming a missing file."""
+    from pathlib import Path
+
+    import xarray as xr
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"study dataset not found: {path}")
+    with xr.open_dataset(path) as ds:
+        return ds.load()

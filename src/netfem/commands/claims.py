@@ -5,9 +5,8 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-import xarray as xr
-
 from netfem.analysis.claims import claims_markdown, evaluate_claims
+from netfem.commands._util import add_study_argument, load_study
 from netfem.io import atomic_path
 
 log = logging.getLogger("netfem.claims")
@@ -15,17 +14,13 @@ log = logging.getLogger("netfem.claims")
 
 def register(sub) -> None:
     p = sub.add_parser("claims", help="check each finding of the paper against the study")
-    p.add_argument("--study", default="results/study.nc")
+    add_study_argument(p)
     p.add_argument("--out", default="results/claims.md")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
-    path = Path(args.study)
-    if not path.is_file():
-        raise FileNotFoundError(f"study dataset not found: {path}")
-    with xr.open_dataset(path) as ds:
-        rows = evaluate_claims(ds.load())
+    rows = evaluate_claims(load_study(args.study))
     with atomic_path(args.out) as tmp:
         tmp.write_text(claims_markdown(rows), encoding="utf-8")
     for r in rows:

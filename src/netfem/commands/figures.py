@@ -6,9 +6,8 @@ import importlib
 import logging
 from pathlib import Path
 
-import xarray as xr
-
 from netfem.analysis.figures.style import save_figure
+from netfem.commands._util import add_study_argument, load_study
 
 log = logging.getLogger("netfem.figures")
 logging.getLogger("fontTools").setLevel(logging.WARNING)  # PDF font subsetting chatter
@@ -32,7 +31,7 @@ FIGURES = {
 
 def register(sub) -> None:
     p = sub.add_parser("figures", help="the paper's figures from the study dataset")
-    p.add_argument("--study", default="results/study.nc", help="study dataset from `netfem aggregate`")
+    add_study_argument(p)
     p.add_argument("--results", default="results", help="results directory (run files for field maps)")
     p.add_argument("--out-dir", default="results/figures", help="directory for PNG and PDF files")
     p.add_argument("--only", nargs="+", choices=sorted(FIGURES), default=None, help="figures to make")
@@ -40,12 +39,8 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    path = Path(args.study)
-    if not path.is_file():
-        raise FileNotFoundError(f"study dataset not found: {path}")
     names = args.only or list(FIGURES)
-    with xr.open_dataset(path) as ds:
-        ds = ds.load()
+    ds = load_study(args.study)
     for name in names:
         module_name, function = FIGURES[name].split(":")
         module = importlib.import_module(f"netfem.analysis.figures.{module_name}")

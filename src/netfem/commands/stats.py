@@ -5,10 +5,9 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-import xarray as xr
-
 from netfem.analysis.study_statistics import study_tables
 from netfem.analysis.tables import markdown_table, write_table_csv
+from netfem.commands._util import add_study_argument, load_study
 from netfem.io import atomic_path
 
 log = logging.getLogger("netfem.stats")
@@ -22,17 +21,13 @@ TITLES = {
 
 def register(sub) -> None:
     p = sub.add_parser("stats", help="statistics of the study (t-tests, ANOVA, Bonferroni, 95% CIs)")
-    p.add_argument("--study", default="results/study.nc", help="study dataset from `netfem aggregate`")
+    add_study_argument(p)
     p.add_argument("--out-dir", default="results/statistics", help="directory for CSV and Markdown tables")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
-    path = Path(args.study)
-    if not path.is_file():
-        raise FileNotFoundError(f"study dataset not found: {path}")
-    with xr.open_dataset(path) as ds:
-        tables = study_tables(ds.load())
+    tables = study_tables(load_study(args.study))
     out = Path(args.out_dir)
     summary = tables.pop("summary")
     write_table_csv(summary, out / "summary.csv")
