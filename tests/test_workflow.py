@@ -72,9 +72,11 @@ def test_reduced_workflow_produces_every_output(ci_workdir):
     from netfem.analysis.claims import CLAIMS
 
     text = (results / "claims.md").read_text()
-    rows = [line for line in text.splitlines() if line.startswith("| 3.") or line.startswith("| 4")]
+    verdicts = ("**reproduced**", "**not reproduced**", "**not run**")
+    rows = [line for line in text.splitlines() if line.startswith("| ") and line.rstrip(" |").endswith(verdicts)]
     assert len(rows) == len(CLAIMS)
-    assert all(any(v in row for v in ("**reproduced**", "**not reproduced**", "**not run**")) for row in rows)
+    for claim in CLAIMS:
+        assert sum(claim.statement.replace("|", "\\|") in row for row in rows) == 1, claim.key
     # nothing half-written: no temporary files left behind by the atomic writers
     assert not [p for p in results.rglob(".*") if p.is_file()]
 

@@ -233,6 +233,138 @@ def _omega_pressure(ds):
     return Verdict(_ok(all(flags)), "; ".join(parts), "cell-element mean Ω11 at the final step lower with pressure")
 
 
+def _cell_pairs(ds) -> dict[float, dict[str, str]]:
+    """{stiffness ratio: {pressure model: case}} of the network-cell cases that have runs (deformable-cell mesh)."""
+    out: dict[float, dict[str, str]] = {}
+    cases = [c for c in _cases(ds, cell_model="network") if ds["has_run"].sel(case=c).any()]
+    if not cases:
+        return out
+    mesh = ds["mesh"].sel(case=cases[0]).item()
+    for c in cases:
+        if ds["mesh"].sel(case=c).item() == mesh:
+            out.setdefault(float(ds["stiffness_ratio"].sel(case=c)), {})[ds["pressure_model"].sel(case=c).item()] = c
+    return out
+
+
+def _cell_mean(ds, case, var) -> float:
+    """Mean of an element field over the cell elements at the final step, averaged over runs."""
+    region = ds["element_region"].sel(case=case).values
+    v = ds[var].sel(case=case).isel(step=-1).values[ds["has_run"].sel(case=case).values][:, region == 1]
+    return float(np.nanmean(v))
+
+
+def _pressure_raises_cell_stress(ds):
+    if "element_stress_11" not in ds:
+        return _not_run("network-cell cases")
+    parts, flags = [], []
+    for ratio, d in sorted(_cell_pairs(ds).items()):
+        if "none" in d and "incompressible" in d:
+            a, b = _cell_mean(ds, d["none"], "element_stress_11"), _cell_mean(ds, d["incompressible"], "element_stress_11")
+            flags.append(b > a)
+            parts.append(f"A_cell/A_matrix = {ratio:g}: {a:.3g} → {b:.3g} kPa")
+    if not flags:
+        return _not_run("pair of compressible and incompressible network-cell cases")
+    return Verdict(_ok(all(flags)), "cell-element mean network σ11 at the final step: " + "; ".join(parts),
+                   "higher with pressure for every stiffness ratio")
+
+
+def _negligible_compression(ds):
+    if "cell_traction_network" not in ds:
+        return _not_run("network-cell cases with cell-surface tractions")
+    parts, flags = [], []
+    for ratio, d in sorted(_cell_pairs(ds).items()):
+        if "none" not in d:
+            continue
+        case = d["none"]
+        t = ds["cell_traction_network"].sel(case=case).isel(step=-1).values[ds["has_run"].sel(case=case).values]
+        t = np.nanmean(t, axis=0)
+        t = t[np.isfinite(t)]
+        tmin, tmax = float(t.min()), float(t.max())
+        flags.append(tmin >= -0.1 * tmax)
+        parts.append(f"A_cell/A_matrix = {ratio:g}: min {tmin:.3g}, max {tmax:.3g} kPa")
+    if not flags:
+        return _not_run("compressible network-cell cases")
+    return Verdict(_ok(all(flags)), "compressible cell, n·σ·n on the cell surface at the final step: " + "; ".join(parts),
+                   "most compressive traction ≥ −10 % of the largest tensile traction, every stiffness ratio")
+
+
+def _pressure_widens_cell(ds):
+    if "cell_dimension_ratio_3" not in ds:
+        return _not_run("network-cell cases with cell dimensions")
+    parts, flags = [], []
+    for ratio, d in sorted(_cell_pairs(ds).items()):
+        if "none" in d and "incompressible" in d:
+            a = _mean_final(ds, d["none"], "cell_dimension_ratio_3")
+            b = _mean_final(ds, d["incompressible"], "cell_dimension_ratio_3")
+            flags.append(b > a)
+            parts.append(f"A_cell/A_matrix = {ratio:g}: {a:.4f} → {b:.4f}")
+    if not flags:
+        return _not_run("pair of compressible and incompressible network-cell cases")
+    return Verdict(_ok(all(flags)), "cell/composite dimension in direction 3 at the final step: " + "; ".join(parts),
+                   "larger with pressure for every stiffness ratio")
+
+
+def _anova_compressible(ds):
+    rows = [r for r in fig7_rows(ds) if r.get("test") == "one-way ANOVA" and r.get("cell_pressure") == "none"]
+    if not rows:
+        return _not_run("three compressible network-cell cases with ≥ 2 runs")
+    r = rows[0]
+    return Verdict(_ok(r["p_value"] >= 0.05), f"F = {r['statistic']:.3g} (df {r['df']}), p = {r['p_value']:.3g}",
+                   "one-way ANOVA of ν* across stiffness ratios not significant (p ≥ 0.05)")
+
+
+def _stiff_cell_nu_incompressible(ds):
+    rows = [r for r in fig7_rows(ds) if r.get("test", "").startswith("Bonferroni")
+            and r.get("cell_pressure") == "incompressible"]
+    pairs = _cell_pairs(ds)
+    stiff = [d.get("incompressible") for ratio, d in pairs.items() if ratio > 1]
+    if not rows or not stiff or stiff[0] is None:
+        return _not_run("three incompressible network-cell cases with ≥ 2 runs")
+    mine = [r for r in rows if stiff[0] in (r["group_a"], r["group_b"])]
+    ok = all(r["significant"] and (r["diff"] > 0 if r["group_a"] == stiff[0] else r["diff"] < 0) for r in mine)
+    return Verdict(_ok(ok and len(mine) == 2),
+                   "; ".join(f"{r['group_a']} − {r['group_b']}: {r['diff']:.3g} (p = {r['p_value']:.3g})" for r in mine),
+                   "Bonferroni: the stiffer cell's ν* significantly above both other incompressible cases")
+
+
+def _refinement(ds):
+    from netfem.analysis.figures.fig_bulk_and_refinement import refinement_difference, refinement_pair
+
+    pair = refinement_pair(ds)
+    if pair is None:
+        return _not_run("case run on both the coarse and the fine mesh")
+    d = refinement_difference(ds, *pair)
+    return Verdict(_ok(d < 0.03), f"{pair[0]} vs {pair[1]}: mean |Δσ11|/σ11 = {100 * d:.2f} %",
+                   "mean relative difference of the σ11-strain curves < 3 %")
+
+
+def _bulk_between(ds):
+    parts, flags = [], []
+    for ratio, d in sorted(_cell_pairs(ds).items()):
+        if all(k in d for k in ("none", "bulk", "incompressible")):
+            for var, label in (("composite_stress_11", "σ11"), ("composite_poisson_ratio", "ν*")):
+                a, m, b = (_mean_final(ds, d[k], var) for k in ("none", "bulk", "incompressible"))
+                flags.append(min(a, b) <= m <= max(a, b))
+                parts.append(f"A_cell/A_matrix = {ratio:g} {label}: {a:.4g} / {m:.4g} / {b:.4g}")
+    if not flags:
+        return _not_run("compressible, bulk and incompressible versions of a network-cell case")
+    return Verdict(_ok(all(flags)), "compressible / bulk / incompressible at the final step: " + "; ".join(parts),
+                   "the bulk-modulus cell's σ11 and ν* lie between the two extremes")
+
+
+def _network_below_continuum(ds):
+    net = _by_fraction(ds, "network", "composite_stress_11")
+    lin = _by_fraction(ds, "linear", "composite_stress_11")
+    common = sorted(set(net) & set(lin))
+    if not common:
+        return _not_run("network and linear rigid-cell cases at the same fractions")
+    below = [net[c] < lin[c] for c in common if c < 0.15]
+    above15 = [net[c] > lin[c] for c in common if c >= 0.15]
+    text = ", ".join(f"{100 * c:.0f} %: {net[c]:.3g} vs {lin[c]:.3g} kPa" for c in common)
+    return Verdict(_ok(all(below) and all(above15)), "network vs linear σ11 at the final step: " + text,
+                   "network below the linear matrix at 0-10 %, above it at 15 %")
+
+
 CLAIMS: list[Claim] = [
     Claim("stress_rises", "3.1", "Higher composite stresses with increasing rigid-cell volume, for every matrix.",
           "Fig. 2-3", _stress_rises_with_fraction),
@@ -250,6 +382,22 @@ CLAIMS: list[Claim] = [
           "Fig. 6b", _omega_pressure),
     Claim("pressure_nu", "3.2", "Pressure (incompressible cell) lowers the composite ν*.", "Fig. 7",
           _pressure_lowers_nu),
+    Claim("network_vs_continuum", "3.1", "The network composite's stress is below the continuum matrices' at 0, 5 "
+          "and 10 % cell and overtakes them at 15 %.", "Fig. 3", _network_below_continuum),
+    Claim("pressure_cell_stress", "3.2", "Pressure raises the stresses borne by the cell filament network.",
+          "Fig. 5, 8", _pressure_raises_cell_stress),
+    Claim("negligible_compression", "3.2", "The ECM exerts negligible compression on the (compressible) cell.",
+          "Fig. 8", _negligible_compression),
+    Claim("pressure_widens_cell", "3.2", "Pressure increases the cell's dimension in the 3-direction in all cases.",
+          "Fig. 9", _pressure_widens_cell),
+    Claim("nu_anova_compressible", "3.2", "No significant ν* differences across stiffness ratios for the "
+          "compressible cell.", "Fig. 7", _anova_compressible),
+    Claim("nu_stiff_cell", "3.2", "Incompressible cell: the 10× stiffer cell's ν* is significantly higher than "
+          "the stiffer matrix's (p = 0.0036) and the equal case's (p = 0.0285).", "Fig. 7", _stiff_cell_nu_incompressible),
+    Claim("refinement", "2.2.2", "Refining the deformable-cell mesh (608 → 1812 elements) changes the "
+          "stress-strain response by < 3 %.", "§2.2.2", _refinement),
+    Claim("bulk_between", "4", "A moderately compressible cell (finite bulk modulus) lies between the "
+          "compressible and incompressible extremes (Discussion's hypothesis).", "Discussion", _bulk_between),
 ]
 
 
