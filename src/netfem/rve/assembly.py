@@ -120,17 +120,6 @@ def assemble(fib_end, L0, fib_blk, x, xb, B, g, rb, Kx, want_K):
 
 
 @numba.njit(cache=True)
-def boundary_stress_sum(xb, rb):
-    """S = Σ_b x_b ⊗ r_b (3,3): Eq. (1) times the current volume V."""
-    S = np.zeros((3, 3))
-    for b in range(xb.shape[0]):
-        for i in range(3):
-            for j in range(3):
-                S[i, j] += xb[b, i] * rb[b, j]
-    return S
-
-
-@numba.njit(cache=True)
 def line_energy(fib_end, L0, x, dx, alpha, xb, B):
     """Energy change and slope along x + α dx (boundary fixed).
 
@@ -192,7 +181,7 @@ def line_energy(fib_end, L0, x, dx, alpha, xb, B):
 @numba.njit(cache=True)
 def fiber_stress_sum(fib_end, L0, x, xb, B):
     """Σ_f l ⊗ F t over all fibers (3,3), the fiber-sum form of V σ (equal to
-    ``boundary_stress_sum`` at equilibrium)."""
+    the boundary sum Σ_b x_b ⊗ r_b of Eq. (1) at equilibrium)."""
     S = np.zeros((3, 3))
     for f in range(fib_end.shape[0]):
         ea = fib_end[f, 0]
