@@ -5,7 +5,6 @@ gmsh cell mesh with n, m, k = 2, 1, 3: 20 cell + 36 matrix elements) and few loa
 the whole file fast; the physics asserted does not depend on those sizes.
 """
 
-import dataclasses
 import json
 import logging
 
@@ -252,9 +251,15 @@ def test_resume_from_a_checkpoint_is_bit_identical(runs, cell_mesh, pool, prepar
     same_dataset(resumed, runs["incomp"])
     # another seed's checkpoint is not used: logged, and the run starts over
     caplog.clear()
-    with caplog.at_level(logging.WARNING):
-        other = run_network(dataclasses.replace(sp), 4, cell_mesh, pool, checkpoint=path, prepared=prepared)
-    assert "belongs to another run" in caplog.text and other.attrs["resumed"] == "false"
+
+    def stop_at_1(k):
+        if k == 1:
+            raise Killed
+
+    with caplog.at_level(logging.WARNING), pytest.raises(Killed):
+        run_network(sp, 4, cell_mesh, pool, checkpoint=path, after_step=stop_at_1, prepared=prepared)
+    assert "belongs to another run" in caplog.text and "resuming" not in caplog.text
+    assert ckpt.read_checkpoint(path, {"seed": 4})[0]["step"] == 1  # overwritten by the new run
 
 
 def test_cli_runs_a_network_case_and_removes_its_checkpoint(cell_mesh, pool, tmp_path):

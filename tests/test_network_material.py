@@ -128,3 +128,29 @@ def test_bad_inputs_are_value_errors(prepared):
     mat = NetworkMaterial(prepared, [0])
     with pytest.raises(ValueError, match="points"):
         mat.evaluate(np.repeat(np.eye(3)[None], 4, axis=0))
+
+
+def test_extreme_modes_match_the_dense_reference_stiffness(prepared):
+    # λ_min, λ_max and the λ_min eigenvector of K_ii used by the saddle escape, against the slow
+    # reference (tests/rve_reference.py) at a deformed equilibrium with compressed fibers
+    from netfem.fem.materials.network import _extreme_modes
+    from netfem.network import generate_pool
+    from rve_reference import ReferenceRVE
+
+    pool = generate_pool(11, 3, seed_density=7.0)
+    F = np.diag([1.04, 0.97, 0.98]) + 0.01 * np.array([[0, 1, 0], [0, 0, 0], [1, 0, 0]])
+    mat = NetworkMaterial(prepared, [1], RVEParams())
+    mat.evaluate(np.repeat(F[None], 8, axis=0))
+    x = mat.trial.positions(0)
+    v, lo, hi = _extreme_modes(prepared, 1, x, F, 2.5)
+    ref = ReferenceRVE(pool[1])
+    nodes = prepared.int_node[prepared.int_off[1]:prepared.int_off[2]]  # elimination order → node
+    xyz = mat.node_positions(0, mat.trial)
+    H = ref.hessian(xyz[ref.interior], F)
+    ev = np.linalg.eigvalsh(H)
+    assert lo == pytest.approx(ev[0], rel=1e-8, abs=1e-10 * ev[-1])
+    assert hi == pytest.approx(ev[-1], rel=1e-10)
+    vo = np.zeros_like(xyz)
+    vo[nodes] = v
+    vi = vo[ref.interior].ravel()
+    assert vi @ H @ vi / (vi @ vi) == pytest.approx(ev[0], rel=1e-6, abs=1e-10 * ev[-1])

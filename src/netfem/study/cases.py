@@ -21,6 +21,7 @@ CELL_MODELS = ("none", "rigid", "network")
 RUNNABLE = {
     ("linear", "none"), ("linear", "rigid"),
     ("neohookean", "none"), ("neohookean", "rigid"),
+    ("network", "none"), ("network", "rigid"), ("network", "network"),  # FE², netfem.study.multiscale
 }
 
 

@@ -403,10 +403,10 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
     cell_frac = float(vol[region == CELL].sum() / vol.sum()) if spec.cell != "none" else 0.0
     fields = {"displacement": a["displacement"], "gauss_stress": a["gauss_stress"],
               "reference_coordinates": mesh.nodes, "connectivity": mesh.hexes, "element_region": region}
-    extra = {name: a[name] for name in ("element_omega", "newton_iterations_total", "newton_residuals",
-                                        "rve_evaluations", "rve_solves", "rve_factorizations", "rve_iterations",
-                                        "rve_substeps", "rve_loose", "rve_saddle_escapes", "rve_rescues",
-                                        "rve_time_s")}
+    extra = {name: a[name] for name in (
+        "element_omega", "newton_iterations_total", "newton_residuals", "rve_evaluations", "rve_solves",
+        "rve_factorizations", "rve_iterations", "rve_substeps", "rve_loose", "rve_saddle_escapes",
+        "rve_shallow_saddles", "rve_rescues", "rve_time_s")}
     extra["element_network"] = model.element_networks
     if spec.cell != "none":
         extra.update(cell_dimension_ratio_1=a["cell_dimension_ratio_1"],

@@ -96,6 +96,8 @@ VARIABLES = {
     "rve_substeps": ("1", "RVE solves in the step that needed sub-steps"),
     "rve_loose": ("1", "RVE solves in the step accepted at the loose residual tolerance"),
     "rve_saddle_escapes": ("1", "RVE saddle-point escapes in the step"),
+    "rve_shallow_saddles": ("1", "RVE solves in the step left at a shallow saddle (lambda_min >= -1e-6 lambda_max "
+                                 "of K_ii) after the escape, accepted"),
     "rve_rescues": ("1", "RVEs re-solved along external sub-steps after a failed or saddle batch solve"),
     "rve_time_s": ("s", "wall time of the RVE batches in the step"),
     "cell_pressure": ("kPa", "cytoplasmic pressure p (Eq. 10; > 0 pushes outward; 0 for a compressible cell)"),

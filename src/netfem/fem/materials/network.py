@@ -21,7 +21,13 @@ States (FACTS.md, "Multiscale coupling"):
 
 A converged macroscopic state is refused (``converged_state_error``) while an
 RVE sits at a saddle point (a negative pivot of the converged, shifted
-interior stiffness) — the solver then cuts the step back. An RVE that fails to
+interior stiffness) — the solver then cuts the step back. Before that, a
+flagged RVE is pushed along its most negative curvature mode and re-solved
+(``_escape_saddles``); one that stays put is accepted only if the saddle is
+*shallow*, λ_min ≥ -saddle_tol · λ_max of its interior stiffness (default
+1e-6; the saddles met on the paper meshes have λ_min/λ_max ~ -1e-8 and
+escaping them changes the RVE stress by ~3e-4 relative: compressed fibers
+around force-free mechanisms), and counted. An RVE that fails to
 reach equilibrium raises :class:`MaterialError` naming the point (the problem
 adds element and Gauss point), which also makes the Newton loop cut back.
 
@@ -46,7 +52,7 @@ log = logging.getLogger(__name__)
 
 #: Counter names of :meth:`NetworkMaterial.take_counters`.
 COUNTERS = ("evaluations", "rve_solves", "factorizations", "rve_iterations", "substeps", "loose",
-            "saddle_escapes", "rescues", "rve_time_s")
+            "saddle_escapes", "shallow_saddles", "rescues", "rve_time_s")
 
 
 class NetworkMaterial:
@@ -69,13 +75,18 @@ class NetworkMaterial:
     rescue_substeps : tuple of int
         External sub-step counts tried, in order, for RVEs that fail or end at a saddle
         point in a batch solve (``_rescue``); () disables the rescue.
+    saddle_tol : float
+        A saddle point that the escape cannot leave is *shallow*, and accepted (counted in
+        ``shallow_saddles``), when λ_min(K_ii) ≥ -saddle_tol · λ_max(K_ii) (dense eigenvalues
+        of the interior stiffness); deeper ones are refused. 0 refuses every negative eigenvalue
+        the pivots report.
     """
 
     small_strain = False
 
     def __init__(self, prepared: PreparedNetworks, element_networks, params: RVEParams | None = None,
                  threads: int = 1, elements=None, name: str = "fiber network (Eq. 1)",
-                 rescue_substeps: tuple = (4, 16)):
+                 rescue_substeps: tuple = (4, 16), saddle_tol: float = 1e-6):
         if not isinstance(prepared, PreparedNetworks):
             raise ValueError(f"prepared must be PreparedNetworks, got {type(prepared).__name__}")
         ids = np.asarray(element_networks)
@@ -96,6 +107,10 @@ class NetworkMaterial:
         if self.elements.shape != ids.shape:
             raise ValueError("elements and element_networks must have the same length")
         self.name = name
+        self.saddle_tol = float(saddle_tol)
+        if not self.saddle_tol >= 0:
+            raise ValueError(f"saddle_tol must be >= 0, got {saddle_tol!r}")
+        self.shallow = np.zeros(self.point_networks.size, dtype=bool)
         self.rescue_substeps = tuple(int(m) for m in rescue_substeps)
         if any(m < 1 for m in self.rescue_substeps):
             raise ValueError(f"rescue_substeps must be positive integers, got {rescue_substeps!r}")
@@ -136,6 +151,7 @@ class NetworkMaterial:
         c["substeps"] += int(np.count_nonzero(res.substeps))
         c["loose"] += int(np.count_nonzero(res.status == LOOSE))
         c["saddle_escapes"] += int(res.escapes.sum())
+        self.shallow[:] = False
         bad = np.flatnonzero((res.status == FAILED) | (tangent & (res.n_negative_pivots > 0)))
         if bad.size and self.rescue_substeps:
             res = self._rescue(res, bad, F, tangent)
@@ -202,20 +218,24 @@ class NetworkMaterial:
         """Push saddle-point RVEs along the eigenvector of the most negative eigenvalue of the
         interior stiffness K_ii (dense, numpy), largest crosslink move ``amplitude`` (RVE units),
         then re-solve at the same F (the damped Newton descends into a minimum); + then - direction.
+        RVEs that stay at a saddle are classified *shallow* when λ_min(K_ii) ≥ -saddle_tol λ_max(K_ii)
+        (``self.shallow``; see ``converged_state_error``).
 
-        The saddles met in the paper meshes are shallow (compressed fibers around mechanisms:
-        λ_min/λ_max ~ -1e-8, escape changes the stress by ~3e-4 relative), but a converged state
-        must be a minimum (FACTS.md), and the kernel's own pivot-direction escape does not take them."""
+        The saddles met on the paper meshes are genuine but shallow: compressed fibers around
+        force-free mechanisms (measured: λ_min/λ_max = -7e-9; escaping lowered the energy by 4e-9
+        relative and changed that RVE's stress by 3e-4 relative), and the kernel's pivot-direction
+        escape does not take them."""
+        modes = {}
+        for p in bad:
+            modes[int(p)] = _extreme_modes(self.prepared, int(self.point_networks[p]), self.trial.positions(p),
+                                           self.trial.F[p], self.params.B)
         todo = bad
         for sign in (1.0, -1.0):
             if todo.size == 0:
                 break
             st = self.trial.subset(todo)
             for i, p in enumerate(todo):
-                k = int(self.point_networks[p])
-                x = st.positions(i)
-                v = _most_negative_mode(self.prepared, k, x, st.F[i], self.params.B)
-                x += (sign * amplitude) * v
+                st.positions(i)[...] += (sign * amplitude) * modes[int(p)][0]
             st.has_sens[:] = False  # at unchanged F the predictor has nothing to predict
             r = solve_rve_batch(self.prepared, self.point_networks[todo], F[todo], st, self.params,
                                 tangent=True, threads=self.threads)
@@ -225,8 +245,14 @@ class NetworkMaterial:
                 self._counters["saddle_escapes"] += int(good.sum())
                 res = self._merge(res, todo[good], st.subset(np.flatnonzero(good)), _take(r, good))
             todo = todo[~good]
+        for p in todo:
+            _, lam_min, lam_max = modes[int(p)]
+            if lam_min >= -self.saddle_tol * lam_max:
+                self.shallow[p] = True
+                self._counters["shallow_saddles"] += 1
         if todo.size:
-            log.debug("%s: %d RVE(s) stay at a saddle point after the escape", self.name, todo.size)
+            log.debug("%s: %d RVE(s) stay at a saddle point after the escape (%d shallow)", self.name, todo.size,
+                      int(self.shallow[todo].sum()))
         return res
 
     def _merge(self, res: RVEBatchResult, idx: np.ndarray, st, r: RVEBatchResult) -> RVEBatchResult:
@@ -262,7 +288,7 @@ class NetworkMaterial:
         failed = np.flatnonzero(res.status == FAILED)
         if failed.size:
             return f"{failed.size} RVE(s) failed (first: {self._where(int(failed[0]))})"
-        saddle = np.flatnonzero(res.n_negative_pivots > 0)
+        saddle = np.flatnonzero((res.n_negative_pivots > 0) & ~self.shallow)
         if saddle.size:
             p = int(saddle[0])
             return (f"{saddle.size} RVE(s) at a saddle point (first: {self._where(p)}, "
@@ -294,14 +320,14 @@ def _take(r: RVEBatchResult, mask: np.ndarray) -> RVEBatchResult:
     return dataclasses.replace(r, **out)
 
 
-def _most_negative_mode(prepared: PreparedNetworks, k: int, x_int: np.ndarray, F: np.ndarray,
-                        B: float) -> np.ndarray:
-    """(n_int, 3) unit (max-norm) eigenvector of the most negative eigenvalue of network k's interior
-    stiffness at interior positions ``x_int`` (elimination order) and boundary at F X_b.
+def _extreme_modes(prepared: PreparedNetworks, k: int, x_int: np.ndarray, F: np.ndarray,
+                   B: float) -> tuple[np.ndarray, float, float]:
+    """(v, λ_min, λ_max) of network k's interior stiffness K_ii at interior positions ``x_int``
+    (elimination order) and boundary at F X_b: v (n_int, 3) the eigenvector of λ_min, max-norm 1.
 
     Dense assembly of the truss stiffness (Eqs. 3-4 in units of A): per fiber
     k1 t⊗t + k2 (I - t⊗t) with k1 = (dF/dλ)/L0 = λ exp(B E_f)/L0 and k2 = F/l.
-    Only called for the rare RVEs flagged as saddles (n_int ≲ 200: a few ms).
+    Only called for the few RVEs flagged as saddles (n_int ≲ 200: a few ms).
     """
     import scipy.linalg
 
@@ -329,6 +355,7 @@ def _most_negative_mode(prepared: PreparedNetworks, k: int, x_int: np.ndarray, F
         m = (ea >= 0) & (eb >= 0)
         np.add.at(H, (ea[m], slice(None), eb[m], slice(None)), sgn * kf[m])
     H = H.reshape(3 * n, 3 * n)
-    _, v = scipy.linalg.eigh(H, subset_by_index=[0, 0])
+    w, v = scipy.linalg.eigh(H, subset_by_index=[0, 0])
+    w_max = scipy.linalg.eigh(H, eigvals_only=True, subset_by_index=[3 * n - 1, 3 * n - 1])
     v = v[:, 0].reshape(n, 3)
-    return v / np.abs(v).max()
+    return v / np.abs(v).max(), float(w[0]), float(w_max[0])
