@@ -96,16 +96,21 @@ def _workflow_copy(work: Path) -> Path:
 
 
 def _dag_jobs(work: Path) -> set:
-    """(rule, ((wildcard, value), ...)) of every job of the DAG, from `snakemake --dag`."""
-    proc = subprocess.run([str(SNAKEMAKE), "--dag", "dot", *CONFIG], cwd=work, capture_output=True,
+    """(rule, ((wildcard, value), ...)) of every job of the DAG, from the dry run's job
+    blocks (`--dag` labels omit wildcards a job shares with its inputs)."""
+    proc = subprocess.run([str(SNAKEMAKE), "--dry-run", *CONFIG], cwd=work, capture_output=True,
                           text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-4000:]
-    jobs = set()
-    for label in re.findall(r'^\s*\d+\[label = "([^"]*)"', proc.stdout, re.M):
-        rule, *wildcards = label.split(r"\n")
-        jobs.add((rule, tuple(sorted(tuple(w.split(": ", 1)) for w in wildcards))))
-    assert jobs, f"no jobs in the DAG:\n{proc.stdout[:2000]}"
-    return jobs
+    out = proc.stdout + proc.stderr
+    jobs = []
+    for block in re.split(r"^(?=(?:local)?rule \w+:$)", out, flags=re.M)[1:]:
+        rule = re.match(r"(?:local)?rule (\w+):", block).group(1)
+        wildcards = re.search(r"^\s+wildcards: (.*)$", block.split("\n\n")[0], re.M)
+        pairs = wildcards.group(1).split(", ") if wildcards else []
+        jobs.append((rule, tuple(sorted(tuple(p.split("=", 1)) for p in pairs))))
+    total = re.search(r"^total\s+(\d+)$", out, re.M)
+    assert total and int(total.group(1)) == len(jobs) == len(set(jobs)), out[-3000:]
+    return set(jobs)
 
 
 def _run(cmd, work: Path) -> subprocess.Popen:
