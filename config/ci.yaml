@@ -7,7 +7,7 @@ loading:
   n_steps: 4
 network:
   pool_size: 6
-  seed_density: 21.0
+  seed_density: 12.0   # ~200 fibers per network instead of ~350: RVE solves ~2x cheaper
 resolutions:
   coarse: {n: 2, m: 1, k: 3}
 meshes:
@@ -22,6 +22,7 @@ cases:
   rigid_network_10: {matrix: network, cell: rigid, mesh: cell10}
   cell_equal_compressible: {matrix: network, cell: network, mesh: cell10, cell_pressure: none}
   cell_equal_incompressible: {matrix: network, cell: network, mesh: cell10, cell_pressure: incompressible}
+  cell_equal_bulk: {matrix: network, cell: network, mesh: cell10, cell_pressure: bulk, K_cell_kPa: 1.0}
 # A sweep beyond the paper (same machinery as for A, B, φ): the rigid linear
 # case over more cell fractions.
 sweeps:
