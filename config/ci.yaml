@@ -1,7 +1,10 @@
 # The reduced study: the same DAG as config/config.yaml, small enough for CI.
 # Outputs apart from the full study's, which a CI run must never overwrite.
 results_dir: results/ci
-seeds: [1, 2]
+# Seeds 1 and 3: at this reduced density pool 2 holds a network whose RVE solves
+# creep along a near-zero mode (the slow tail of FACTS.md) and make its runs
+# ~10x slower (287 s vs 15-27 s) — a performance lead recorded in the notes.
+seeds: [1, 3]
 loading:
   final_stretch: 1.10
   n_steps: 4
