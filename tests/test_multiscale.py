@@ -278,3 +278,20 @@ def test_cli_runs_a_network_case_and_removes_its_checkpoint(cell_mesh, pool, tmp
         assert ds.sizes["step"] == 3 and "element_omega" in ds and "cell_pressure" in ds
     assert out.with_suffix(".xdmf").is_file()
     assert "omega_11" in out.with_suffix(".xdmf").read_text()
+
+
+def test_an_unreadable_or_foreign_checkpoint_is_ignored_with_a_warning(tmp_path, caplog):
+    path = tmp_path / "x.nc.checkpoint.npz"
+    path.write_bytes(b"not a zip file")
+    with caplog.at_level(logging.WARNING):
+        assert ckpt.read_checkpoint(path, {"seed": 1}) is None
+    assert "unreadable" in caplog.text
+    ckpt.write_checkpoint(path, {"seed": 1, "spec": "a"}, {"x": np.arange(3.0)})
+    meta, arrays = ckpt.read_checkpoint(path, {"seed": 1, "spec": "a"})
+    np.testing.assert_array_equal(arrays["x"], np.arange(3.0))
+    assert meta["seed"] == 1 and not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # atomic
+    caplog.clear()
+    with caplog.at_level(logging.WARNING):
+        assert ckpt.read_checkpoint(path, {"seed": 1, "spec": "b"}) is None
+    assert "spec differs" in caplog.text
+    assert ckpt.checkpoint_path(tmp_path / "seed-1.nc").name == "seed-1.nc.checkpoint.npz"

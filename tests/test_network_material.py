@@ -154,3 +154,19 @@ def test_extreme_modes_match_the_dense_reference_stiffness(prepared):
     vo[nodes] = v
     vi = vo[ref.interior].ravel()
     assert vi @ H @ vi / (vi @ vi) == pytest.approx(ev[0], rel=1e-6, abs=1e-10 * ev[-1])
+
+
+def test_results_do_not_depend_on_the_thread_count(prepared):
+    # each RVE is solved start to end by one thread: 1 or 2 threads give the same bits
+    import numba
+
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("one thread only")
+    F = _F(24, 0.02, seed=5)
+    out = []
+    for threads in (1, 2):
+        mat = NetworkMaterial(prepared, [0, 1, 2], RVEParams(), threads=threads)
+        r = mat.evaluate(F)
+        out.append((r.P, r.dPdF, mat.trial.x.copy()))
+    for a, b in zip(*out):
+        np.testing.assert_array_equal(a, b)

@@ -13,7 +13,8 @@ every converged load step. It holds
 * the per-step records written so far (the run's output arrays).
 
 A run restarts from a checkpoint only if its ``meta`` matches the run exactly
-(same spec JSON, seed, mesh and pool); otherwise — or if the file cannot be
+(same spec JSON apart from the thread count, which changes no number; seed, mesh,
+pool and Newton options); otherwise — or if the file cannot be
 read — the run logs a warning and starts over (a stale checkpoint of an
 older configuration must not block a rerun; it is overwritten at the next
 step). The checkpoint is removed when the run's output has been written.

@@ -42,6 +42,7 @@ is written; a run given a ``checkpoint`` path restarts from a matching one.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import time
@@ -270,8 +271,10 @@ class NetworkRecorder:
 
 # ----------------------------------------------------------------------------- the run
 def _meta(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool, options: NewtonOptions) -> dict:
+    # threads do not change a single number (each RVE is solved by one thread, start to end), so a
+    # run may resume with another thread count
     return {
-        "spec": spec.to_json(), "seed": int(seed),
+        "spec": dataclasses.replace(spec, threads=1).to_json(), "seed": int(seed),
         "mesh": ckpt.fingerprint(mesh.nodes, mesh.hexes, mesh.element_region),
         "pool": ckpt.fingerprint(pool.node_xyz, pool.fiber_nodes, pool.boundary_face, pool.node_offset,
                                  pool.fiber_offset),

@@ -156,6 +156,10 @@ class NetworkMaterial:
         if bad.size and self.rescue_substeps:
             res = self._rescue(res, bad, F, tangent)
         self.last = res
+        log.debug("%s: %d RVEs, factorizations mean %.2f max %d, sub-stepped %d, %.2f s", self.name,
+                  res.status.size, res.factorizations.mean() if res.status.size else 0.0,
+                  int(res.factorizations.max()) if res.status.size else 0, int(np.count_nonzero(res.substeps)),
+                  time.perf_counter() - t0)
         failed = np.flatnonzero(res.status == FAILED)
         if failed.size:
             p = int(failed[0])
