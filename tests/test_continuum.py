@@ -84,8 +84,8 @@ def test_rigid_cell_stiffens_holds_cell_still_and_lowers_poissons_ratio():
         assert 0.0 < float(ds.cell_volume_fraction) < 0.2
 
 
-def test_network_cases_are_refused_clearly():
-    with pytest.raises(ValueError, match="not implemented yet"):
+def test_meshed_cases_without_a_mesh_are_refused_clearly():
+    with pytest.raises(ValueError, match="needs mesh 'cell05'"):
         run_case(spec("rigid_network_05", "network", cell="rigid", mesh="cell05"), seed=1)
     with pytest.raises(ValueError, match="needs mesh"):
         run_case(spec("rigid_linear_05", "linear", cell="rigid", mesh="cell05"), seed=1)
