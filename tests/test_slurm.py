@@ -113,40 +113,35 @@ def _dag_jobs(work: Path) -> set:
     return set(jobs)
 
 
-def _run(cmd, work: Path) -> subprocess.Popen:
-    log = open(work / "snakemake.out", "w")
-    return subprocess.Popen(cmd, cwd=work, stdout=log, stderr=subprocess.STDOUT, text=True)
-
-
-def _finish(proc: subprocess.Popen, work: Path, what: str, t0: float) -> float:
-    try:
-        proc.wait(timeout=TIMEOUT)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        pytest.fail(f"{what} run did not finish within {TIMEOUT} s")
-    out = (work / "snakemake.out").read_text()
+def _run(what: str, cmd: list, work: Path) -> float:
+    """Run Snakemake in ``work`` (output to work/snakemake.out); its wall time in s."""
+    t0 = time.monotonic()
+    with open(work / "snakemake.out", "w") as log:
+        try:
+            proc = subprocess.run(cmd, cwd=work, stdout=log, stderr=subprocess.STDOUT, timeout=TIMEOUT)
+        except subprocess.TimeoutExpired:
+            pytest.fail(f"{what} run did not finish within {TIMEOUT} s")
     if proc.returncode != 0:
+        out = (work / "snakemake.out").read_text()
         pytest.fail(f"{what} run failed (exit {proc.returncode}):\n{out[-8000:]}")
     return time.monotonic() - t0
 
 
 @pytest.fixture(scope="module")
 def studies(slurm_cluster, tmp_path_factory):
-    """The reduced study run locally and on Slurm, side by side in two copies."""
+    """The reduced study run on Slurm and locally, each in its own copy of the workflow."""
     base = tmp_path_factory.mktemp("slurm-study")
     local = _workflow_copy(base / "local")
     slurm = _workflow_copy(base / "slurm")
     expected = _dag_jobs(slurm)
-    # Both runs at once: the Slurm run mostly waits for status polls, and the
-    # two cannot interfere (separate directories, deterministic computations).
-    t0 = time.monotonic()
-    on_slurm = _run([str(SNAKEMAKE), "--profile", "workflow/profiles/slurm", *CONFIG,
-                     *SLURM_TEST_OPTIONS], slurm)
-    on_host = _run([str(SNAKEMAKE), "-j2", *CONFIG], local)
-    seconds_local = _finish(on_host, local, "local", t0)
-    seconds_slurm = _finish(on_slurm, slurm, "Slurm", t0)
-    print(f"\nreduced study: local -j2 {seconds_local:.0f} s, Slurm {seconds_slurm:.0f} s "
-          f"(started together), {len(expected)} DAG jobs")
+    # One after the other: the study is CPU-bound, so running both at once
+    # would save little and would double the load under the jobs' time limits.
+    seconds_slurm = _run("Slurm", [str(SNAKEMAKE), "--profile", "workflow/profiles/slurm", *CONFIG,
+                                   *SLURM_TEST_OPTIONS], slurm)
+    seconds_local = _run("local", [str(SNAKEMAKE), "-j2", *CONFIG], local)
+    print(f"\nreduced study, {len(expected)} DAG jobs: Slurm {seconds_slurm:.0f} s, "
+          f"local -j2 {seconds_local:.0f} s ({os.cpu_count()} CPUs, load average "
+          f"{os.getloadavg()[0]:.1f} at the end)")
     return {"local": local, "slurm": slurm, "expected": expected, "jobcomp": slurm_cluster}
 
 

@@ -26,17 +26,18 @@ default-resources:
   # slurm_account: "myaccount"
   # slurm_partition: "compute"
 
-# ... and override per rule, e.g. the multiscale runs on a bigger partition
-# with more time (keys: runtime [min], mem_mb, threads via set-threads,
-# slurm_partition, slurm_account, constraint, qos, slurm_extra):
+# ... and override per rule, e.g. the multiscale runs on another partition with
+# more time and memory (keys: runtime [min], mem_mb, slurm_partition,
+# slurm_account, constraint, qos, slurm_extra for any other sbatch option):
 # set-resources:
 #   run_case:
 #     slurm_partition: "long"
 #     runtime: 720
 #     mem_mb: 16000
 #     slurm_extra: "'--mail-type=FAIL'"
-# set-threads:
-#   run_case: 8
+# Threads: set `run: {threads: N}` in the study config, not `set-threads`: the
+# config value is both the job's --cpus-per-task and what `netfem run` gives
+# numba (set-threads would change the allocation only).
 
 # Job status polling. The plugin defaults to `sacct`, which needs slurmdbd
 # (job accounting); without it sacct fails and the plugin waits forever after
@@ -46,8 +47,9 @@ default-resources:
 # below; otherwise the plugin falls back to sacct. On a cluster with job
 # accounting you may delete this line.
 slurm-status-command: squeue
-# First status check this many seconds after a submission, and again this
-# often after a job finishes; while nothing finishes the interval grows by 10 s
-# per check up to 180 s. Small values suit short jobs; 40 is the plugin default.
+# Poll interval (plugin 2.8.0): seconds-between-status-checks at first; after a
+# poll that sees a job finish, slurm-init-seconds-before-status-checks; each poll
+# that sees none adds 10 s, up to 180 s. 10 s keeps short jobs moving without
+# loading a shared slurmctld (the plugin's own default is 40 s).
 slurm-init-seconds-before-status-checks: 10
 seconds-between-status-checks: 10
