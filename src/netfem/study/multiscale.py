@@ -113,10 +113,13 @@ class NetworkModel:
 
 
 def build_network_model(spec: CaseSpec, mesh: HexMesh, prepared: PreparedNetworks, seed: int,
-                        threads: int | None = None, element_networks=None) -> NetworkModel:
+                        threads: int | None = None, element_networks=None, pool: NetworkPool | None = None
+                        ) -> NetworkModel:
     """Sections, boundary conditions and cell pressure of a network case (module docstring).
 
     ``element_networks`` (n_elements,) overrides the seeded assignment (tests: one network everywhere).
+    ``pool`` (the networks of ``prepared``) is needed for ``spec.eq5_correction``
+    (:mod:`netfem.study.eq5`: a dead body force from the RVEs' boundary crossings).
     """
     if spec.matrix != "network":
         raise ValueError(f"case '{spec.name}': build_network_model needs a network matrix, got '{spec.matrix}'")
@@ -159,6 +162,12 @@ def build_network_model(spec: CaseSpec, mesh: HexMesh, prepared: PreparedNetwork
                               elements=elements, name=f"{name} network (A = {A:g} nN)")
         materials.append(mat)
         sections.append(Section(mat, elements, region=name))
+    if spec.eq5_correction:
+        if pool is None:
+            raise ValueError(f"case '{spec.name}': eq5_correction needs the pool (face labels)")
+        from netfem.study.eq5 import Eq5BodyForce
+
+        constraints.append(Eq5BodyForce(materials, pool))
     problem = MechanicalProblem(mesh.nodes, mesh.hexes, sections, paper_bcs(mesh, rigid_cell=rigid),
                                 constraints=constraints, label=spec.name)
     # Uniaxial-strain guess u = load (X1 - X1_min) e1 for the first step (before the secant predictor has
@@ -333,7 +342,7 @@ def run_network(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool,
     prepared = prepared if prepared is not None else prepare_networks(pool)
     if prepared.n_networks != len(pool):
         raise ValueError("prepared networks and pool differ in size")
-    model = build_network_model(spec, mesh, prepared, seed)
+    model = build_network_model(spec, mesh, prepared, seed, pool=pool)
     threads_before = numba.get_num_threads()
     numba.set_num_threads(model.materials[0].threads)  # also the Ω kernel's threads
     try:
@@ -355,6 +364,9 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
     if restored is not None:
         meta_r, arrays = restored
         state = _restore(model, recorder, arrays)
+        for c in problem.constraints:  # the Eq. (5) body force of the restored state
+            if hasattr(c, "refresh"):
+                c.refresh(problem, state.x, state.load)
         elapsed_before = float(meta_r.get("elapsed_s", 0.0))
         log.info("%s seed %d: resuming from checkpoint %s at step %d", spec.name, seed, checkpoint, state.step)
     else:

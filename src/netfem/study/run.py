@@ -42,11 +42,11 @@ def check_runnable(spec: CaseSpec) -> None:
             raise ValueError(f"case '{spec.name}': a network case needs a mesh")
         if spec.cell == "network" and spec.cell_pressure not in ("none", "incompressible", "bulk"):
             raise ValueError(f"case '{spec.name}': unknown cell_pressure '{spec.cell_pressure}'")
-        if spec.eq5_correction:
-            raise ValueError(f"case '{spec.name}': eq5_correction is not implemented")
         return
     if spec.cell == "network":
         raise ValueError(f"case '{spec.name}': a network cell needs a network matrix (got '{spec.matrix}')")
+    if spec.eq5_correction:
+        raise ValueError(f"case '{spec.name}': eq5_correction applies to network matrices only")
     if spec.matrix not in ("linear", "neohookean"):
         raise ValueError(f"case '{spec.name}': unknown matrix model '{spec.matrix}'")
     if spec.cell not in ("none", "rigid"):

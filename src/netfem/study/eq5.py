@@ -1,0 +1,208 @@
+"""The volume-averaging correction of Eq. (5) as a body force (option ``eq5_correction``, DESIGN §3).
+
+Eq. (5) of the paper, σ_ij,i = (1/V) ∮ (σ^micro_ij - σ^macro_ij) u_k,i n_k dS, has a right-hand
+side that vanishes for a statistically homogeneous RVE under affine boundary motion; the
+maintained successor of the original code switches it off, and so does netfem by default.
+With affine boundary motion u_k,i = H_ki (H = ∂u/∂x = I - F⁻¹, constant), the σ^macro part
+integrates to zero over the closed RVE surface (∮ n dS = 0), and σ^micro is non-zero on the
+surface only where fibers cross it: a fiber of force F_b and direction t carries the bar stress
+(F_b/a) t⊗t over its cross-section a, which meets a face of normal n on a patch of area
+a/|t·n|. Hence (DESIGN §3)
+
+    Q_j = (1/V) Σ_b F_b t_j (t · Hᵀ n) / |t · n|          (b: boundary crossings)
+
+in RVE units (force unit A, RVE edge 1, V = det F, n the current unit normal F⁻ᵀN/|F⁻ᵀN| of the
+crossing's face N). In physical units Q is a force per volume, Q̂ A / L³ (L the RVE edge), and
+on the dimensionless macroscopic mesh (unit length ℓ) the equation σ_ij,i = Q_j reads
+∂σ/∂x̂ = ℓ Q: a body force b = -ℓ Q̂ A / L³ [kPa per mesh length]. The result therefore
+depends on ℓ/L, the size of the macroscopic unit cube in RVE edges, which the paper does not
+give: ``macro_length_um`` (default 20 μm, so that the 10 % cell has a radius of 11.5 μm, a
+fibroblast-sized cell; L ≈ 5.9 μm for ℓ_tot = 45, r_f = 100 nm, φ = 0.04, so ℓ/L ≈ 3.4).
+
+The body force is held constant under virtual displacement (no tangent contribution): it enters
+through the 0-unknown constraint hook of ``MechanicalProblem`` as nodal forces
+f_a = ∫ N_a Q ℓ A/L³ dv (current volume, 2×2×2 Gauss). It is *lagged*: evaluated from the RVE
+states of the last accepted (sub-)step and frozen during the next Newton solve, so every solve
+sees a true dead load and Newton keeps its quadratic convergence (evaluating it at every iterate
+without its tangent made Newton converge linearly and stall at the 1e-10 tolerance). The lag is
+one load increment (0.5 %) on a correction term.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from netfem.fem import hex8
+from netfem.fem.assembly import ConstraintLinearization, Kinematics
+from netfem.rve.params import rve_edge_nm
+
+#: Default physical edge of the macroscopic unit cube (module docstring), μm.
+MACRO_LENGTH_UM = 20.0
+
+
+@numba.njit(cache=True)
+def _q_kernel(ids, st_off, st_x, st_F, int_off, bnd_off, fib_off, X_bnd, fib_end, fib_L0, bnd_face, B, out):
+    """Q (n, 3) of Eq. (5)'s right-hand side per RVE, RVE units (module docstring)."""
+    Finv = np.empty((3, 3))
+    H = np.empty((3, 3))
+    xa = np.empty(3)
+    xb = np.empty(3)
+    N = np.zeros(3)
+    nrm = np.empty(3)
+    for r in range(ids.shape[0]):
+        k = ids[r]
+        F = st_F[r]
+        det = (F[0, 0] * (F[1, 1] * F[2, 2] - F[1, 2] * F[2, 1])
+               - F[0, 1] * (F[1, 0] * F[2, 2] - F[1, 2] * F[2, 0])
+               + F[0, 2] * (F[1, 0] * F[2, 1] - F[1, 1] * F[2, 0]))
+        Finv[0, 0] = (F[1, 1] * F[2, 2] - F[1, 2] * F[2, 1]) / det
+        Finv[0, 1] = (F[0, 2] * F[2, 1] - F[0, 1] * F[2, 2]) / det
+        Finv[0, 2] = (F[0, 1] * F[1, 2] - F[0, 2] * F[1, 1]) / det
+        Finv[1, 0] = (F[1, 2] * F[2, 0] - F[1, 0] * F[2, 2]) / det
+        Finv[1, 1] = (F[0, 0] * F[2, 2] - F[0, 2] * F[2, 0]) / det
+        Finv[1, 2] = (F[0, 2] * F[1, 0] - F[0, 0] * F[1, 2]) / det
+        Finv[2, 0] = (F[1, 0] * F[2, 1] - F[1, 1] * F[2, 0]) / det
+        Finv[2, 1] = (F[0, 1] * F[2, 0] - F[0, 0] * F[2, 1]) / det
+        Finv[2, 2] = (F[0, 0] * F[1, 1] - F[0, 1] * F[1, 0]) / det
+        for i in range(3):
+            for j in range(3):
+                H[i, j] = (1.0 if i == j else 0.0) - Finv[i, j]
+        q0 = q1 = q2 = 0.0
+        x = st_x[st_off[r]:st_off[r + 1]]
+        for f in range(fib_off[k], fib_off[k + 1]):
+            for end in range(2):
+                eb = fib_end[f, end]
+                if eb >= 0:
+                    continue  # not a boundary crossing
+                ea = fib_end[f, 1 - end]
+                b = bnd_off[k] + (-1 - eb)
+                for i in range(3):
+                    xb[i] = F[i, 0] * X_bnd[b, 0] + F[i, 1] * X_bnd[b, 1] + F[i, 2] * X_bnd[b, 2]
+                if ea >= 0:
+                    for i in range(3):
+                        xa[i] = x[ea, i]
+                else:
+                    a = bnd_off[k] + (-1 - ea)
+                    for i in range(3):
+                        xa[i] = F[i, 0] * X_bnd[a, 0] + F[i, 1] * X_bnd[a, 1] + F[i, 2] * X_bnd[a, 2]
+                d0 = xb[0] - xa[0]
+                d1 = xb[1] - xa[1]
+                d2 = xb[2] - xa[2]
+                length = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+                if length == 0.0:
+                    continue
+                t0, t1, t2 = d0 / length, d1 / length, d2 / length
+                lam = length / fib_L0[f]
+                force = np.expm1(B * 0.5 * (lam * lam - 1.0)) / B  # Eqs. (3)-(4), units of A
+                face = bnd_face[b]
+                N[0] = N[1] = N[2] = 0.0
+                N[face // 2] = 1.0 if face % 2 == 1 else -1.0
+                # current normal ∝ F⁻ᵀ N
+                for i in range(3):
+                    nrm[i] = Finv[0, i] * N[0] + Finv[1, i] * N[1] + Finv[2, i] * N[2]
+                nn = np.sqrt(nrm[0] ** 2 + nrm[1] ** 2 + nrm[2] ** 2)
+                for i in range(3):
+                    nrm[i] /= nn
+                tn = abs(t0 * nrm[0] + t1 * nrm[1] + t2 * nrm[2])
+                if tn == 0.0:
+                    continue
+                # t · Hᵀ n = t_i H_ki n_k
+                tHn = 0.0
+                for i in range(3):
+                    ti = t0 if i == 0 else (t1 if i == 1 else t2)
+                    for kk in range(3):
+                        tHn += ti * H[kk, i] * nrm[kk]
+                c = force * tHn / tn
+                q0 += c * t0
+                q1 += c * t1
+                q2 += c * t2
+        out[r, 0] = q0 / det
+        out[r, 1] = q1 / det
+        out[r, 2] = q2 / det
+
+
+class Eq5BodyForce:
+    """Eq. (5)'s right-hand side as a dead body force on the network sections (0 unknowns).
+
+    Parameters
+    ----------
+    materials : list of NetworkMaterial (the problem's network sections, in any order)
+    pool : NetworkPool the materials' networks come from (face labels of boundary crosslinks)
+    macro_length_um : physical edge ℓ of the macroscopic unit length, μm (module docstring)
+    """
+
+    n_unknowns = 0
+
+    def __init__(self, materials, pool, macro_length_um: float = MACRO_LENGTH_UM):
+        if not (np.isfinite(macro_length_um) and macro_length_um > 0):
+            raise ValueError(f"macro_length_um must be a positive number, got {macro_length_um!r}")
+        self.materials = list(materials)
+        self.macro_length_nm = 1e3 * float(macro_length_um)
+        prep = self.materials[0].prepared
+        # face label of every boundary crosslink, in the prepared (bnd_node) order
+        faces = np.empty(prep.X_bnd.shape[0], dtype=np.int64)
+        for k in range(prep.n_networks):
+            a, b = prep.bnd_off[k], prep.bnd_off[k + 1]
+            faces[a:b] = pool.boundary_face[pool.node_offset[k] + prep.bnd_node[a:b]]
+        if np.any(faces < 0):
+            raise ValueError("a boundary crosslink of the pool has no face label")
+        self._faces = faces
+        self.last_Q = [None] * len(self.materials)  # (n_points, 3) per material, mesh units [kPa / length]
+        self._frozen = None
+        self._kin = None
+
+    def rve_q(self, mat) -> np.ndarray:
+        """(n_points, 3) Q of the module docstring in RVE units (force unit A, RVE edge 1), trial state."""
+        prep, st = mat.prepared, mat.trial
+        Q = np.empty((mat.n_points, 3))
+        _q_kernel(mat.point_networks, st.offset, st.x, st.F, prep.int_off, prep.bnd_off, prep.fib_off,
+                  prep.X_bnd, prep.fib_end, prep.fib_L0, self._faces, float(mat.params.B), Q)
+        return Q
+
+    def body_force_density(self, mat) -> np.ndarray:
+        """(n_points, 3) ℓ Q A / L³ at the material's Gauss points [kPa per mesh length], trial state."""
+        prep = mat.prepared
+        Q = self.rve_q(mat)
+        ids = mat.point_networks
+        L = rve_edge_nm(prep.total_length[ids], mat.params.fiber_radius_nm, mat.params.fiber_volume_fraction)
+        scale = prep.stress_scale_kPa(mat.params)[ids] * (self.macro_length_nm / L)
+        return Q * scale[:, None]
+
+    def nodal_force(self, F: np.ndarray, wdet: np.ndarray, hexes: np.ndarray) -> np.ndarray:
+        """(3 n_nodes,) f_a = Σ_g N_a(g) Q_g dv_g from the materials' trial states (F, wdet: the mesh's)."""
+        force = np.zeros(3 * (int(hexes.max()) + 1 if hexes.size else 0))
+        for i, mat in enumerate(self.materials):
+            Q = self.body_force_density(mat)
+            self.last_Q[i] = Q
+            el = mat.elements
+            J = np.linalg.det(F[el]).reshape(-1)                      # (n_points,)
+            w = (wdet[el].reshape(-1) * J)[:, None] * Q                # Q dv per point
+            # (+: Eq. 5 reads σ_ij,i - Q_j = 0, i.e. a body force -Q)
+            contrib = np.einsum("ga,egj->eaj", hex8.N_GAUSS_VALUES, w.reshape(-1, 8, 3))
+            np.add.at(force.reshape(-1, 3), hexes[el], contrib)
+        return force
+
+    def refresh(self, problem, x: np.ndarray, load: float) -> None:
+        """Set the frozen force from the materials' current (accepted) states at unknowns ``x``
+        (a resumed run: the same numbers as at the ``accept`` of that state)."""
+        u = problem.displacement(x, load)
+        F = hex8.deformation_gradients(u, problem.hexes, problem.dndx)
+        self._frozen = self.nodal_force(F, problem.wdet, problem.hexes)
+
+    def linearize(self, kin: Kinematics, q, tangent: bool) -> ConstraintLinearization:
+        # Lagged: the force of the last accepted state, constant during a Newton solve (a dead load:
+        # quadratic convergence is kept); ``accept`` updates it from the converged state.
+        self._kin = kin
+        force = self._frozen if self._frozen is not None else np.zeros(3 * kin.u.shape[0])
+        return ConstraintLinearization(force=force.copy(), residual=np.zeros(0), residual_scale=1.0)
+
+    def accept(self) -> None:
+        # materials accept before constraints: their trial states are the converged ones, and the
+        # last linearize was at the converged unknowns
+        kin = self._kin
+        if kin is not None:
+            self._frozen = self.nodal_force(kin.F, kin.wdet, kin.hexes)
+
+    def reject(self) -> None:
+        pass

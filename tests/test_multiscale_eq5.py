@@ -1,0 +1,114 @@
+"""The Eq. (5) correction (netfem.study.eq5): Q from the RVE boundary crossings, and one run with it.
+
+References: Q = 0 without deformation (H = 0); a fiber crossing two opposite faces contributes
+two cancelling terms; a single oblique fiber from the x- face to the y+ face, evaluated by hand
+from Q_j = (1/V) Σ_b F_b t_j (t · Hᵀ n) / |t · n|.
+"""
+
+import numpy as np
+import pytest
+
+from netfem.fem.materials.network import NetworkMaterial
+from netfem.network import NetworkPool
+from netfem.network.model import Network
+from netfem.rve import RVEParams, prepare_networks
+from netfem.study.eq5 import Eq5BodyForce
+from rve_networks import fiber_chain
+
+F_TEST = np.array([[1.05, 0.02, -0.01], [0.01, 0.97, 0.015], [-0.02, 0.01, 0.99]])
+
+
+def _q(net: Network, F):
+    pool = NetworkPool.from_networks([net])
+    prep = prepare_networks(pool)
+    mat = NetworkMaterial(prep, [0], RVEParams(), rescue_substeps=())
+    mat.evaluate(np.repeat(np.asarray(F, dtype=float)[None], 8, axis=0))
+    return Eq5BodyForce([mat], pool).rve_q(mat), mat
+
+
+def test_q_vanishes_without_deformation_and_for_opposite_crossings():
+    q, _ = _q(fiber_chain(3), np.eye(3))
+    assert np.all(q == 0.0)
+    q, mat = _q(fiber_chain(3), F_TEST)  # the chain crosses x- and x+: two cancelling terms
+    assert np.abs(q).max() <= 1e-12 * max(1.0, np.abs(mat.last.sigma).max())
+
+
+def test_q_of_one_oblique_fiber_by_hand():
+    a, b = np.array([-0.5, -0.1, 0.05]), np.array([0.2, 0.5, -0.1])  # x- face to y+ face
+    net = Network(np.array([a, b]), np.array([[0, 1]]), np.array([0, 3], dtype=np.int8))
+    q, _ = _q(net, F_TEST)
+    F = F_TEST
+    xa, xb = F @ a, F @ b
+    d = xb - xa
+    length = np.linalg.norm(d)
+    lam = length / np.linalg.norm(b - a)
+    force = np.expm1(2.5 * 0.5 * (lam ** 2 - 1)) / 2.5  # Eqs. (3)-(4), A = 1
+    H = np.eye(3) - np.linalg.inv(F)
+    expect = np.zeros(3)
+    for t, N in ((d / length, np.array([0.0, 1.0, 0.0])), (-d / length, np.array([-1.0, 0.0, 0.0]))):
+        n = np.linalg.inv(F).T @ N
+        n /= np.linalg.norm(n)
+        expect += force * t * (t @ H.T @ n) / abs(t @ n)
+    expect /= np.linalg.det(F)
+    np.testing.assert_allclose(q, np.repeat(expect[None], 8, axis=0), rtol=1e-12, atol=1e-15)
+    assert np.abs(expect).max() > 0
+
+
+@pytest.mark.parametrize("macro_length_um", [0.0, -1.0, np.nan])
+def test_bad_macro_length_is_a_value_error(macro_length_um):
+    _, mat = _q(fiber_chain(3), np.eye(3))
+    with pytest.raises(ValueError, match="macro_length_um"):
+        Eq5BodyForce([mat], NetworkPool.from_networks([fiber_chain(3)]), macro_length_um)
+
+
+def test_a_run_with_the_correction_converges_and_reports_its_effect(capsys):
+    # Effect on one tiny case (rigid_network_00-like: every element a network, the 3×3×3 box, 4 steps
+    # to 5 %); the body force is a dead load (no tangent), so only convergence is asserted.
+    from netfem.mesh.box import box_mesh
+    from netfem.network import generate_pool
+    from netfem.study.cases import CaseSpec
+    from netfem.study.multiscale import run_network
+
+    pool = generate_pool(21, 4, seed_density=7.0)
+    mesh = box_mesh((2, 2, 2))
+    base = dict(name="eq5", matrix="network", cell="none", mesh=mesh.name, final_stretch=1.05, n_steps=4,
+                G_m_kPa=4.2, nu_m=0.3, A_matrix_nN=340.0, A_cell_nN=340.0, B=2.5, fiber_radius_nm=100.0,
+                fiber_volume_fraction=0.04)
+    off = run_network(CaseSpec(**base), 3, mesh, pool)
+    on = run_network(CaseSpec(**base, eq5_correction=True), 3, mesh, pool)
+    s_off, s_on = off["composite_stress_11"].values, on["composite_stress_11"].values
+    nu_off, nu_on = off["composite_poisson_ratio"].values, on["composite_poisson_ratio"].values
+    with capsys.disabled():
+        print(f"\nEq. 5 correction (l = 20 um): sigma11 at 5 % {s_off[-1]:.5f} -> {s_on[-1]:.5f} kPa "
+              f"({s_on[-1] / s_off[-1] - 1:+.2e}), nu* {nu_off[-1]:.4f} -> {nu_on[-1]:.4f}; Newton iterations "
+              f"{off['newton_iterations'].values.sum()} -> {on['newton_iterations'].values.sum()}")
+    assert np.all(np.isfinite(s_on)) and on.sizes["step"] == 5
+
+
+def test_resume_with_the_correction_is_bit_identical(tmp_path):
+    # the lagged body force is rebuilt from the restored RVE states (Eq5BodyForce.refresh)
+    from netfem.mesh.box import box_mesh
+    from netfem.network import generate_pool
+    from netfem.study.cases import CaseSpec
+    from netfem.study.multiscale import run_network
+
+    pool = generate_pool(21, 4, seed_density=7.0)
+    mesh = box_mesh((2, 2, 2))
+    sp = CaseSpec(name="eq5", matrix="network", cell="none", mesh=mesh.name, final_stretch=1.05, n_steps=4,
+                  G_m_kPa=4.2, nu_m=0.3, A_matrix_nN=340.0, A_cell_nN=340.0, B=2.5, fiber_radius_nm=100.0,
+                  fiber_volume_fraction=0.04, eq5_correction=True)
+    full = run_network(sp, 5, mesh, pool)
+
+    class Killed(Exception):
+        pass
+
+    def kill(k):
+        if k == 2:
+            raise Killed
+
+    path = tmp_path / "c.npz"
+    with pytest.raises(Killed):
+        run_network(sp, 5, mesh, pool, checkpoint=path, after_step=kill)
+    resumed = run_network(sp, 5, mesh, pool, checkpoint=path)
+    for name in ("displacement", "gauss_stress", "composite_stress_11", "newton_residuals"):
+        np.testing.assert_array_equal(resumed[name].values, full[name].values, err_msg=name)
