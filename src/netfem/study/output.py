@@ -142,6 +142,12 @@ PER_STEP = [
 ]
 
 
+#: Variables that measure the machine, not the mechanics: the only numbers of a run file that differ
+#: between two runs of the same spec and seed (every other number is reproducible bit for bit).
+WALL_CLOCK = ("step_time_s", "run_time_s", "rve_time_s")
+WALL_CLOCK_NOTE = "wall clock: differs between runs of the same case and seed"
+
+
 def run_dataset(spec, seed: int, per_step: dict, scalars: dict, fields: dict | None, attrs: dict,
                 extra: dict | None = None) -> xr.Dataset:
     """Assemble the run dataset.
@@ -180,6 +186,8 @@ def run_dataset(spec, seed: int, per_step: dict, scalars: dict, fields: dict | N
     for name in ds.data_vars:
         units, long_name = VARIABLES[name]
         ds[name].attrs.update(units=units, long_name=long_name)
+        if name in WALL_CLOCK:
+            ds[name].attrs["measurement"] = WALL_CLOCK_NOTE
     for big in ("displacement", "gauss_stress", "element_omega"):
         if big in ds:
             ds[big].encoding.update(zlib=True, complevel=4)
