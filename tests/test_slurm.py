@@ -275,12 +275,35 @@ def _written_files(work: Path, logs: set) -> list:
 @pytest.mark.workflow
 @pytest.mark.slow
 def test_slurm_results_equal_local_bit_for_bit(studies):
-    """Byte equality of every output and side file; logs are excluded (they hold wall times)."""
+    """Byte equality of every output and side file; logs are excluded (they hold wall times), and in
+    netCDF files the variables tagged as wall-clock measurements (every other number bit for bit)."""
     local, slurm = studies["local"], studies["slurm"]
     outputs, logs = _summary(local)
     assert (outputs, logs) == _summary(slurm)
     files = _written_files(local, logs)
     assert set(outputs) <= set(files), f"declared but not written: {sorted(set(outputs) - set(files))}"
     assert files == _written_files(slurm, logs)
-    differ = [f for f in files if (local / f).read_bytes() != (slurm / f).read_bytes()]
+    differ = [f for f in files if (local / f).read_bytes() != (slurm / f).read_bytes()
+              and not _equal_but_wall_clock(local / f, slurm / f)]
     assert not differ, "\n".join(f"{f}: {_describe_difference(local / f, slurm / f)}" for f in differ)
+
+
+def _equal_but_wall_clock(a: Path, b: Path) -> bool:
+    """Two netCDF files whose every variable and attribute is identical, except the variables that the
+    writer tags as wall-clock measurements (netfem.study.output.WALL_CLOCK: step/run/RVE times)."""
+    if a.suffix != ".nc":
+        return False
+    import xarray as xr
+
+    from netfem.study.output import WALL_CLOCK_NOTE
+
+    with xr.open_dataset(a) as da, xr.open_dataset(b) as db:
+        if da.attrs != db.attrs or set(da.variables) != set(db.variables):
+            return False
+        for name in da.variables:
+            if da[name].attrs.get("measurement") == WALL_CLOCK_NOTE:
+                assert db[name].attrs.get("measurement") == WALL_CLOCK_NOTE
+                continue
+            if not da[name].identical(db[name]):
+                return False
+    return True
