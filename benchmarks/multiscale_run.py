@@ -13,10 +13,11 @@ RVE time and step time; per run: wall time and peak memory.
 
 Projection of the whole study (every network case × seed of the config): the
 cost of a run is taken proportional to its number of RVEs (8 × network
-elements) × steps, with the per-RVE-step cost measured here (deformable-cell
-cases from the first case, rigid/no-cell cases from the second), and the
-``snakemake -jJ`` wall time as (Σ CPU time) / J with each job on
-``run.threads`` threads — ideal packing, so a lower bound for the real DAG.
+elements) × steps, with the per-RVE-step CPU time (process time, all threads;
+on a shared machine the wall time is not a measure) measured here
+(deformable-cell cases from the first case, rigid/no-cell cases from the
+second), and the ``snakemake -jJ`` wall time as (Σ CPU time) / J — ideal
+packing of single-thread jobs, so a lower bound for the real DAG.
 """
 
 from __future__ import annotations
@@ -57,14 +58,19 @@ def one_run(args) -> dict:
 
     orig = ms.NetworkRecorder.record
 
+    cpu = [time.process_time()]
+
     def record(self, k, x, load, rec=None, counters=None):
         orig(self, k, x, load, rec, counters)
         a = self.arrays
+        now = time.process_time()
         records[k] = {key: float(a[key][k]) for key in (
             "newton_iterations", "newton_iterations_total", "cutbacks", "step_time_s", "rve_time_s",
             "rve_solves", "rve_factorizations", "rve_evaluations", "rve_rescues", "composite_stress_11",
             "composite_poisson_ratio")}
         records[k]["n_rves"] = int(sum(m.n_points for m in self.model.materials))
+        records[k]["cpu_s"] = now - cpu[0]  # process CPU time since the previous record (all threads)
+        cpu[0] = now
 
     ms.NetworkRecorder.record = record
 
@@ -73,13 +79,14 @@ def one_run(args) -> dict:
             raise Stop
 
     t0 = time.perf_counter()
+    c0 = time.process_time()
     try:
         run_network(spec, args.seed, mesh, pool, after_step=after)
     except Stop:
         pass
     wall = time.perf_counter() - t0
     return {"case": args.one, "mesh": mesh.name, "n_elements": mesh.n_elements, "steps": steps,
-            "threads": args.threads, "wall_s": wall,
+            "threads": args.threads, "wall_s": wall, "cpu_s": time.process_time() - c0,
             "peak_rss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
             "records": records}
 
@@ -122,10 +129,10 @@ def main() -> None:
         r = json.loads(out.stdout.strip().splitlines()[-1])
         results.append(r)
         print(f"\n{case} on {r['mesh']} ({r['n_elements']} elements, {r['records']['0']['n_rves']} RVEs), "
-              f"{r['steps']} steps, {r['threads']} thread(s): wall {r['wall_s']:.1f} s, "
+              f"{r['steps']} steps, {r['threads']} thread(s): wall {r['wall_s']:.1f} s, CPU {r['cpu_s']:.1f} s, "
               f"peak memory {r['peak_rss_MiB']:.0f} MiB")
-        print(" step  Newton (total) cut  evals   RVE solves  fact/GP/iter  RVE time [s]  step time [s]  "
-              "sigma11 [kPa]  nu*")
+        print(" step  Newton (total) cut  evals   RVE solves  fact/GP/iter  RVE wall [s]  step wall [s]  "
+              "step CPU [s]  sigma11 [kPa]  nu*")
         tot_f = tot_s = 0.0
         for k in sorted(r["records"], key=int)[1:]:
             q = r["records"][k]
@@ -134,13 +141,16 @@ def main() -> None:
             tot_s += q["rve_solves"]
             print(f" {int(k):4d}  {int(q['newton_iterations']):6d} ({int(q['newton_iterations_total']):3d}) "
                   f"{int(q['cutbacks']):4d} {int(q['rve_evaluations']):6d} {int(q['rve_solves']):11d} "
-                  f"{fpi:13.2f} {q['rve_time_s']:13.1f} {q['step_time_s']:14.1f}  {q['composite_stress_11']:13.5f}"
-                  f"  {q['composite_poisson_ratio']:.4f}")
+                  f"{fpi:13.2f} {q['rve_time_s']:13.1f} {q['step_time_s']:14.1f} {q['cpu_s']:13.1f}  "
+                  f"{q['composite_stress_11']:13.5f}  {q['composite_poisson_ratio']:.4f}")
         steps_t = [r["records"][k]["step_time_s"] for k in r["records"] if k != "0"]
         rve_t = [r["records"][k]["rve_time_s"] for k in r["records"] if k != "0"]
         print(f" total: {tot_f / max(tot_s, 1):.2f} factorizations per Gauss point per iteration; RVE batches "
               f"{100 * sum(rve_t) / max(sum(steps_t), 1e-9):.0f} % of the step time")
-        r["cpu_per_rve_step"] = sum(steps_t) * r["threads"] / (r["records"]["0"]["n_rves"] * len(steps_t))
+        # CPU time (all threads) is what the -j2 projection needs, and it is much less sensitive than the
+        # wall time to other processes sharing the cores
+        cpu_t = [r["records"][k]["cpu_s"] for k in r["records"] if k != "0"]
+        r["cpu_per_rve_step"] = sum(cpu_t) / (r["records"]["0"]["n_rves"] * len(cpu_t))
 
     if len(results) < 1:
         return

@@ -36,6 +36,9 @@ point. The undeformed state (step 0) is not solved: at F = I every RVE is
 stress free (its reference state is its equilibrium), the materials are only
 evaluated there once to store their tangents (the RVE predictor's ∂x/∂F).
 
+Option ``eq5_correction``: the right-hand side of Eq. (5) as a lagged dead body
+force (``netfem.study.eq5``; off in the paper's cases).
+
 Resume: after every converged step a checkpoint (``netfem.study.checkpoint``)
 is written; a run given a ``checkpoint`` path restarts from a matching one.
 """
@@ -456,13 +459,23 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
         "representative_rve": json.dumps({"element": recorder.rep_element, "gauss_point": 0,
                                           "network": recorder.rep_network,
                                           "region": problem.sections[recorder.rep[0]].region}),
+        "gauss_stress_note": ("network (Eq. 1) Cauchy stress at every Gauss point; in the cell elements of a "
+                              "pressurised cell the total stress is gauss_stress - cell_pressure I (Eq. 10)"),
         "cell_dimension_definition": "r1 = (X1_a + u1_a)/X1_a / (1 + strain_11), r3 = (X3_c + u3_c)/X3_c / "
                                      "(1 + lateral_strain_33); a, c the cell-surface nodes on the x1, x3 axes",
         "resumed": restored is not None,
+        "eq5_correction": (f"lagged dead body force from the RVE boundary crossings (netfem.study.eq5), macroscopic "
+                           f"unit length {_eq5_length_um():g} um" if spec.eq5_correction else "off"),
     }
     scalars = {"E_tangent_kPa": E_t, "E_secant_kPa": E_s, "cell_volume_fraction": cell_frac,
                "run_time_s": elapsed_before + time.perf_counter() - t0}
     return run_dataset(spec, seed, per_step, scalars, fields, attrs, extra=extra)
+
+
+def _eq5_length_um() -> float:
+    from netfem.study.eq5 import MACRO_LENGTH_UM
+
+    return MACRO_LENGTH_UM
 
 
 def _take_counters(model: NetworkModel) -> dict:
