@@ -9,8 +9,11 @@ by tests/slurm/start-cluster.sh. The reduced study (config/ci.yaml, target
   (snakemake-executor-plugin-slurm).
 
 The tests assert that every job of the DAG ran as its own Slurm job (submitted
-with sbatch, recorded by Slurm's job-completion log) and that every output file
-of the Slurm run is byte-identical to the local run's: the executor changes
+with sbatch, recorded by Slurm's job-completion log, granted its rule's threads,
+memory and time) and that every file the jobs wrote equals the local run's:
+byte for byte, except run files (netCDF) whose only differing variables are the
+ones their writer tags as wall-clock measurements (netfem.study.output.WALL_CLOCK);
+the rules' logs are not compared (they report timings). The executor changes
 where a job runs, never what it computes.
 
 Skipped, with the reason, where Slurm cannot be started (not root, no apt-get,
