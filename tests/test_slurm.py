@@ -123,6 +123,10 @@ def _run(what: str, cmd: list, work: Path) -> float:
         try:
             proc = subprocess.run(cmd, cwd=work, stdout=log, stderr=subprocess.STDOUT, timeout=TIMEOUT)
         except subprocess.TimeoutExpired:
+            # a killed Snakemake leaves its Slurm jobs behind: cancel them by the run's job name
+            run_id = re.search(r"SLURM run ID: (\S+)", (work / "snakemake.out").read_text())
+            if run_id:
+                subprocess.run(["scancel", "--name", run_id.group(1)], timeout=60)
             pytest.fail(f"{what} run did not finish within {TIMEOUT} s")
     if proc.returncode != 0:
         out = (work / "snakemake.out").read_text()
