@@ -32,7 +32,7 @@ def register(subparsers) -> None:
     p.add_argument("--pool", help="network pool (.nc) of the seed, for network cases (default with --config: "
                                   "results/networks/pool-{seed}.nc; the continuum cases ignore it)")
     p.add_argument("--out", help="output .nc (default results/runs/{case}/seed-{seed}.nc)")
-    p.add_argument("--results", default="results", help="results directory for the defaults (default: results)")
+    p.add_argument("--results", default=None, help="results directory for the defaults (default: the config's results_dir, or results)")
     p.add_argument("--no-paraview", action="store_true", help="do not write the .xdmf time series")
     p.add_argument("--restart", action="store_true",
                    help="network cases: ignore a checkpoint {out}.checkpoint.npz and start over (by default "
@@ -52,9 +52,11 @@ def main(args) -> int:
     else:
         if not args.case:
             raise ValueError("--config needs --case NAME")
-        spec = case_spec(load_config(args.config), args.case)
+        config = load_config(args.config)
+        spec = case_spec(config, args.case)
     check_runnable(spec)
-    results = Path(args.results)
+    # defaults beside the study's other outputs: the config's results_dir (results/ci for the reduced study)
+    results = Path(args.results or (config["results_dir"] if args.spec is None else "results"))
     mesh_file = args.mesh_file
     if mesh_file is None and spec.mesh is not None and args.config is not None:
         mesh_file = results / "meshes" / f"{spec.mesh}.msh"
