@@ -1,4 +1,5 @@
-# Local execution (picked up automatically as the workflow profile).
+# Local execution: snakemake --workflow-profile workflow/profiles/default (Snakemake only
+# looks for profiles/default next to the Snakefile by itself).
 cores: 2
 printshellcmds: true
 rerun-incomplete: true
