@@ -59,8 +59,11 @@ def test_reduced_workflow_produces_every_output(ci_workdir):
         assert list(study["seed"].values) == cfg["seeds"]
         assert study.sizes["step"] == cfg["loading"]["n_steps"] + 1
         assert study["composite_stress_11"].attrs["units"] == "kPa"
-        for coord in ("matrix", "cell_model", "cell_fraction", "stiffness_ratio", "pressure_model"):
+        for coord in ("matrix", "cell_model", "cell_fraction", "stiffness_ratio", "pressure_model",
+                      "eq5_correction"):
             assert coord in study.coords
+        eq5_cases = sorted(str(c) for c in study["case"].values[study["eq5_correction"].values])
+    assert eq5_cases == sorted(c for c in cases if cfg["cases"][c].get("eq5_correction"))
     # every figure the study supports, as PNG and PDF, not empty
     figures = sorted((results / "figures").glob("*.png"))
     assert figures
@@ -77,6 +80,11 @@ def test_reduced_workflow_produces_every_output(ci_workdir):
     assert len(rows) == len(CLAIMS)
     for claim in CLAIMS:
         assert sum(claim.statement.replace("|", "\\|") in row for row in rows) == 1, claim.key
+    # the Eq. (5) correction's effect (beyond the paper): one table row per corrected case, against its twin
+    if eq5_cases:
+        section = text.split("## Beyond the paper: the Eq. (5) volume-averaging correction", 1)[1]
+        for case in eq5_cases:
+            assert sum(line.startswith(f"| {case} | ") for line in section.splitlines()) == 1
     # nothing half-written: no temporary files left behind by the atomic writers
     assert not [p for p in results.rglob(".*") if p.is_file()]
 

@@ -414,6 +414,62 @@ def evaluate_claims(ds: xr.Dataset) -> list[dict]:
     return rows
 
 
+def eq5_effect_rows(ds: xr.Dataset) -> list[dict]:
+    """The effect of the Eq. (5) correction (beyond the paper, DESIGN §3): for every case run with
+    ``eq5_correction`` and its twin without it (same coordinates otherwise, both run), the final-step
+    σ11 and ν* (means over the seeds both ran) and their relative change."""
+    if "eq5_correction" not in ds.coords:
+        return []
+    keys = [k for k in ("matrix", "cell_model", "pressure_model", "stiffness_ratio", "cell_fraction", "mesh",
+                        "K_cell_kPa", "B", "fiber_volume_fraction", "sweep") if k in ds.coords]
+
+    rows = []
+    flags = ds["eq5_correction"].values.astype(bool)
+    cases = [str(c) for c in ds["case"].values]
+    for i in np.flatnonzero(flags):
+        on = cases[i]
+        for j in np.flatnonzero(~flags):
+            off = cases[j]
+            if not all(_coord_equal(ds[k].values[i], ds[k].values[j]) for k in keys):
+                continue
+            both = ds["has_run"].sel(case=on).values & ds["has_run"].sel(case=off).values
+            if not both.any():
+                continue
+            row = {"case": on, "reference": off, "seeds": int(both.sum())}
+            for var, label in (("composite_stress_11", "sigma11"), ("composite_poisson_ratio", "nu")):
+                a = ds[var].sel(case=on).isel(step=-1).values[both]
+                b = ds[var].sel(case=off).isel(step=-1).values[both]
+                row[label], row[label + "_ref"] = float(a.mean()), float(b.mean())
+                row[label + "_rel_change"] = float(np.mean((a - b) / np.abs(b)))
+            rows.append(row)
+            break
+    return rows
+
+
+def _coord_equal(a, b) -> bool:
+    """Equal coordinate values, NaN equal to NaN (e.g. K_cell_kPa of a case without a bulk cell)."""
+    if isinstance(a, (float, np.floating)) and isinstance(b, (float, np.floating)):
+        return bool(a == b or (np.isnan(a) and np.isnan(b)))
+    return bool(a == b)
+
+
+def eq5_markdown(rows: list[dict]) -> str:
+    """Markdown section of :func:`eq5_effect_rows` ('' when no corrected case ran)."""
+    if not rows:
+        return ""
+    lines = ["", "## Beyond the paper: the Eq. (5) volume-averaging correction", "",
+             "The paper drops the right-hand side of Eq. (5); these cases apply it as a body force "
+             "(`eq5_correction: true`, DESIGN §3). Final-step values, mean over the seeds both cases ran; "
+             "the relative change is the mean over those seeds of (with − without) / |without|.", "",
+             "| case | without (reference) | seeds | σ11 with / without (kPa) | Δσ11 | ν* with / without | Δν* |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['case']} | {r['reference']} | {r['seeds']} | {r['sigma11']:.4g} / {r['sigma11_ref']:.4g} "
+                     f"| {100 * r['sigma11_rel_change']:+.2f} % | {r['nu']:.4g} / {r['nu_ref']:.4g} "
+                     f"| {100 * r['nu_rel_change']:+.2f} % |")
+    return "\n".join(lines) + "\n"
+
+
 def claims_markdown(rows: list[dict]) -> str:
     n = {k: sum(r["verdict"] == k for r in rows) for k in (REPRODUCED, NOT_REPRODUCED, NOT_RUN)}
     lines = ["# The paper's findings, checked", "",

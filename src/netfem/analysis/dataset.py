@@ -37,10 +37,14 @@ ELEMENT_FIELDS = {
 
 
 def paper_cases(ds: xr.Dataset) -> xr.Dataset:
-    """The study without the sweep-generated cases (the paper's figures, tests and claims use these)."""
-    if "sweep" not in ds.coords:
-        return ds
-    return ds.isel(case=np.flatnonzero(ds["sweep"].values == ""))
+    """The study without the sweep-generated cases and the Eq. (5)-corrected ones (the paper ran
+    neither; its figures, tests and claims use the rest)."""
+    keep = np.ones(ds.sizes["case"], dtype=bool)
+    if "sweep" in ds.coords:
+        keep &= ds["sweep"].values == ""
+    if "eq5_correction" in ds.coords:
+        keep &= ~ds["eq5_correction"].values.astype(bool)
+    return ds if keep.all() else ds.isel(case=np.flatnonzero(keep))
 
 
 def run_file(results: Path, case: str, seed: int) -> Path:
@@ -80,6 +84,8 @@ def _case_coordinates(config: dict, cases: list[str]) -> dict[str, tuple]:
                                   {"long_name": "fiber volume fraction of the RVE scaling", "units": "1"}),
         "K_cell_kPa": ("case", np.array([s.K_cell_kPa if s.K_cell_kPa is not None else np.nan for s in specs]),
                        {"long_name": "cell bulk modulus (cell_pressure = bulk)", "units": "kPa"}),
+        "eq5_correction": ("case", np.array([s.eq5_correction for s in specs], dtype=bool),
+                           {"long_name": "Eq. (5) volume-averaging correction applied (DESIGN §3)"}),
         "sweep": ("case", np.array([s.sweep for s in specs], dtype=object),
                   {"long_name": "parameter sweep that generated the case ('' = a case of the paper)"}),
     }

@@ -5,7 +5,7 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-from netfem.analysis.claims import claims_markdown, evaluate_claims
+from netfem.analysis.claims import claims_markdown, eq5_effect_rows, eq5_markdown, evaluate_claims
 from netfem.commands._util import add_study_argument, load_study
 from netfem.io import atomic_path
 
@@ -20,9 +20,14 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    rows = evaluate_claims(load_study(args.study))
+    ds = load_study(args.study)
+    rows = evaluate_claims(ds)
+    eq5 = eq5_effect_rows(ds)
     with atomic_path(args.out) as tmp:
-        tmp.write_text(claims_markdown(rows), encoding="utf-8")
+        tmp.write_text(claims_markdown(rows) + eq5_markdown(eq5), encoding="utf-8")
+    for r in eq5:
+        log.info("Eq. (5) correction, %s vs %s: sigma11 %+.2f %%, nu* %+.2f %%", r["case"], r["reference"],
+                 100 * r["sigma11_rel_change"], 100 * r["nu_rel_change"])
     for r in rows:
         log.info("%-20s %s", r["key"], r["verdict"])
     return 0

@@ -114,6 +114,12 @@ class NetworkMaterial:
         self.rescue_substeps = tuple(int(m) for m in rescue_substeps)
         if any(m < 1 for m in self.rescue_substeps):
             raise ValueError(f"rescue_substeps must be positive integers, got {rescue_substeps!r}")
+        # The escape re-solves at an unchanged F, where the kernel's sub-steps (from the pushed
+        # state to the same F) cannot help: a push that does not descend into a minimum within the
+        # ordinary budget is abandoned (measured on the coarse cell10 mesh: with the 20 000-
+        # factorization last resort each abandoned escape cost ~6 s, 70 % of the first step).
+        self._escape_params = dataclasses.replace(self.params,
+                                                  rescue_factorizations=self.params.max_factorizations)
         self.accepted = RVEBatchState.create(prepared, self.point_networks)
         self.trial = self.accepted.copy()
         self.last: RVEBatchResult | None = None
@@ -241,7 +247,7 @@ class NetworkMaterial:
             for i, p in enumerate(todo):
                 st.positions(i)[...] += (sign * amplitude) * modes[int(p)][0]
             st.has_sens[:] = False  # at unchanged F the predictor has nothing to predict
-            r = solve_rve_batch(self.prepared, self.point_networks[todo], F[todo], st, self.params,
+            r = solve_rve_batch(self.prepared, self.point_networks[todo], F[todo], st, self._escape_params,
                                 tangent=True, threads=self.threads)
             self._count(r)
             good = (r.status != FAILED) & (r.n_negative_pivots == 0)
