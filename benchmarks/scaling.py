@@ -33,9 +33,9 @@ other processes than wall time; the thread speed-up is necessarily wall time
 average printed at start and end is well below the core count. Two figures
 help read it on a busy machine: the fair-share ceiling (the speed-up a
 perfectly scaling code could show under the start load) and, from the
-per-thread CPU times in ``/proc/self/task`` (Linux), the 2-thread run's
-parallelism (its CPU / its busiest thread's CPU) and the speed-up bound
-1-thread CPU / busiest thread's CPU that idle cores would allow.
+per-thread CPU times in ``/proc/self/task`` (Linux), an idle-core estimate:
+the busiest thread's CPU of the 1-thread run over that of the 2-thread run
+(the critical paths if every thread had a core of its own).
 
 Caveat: the FE² cost is RVEs × fibers × (RVE factorizations per Gauss point per
 macroscopic iteration) × (macroscopic Newton iterations per step). The last two
@@ -102,6 +102,7 @@ def one_run(job: dict) -> dict:
 
     import netfem.study.multiscale as ms
     from netfem.network.pool import read_pool
+    from netfem.rve import prepare_networks
     from netfem.study.cases import case_spec
     from netfem.study.config import load_config
     from netfem.study.run import load_mesh
@@ -122,8 +123,11 @@ def one_run(job: dict) -> dict:
         cpu, wall = time.process_time(), time.perf_counter()
         if k == 0:
             mats = self.model.materials
-            fibers = np.concatenate([pool.n_fibers[m.point_networks] for m in mats])
+            ids = np.concatenate([m.point_networks for m in mats])
+            fibers = pool.n_fibers[ids]
             info.update(n_rves=int(fibers.size), mean_fibers=float(fibers.mean()),
+                        mean_interior=float(prepared.n_interior[ids].mean()),
+                        mean_L_blocks=float(prepared.n_blocks[ids].mean()),
                         threads_used=int(mats[0].threads))
             clock["threads"] = thread_cpu()  # the worker threads exist after step 0's RVE batch
         else:
@@ -136,6 +140,7 @@ def one_run(job: dict) -> dict:
         clock["cpu"], clock["wall"] = cpu, wall
 
     ms.NetworkRecorder.record = record
+    prepared = prepare_networks(pool)  # passed to the run too (its preparation is set-up, not measured)
 
     class Stop(Exception):
         pass
@@ -146,7 +151,7 @@ def one_run(job: dict) -> dict:
 
     rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     try:
-        ms.run_network(spec, int(job["seed"]), mesh, pool, after_step=after)
+        ms.run_network(spec, int(job["seed"]), mesh, pool, after_step=after, prepared=prepared)
     except Stop:
         pass
     after_threads = thread_cpu()
@@ -223,7 +228,7 @@ def per_rve_iteration_cpu(r) -> float:
 
 
 def print_table(rows) -> None:
-    head = (f"{'configuration':24s} {'elem':>5s} {'net':>5s} {'RVEs':>5s} {'fibers':>6s} {'thr':>3s} {'steps':>5s} "
+    head = (f"{'configuration':24s} {'elem':>5s} {'net':>5s} {'RVEs':>5s} {'fibers':>6s} {'int':>4s} {'L blk':>5s} {'thr':>3s} {'steps':>5s} "
             f"{'Newton':>6s} {'cut':>3s} {'factoriz.':>10s} {'fact/RVE/it':>11s} {'CPU [s]':>8s} {'wall [s]':>8s} "
             f"{'ms/RVE-step':>11s} {'ms/RVE-it':>9s} {'us/fact':>7s} {'peak MiB':>8s} {'run MiB':>7s}")
     print(head)
@@ -232,6 +237,7 @@ def print_table(rows) -> None:
         net = r["n_rves"] // 8
         fpi = r["factorizations"] / max(r["n_rves"] * max(r["newton"], 1), 1)
         print(f"{r['label']:24s} {r['n_elements']:5d} {net:5d} {r['n_rves']:5d} {r['mean_fibers']:6.0f} "
+              f"{r['mean_interior']:4.0f} {r['mean_L_blocks']:5.0f} "
               f"{r['threads_used']:3d} {r['steps_done']:5d} {r['newton']:6d} {r['cutbacks']:3d} "
               f"{r['factorizations']:10.0f} {fpi:11.2f} {r['cpu_s']:8.1f} {r['wall_s']:8.1f} "
               f"{1e3 * r['cpu_s'] / (r['n_rves'] * r['steps_done']):11.3f} {1e3 * per_rve_iteration_cpu(r):9.3f} "
@@ -310,7 +316,7 @@ def main() -> None:
         print("no configuration ran")
         return
     print_table(rows)
-    print("\nelem: mesh elements; net: network elements (RVE holders); fibers: mean fibers per RVE; Newton: "
+    print("\nelem: mesh elements; net: network elements (RVE holders); fibers, int, L blk: mean fibers, interior (free) crosslinks and 3x3 blocks of the LDLᵀ factor per RVE; Newton: "
           "macroscopic iterations incl. cut-back retries; fact/RVE/it: RVE factorizations per RVE per Newton "
           "iteration; ms/RVE-it: CPU per RVE per Newton iteration; us/fact: CPU per RVE factorization (all of the "
           "run's CPU over its factorizations: the cost of the unit of RVE work); peak MiB: ru_maxrss of the run's process; "
@@ -336,6 +342,13 @@ def main() -> None:
         e0 = e["CPU/step"]
         print(f"  {name:44s} " + " ".join(f"{e[m]:13.3f}" for m in measures)
               + f"  {verdict(e0, e0 <= EXPONENT_TARGET)}")
+    if len(by_dens) >= 2:
+        e_fill = loglog_slope([r["mean_L_blocks"] for r in by_dens],
+                              [r["cpu_s"] / max(r["factorizations"], 1) for r in by_dens])
+        e_int = loglog_slope([r["mean_fibers"] for r in by_dens], [r["mean_interior"] for r in by_dens])
+        e_blk = loglog_slope([r["mean_fibers"] for r in by_dens], [r["mean_L_blocks"] for r in by_dens])
+        print(f"  across densities: interior crosslinks ~ fibers^{e_int:.2f}, L blocks ~ fibers^{e_blk:.2f}, "
+              f"CPU/factoriz. ~ (L blocks)^{e_fill:.2f}")
     if single:
         k = [r["cpu_s"] / (r["steps_done"] * r["n_rves"] * r["mean_fibers"]) for r in single]
         print(f"planning constant (single thread): {1e6 * np.median(k):.2f} us CPU per RVE-fiber-step "
@@ -356,13 +369,14 @@ def main() -> None:
         ceiling = min(2.0, 2.0 * C / (2.0 + load0)) / min(1.0, C / (1.0 + load0))
         print(f"  fair-share ceiling with the start load {load0:.2f} on {C} cores: ~{ceiling:.2f}x (what this "
               "machine could show right now even with perfect scaling)")
-        busy = t2["thread_cpu_s"]
-        if len(busy) >= 2 and busy[0] > 0:
-            print(f"  per-thread CPU of the 2-thread run (steps 1..{steps}): "
-                  f"{', '.join(f'{b:.2f}' for b in busy[:3])} s: parallelism {sum(busy) / busy[0]:.2f} of 2 "
-                  f"(its CPU / busiest thread's CPU); load-independent speed-up bound on idle cores "
-                  f"{t1['cpu_s'] / busy[0]:.2f}x (1-thread CPU / busiest thread's CPU; optimistic: it ignores "
-                  "the waits for the slower thread at the end of each RVE batch)")
+        b1, b2 = t1["thread_cpu_s"], t2["thread_cpu_s"]
+        if b1 and b2 and b1[0] > 0 and b2[0] > 0:
+            print(f"  CPU per thread, busiest first (steps 1..{steps}; /proc/self/task): 1-thread run "
+                  f"{', '.join(f'{b:.2f}' for b in b1[:3])} s, 2-thread run {', '.join(f'{b:.2f}' for b in b2[:3])} s "
+                  "(threads beyond the numba ones: OpenBLAS workers)")
+            print(f"  idle-core estimate of the speed-up: busiest thread 1-thread / 2-thread = {b1[0] / b2[0]:.2f}x "
+                  f"(the critical path if every thread had its own core; it ignores the waits for the slower "
+                  "thread at the end of each RVE batch)")
         if t1["numba_threads"] < 2:
             print(f"  note: numba.config.NUMBA_NUM_THREADS = {t1['numba_threads']}: the 2-thread run was clamped")
     else:
