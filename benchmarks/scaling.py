@@ -1,6 +1,6 @@
 """How the cost of ONE multiscale (FE²) run grows with elements, fibers per network and threads.
 
-    .venv/bin/python benchmarks/scaling.py [--quick] [--steps S] [--case rigid_network_10]
+    .venv/bin/python benchmarks/scaling.py [--quick] [--steps S] [--repeat R] [--case rigid_network_10]
         [--config config/config.yaml] [--seed 1] [--pool-size 8] [--timeout 300]
 
 Runs one network case (default ``rigid_network_10``: network matrix, rigid cell)
@@ -28,27 +28,31 @@ Exponents (log-log least squares): CPU time *per step* vs network elements
 (at fixed density) and vs mean fibers per RVE (at fixed mesh), and of both
 together vs RVEs × mean fibers. CPU time (``time.process_time`` in the child:
 all threads) is used because on a shared machine it is much less sensitive to
-other processes than wall time; the thread speed-up is necessarily wall time
-(1-thread wall / 2-thread wall), so it is only meaningful when the load
-average printed at start and end is well below the core count. Two figures
-help read it on a busy machine: the fair-share ceiling (the speed-up a
-perfectly scaling code could show under the start load) and, from the
-per-thread CPU times in ``/proc/self/task`` (Linux), an idle-core estimate:
-the busiest thread's CPU of the 1-thread run over that of the 2-thread run
-(the critical paths if every thread had a core of its own).
+other processes than wall time -- less, not in-sensitive: on this 2-vCPU VM
+the CPU time of the densest networks (the largest working set) grew by up to
+1.8× between runs as the load average rose from ~1 to ~2.5, so each
+configuration is run ``--repeat`` times and the least CPU kept (``spread``
+column). The thread speed-up is necessarily wall time (least 1-thread wall /
+least 2-thread wall, the 1-/2-thread runs done first, back to back), so it is
+only meaningful when the load average printed at start and end is well below
+the core count. Two figures help read it on a busy machine: the fair-share
+ceiling (the speed-up a perfectly scaling code could show under the start
+load) and, from the per-thread CPU times in ``/proc/self/task`` (Linux), an
+idle-core estimate: the busiest thread's CPU in the 1-thread run over that in
+the 2-thread run (the critical paths if every thread had a core of its own).
 
-Caveat: the FE² cost is RVEs × fibers × (RVE factorizations per Gauss point per
-macroscopic iteration) × (macroscopic Newton iterations per step). The last two
-are physics, not size: floppy networks at small strain (FACTS.md, "Multiscale
-coupling") need more Newton iterations and factorizations in the first steps,
-and the counts differ from mesh to mesh and pool to pool. So the table also
-prints the CPU per RVE-iteration (per RVE and per macroscopic Newton
-iteration), the CPU per RVE factorization (the unit of RVE work: a sparse
-LDLᵀ of the network's stiffness, whose cost grows faster than its size) and
+Caveat: the FE² cost is RVEs × (macroscopic Newton iterations per step) ×
+(RVE factorizations per RVE per iteration) × (cost of one factorization). The
+middle two are physics, not size: floppy networks at small strain (FACTS.md,
+"Multiscale coupling") need more Newton iterations and factorizations in the
+first steps, and the counts differ from mesh to mesh and pool to pool. The
+last is a sparse LDLᵀ of the network's interior stiffness, whose fill (and so
+cost) grows faster than the fiber count. So the table also prints CPU per RVE
+per Newton iteration, CPU per factorization and the factor's size, and the
 exponents of each, which separate the size effect from the iteration and
-factorization counts; the target is judged on CPU per step, which is what a user
-planning a cluster job pays. Nothing is asserted: the script prints whether
-the issue's targets (exponent ≤ 1.1, speed-up ≥ 1.7×) are met.
+factorization counts; the target is judged on CPU per step, which is what a
+user planning a cluster job pays. Nothing is asserted: the script prints
+whether the issue's targets (exponent ≤ 1.1, speed-up ≥ 1.7×) are met.
 """
 
 from __future__ import annotations
@@ -230,7 +234,7 @@ def per_rve_iteration_cpu(r) -> float:
 def print_table(rows) -> None:
     head = (f"{'configuration':24s} {'elem':>5s} {'net':>5s} {'RVEs':>5s} {'fibers':>6s} {'int':>4s} {'L blk':>5s} {'thr':>3s} {'steps':>5s} "
             f"{'Newton':>6s} {'cut':>3s} {'factoriz.':>10s} {'fact/RVE/it':>11s} {'CPU [s]':>8s} {'wall [s]':>8s} "
-            f"{'ms/RVE-step':>11s} {'ms/RVE-it':>9s} {'us/fact':>7s} {'peak MiB':>8s} {'run MiB':>7s}")
+            f"{'ms/RVE-step':>11s} {'ms/RVE-it':>9s} {'us/fact':>7s} {'spread':>6s} {'peak MiB':>8s} {'run MiB':>7s}")
     print(head)
     print("-" * len(head))
     for r in rows:
@@ -241,7 +245,7 @@ def print_table(rows) -> None:
               f"{r['threads_used']:3d} {r['steps_done']:5d} {r['newton']:6d} {r['cutbacks']:3d} "
               f"{r['factorizations']:10.0f} {fpi:11.2f} {r['cpu_s']:8.1f} {r['wall_s']:8.1f} "
               f"{1e3 * r['cpu_s'] / (r['n_rves'] * r['steps_done']):11.3f} {1e3 * per_rve_iteration_cpu(r):9.3f} "
-              f"{1e6 * r['cpu_s'] / max(r['factorizations'], 1):7.1f} "
+              f"{1e6 * r['cpu_s'] / max(r['factorizations'], 1):7.1f} {r['cpu_spread']:6.2f} "
               f"{r['peak_rss_MiB']:8.0f} {r['peak_rss_MiB'] - r['rss_before_run_MiB']:7.0f}")
 
 
@@ -259,6 +263,8 @@ def main() -> None:
     p.add_argument("--pool-size", type=int, default=8, help="networks per pool")
     p.add_argument("--steps", type=int, default=3, help="load steps of the path to run (default 3)")
     p.add_argument("--quick", action="store_true", help="two meshes, two densities, 2 steps")
+    p.add_argument("--repeat", type=int, default=2, help="runs per configuration (the least CPU is kept; "
+                   "--quick: 1)")
     p.add_argument("--timeout", type=float, default=300.0, help="seconds per configuration before it is dropped")
     p.add_argument("--one", help=argparse.SUPPRESS)
     args = p.parse_args()
@@ -274,6 +280,10 @@ def main() -> None:
     if not spec.is_network:
         raise SystemExit(f"case '{args.case}' is not a network (FE²) case")
     steps = 2 if args.quick and args.steps == 3 else args.steps
+    if args.quick and args.repeat == 2:
+        args.repeat = 1
+    if args.repeat < 1:
+        raise SystemExit(f"--repeat must be >= 1, got {args.repeat}")
     if not (1 <= steps <= spec.n_steps):
         raise SystemExit(f"--steps must be in 1..{spec.n_steps}, got {steps}")
     meshes = (MESHES[0], MESHES[2]) if args.quick else MESHES
@@ -285,7 +295,8 @@ def main() -> None:
     loads = os.getloadavg()
     print(f"cores (os.cpu_count): {os.cpu_count()}; load average at start: {' '.join(f'{x:.2f}' for x in loads)}")
     print(f"case {args.case} (cell {spec.cell}) of {args.config}, seed {args.seed}, first {steps} of "
-          f"{spec.n_steps} steps, pools of {args.pool_size} networks, cell fraction {cell_fraction:g}")
+          f"{spec.n_steps} steps, pools of {args.pool_size} networks, cell fraction {cell_fraction:g}, "
+          f"{args.repeat} run(s) per configuration")
     t_start = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="netfem-scaling-") as tmp:
         mesh_files, pool_files = build_inputs(Path(tmp), sorted(set(meshes) | {mid_mesh}),
@@ -306,7 +317,17 @@ def main() -> None:
         plan += [(m, mid_density, 1) for m in meshes if m != mid_mesh]
         plan += [(mid_mesh, d, 1) for d in densities if d != mid_density]
         for key in plan:
-            results[key] = run_child(job(*key, label(*key)), args.timeout)
+            # repetitions back to back; keep the one with the least CPU (timing noise only adds), and the
+            # least wall time for the speed-up
+            reps = [r for r in (run_child(job(*key, label(*key)), args.timeout) for _ in range(args.repeat))
+                    if r is not None]
+            if reps:
+                best = min(reps, key=lambda r: r["cpu_s"])
+                best["cpu_spread"] = max(r["cpu_s"] for r in reps) / best["cpu_s"]
+                best["wall_min_s"] = min(r["wall_s"] for r in reps)
+                results[key] = best
+            else:
+                results[key] = None
     elapsed = time.perf_counter() - t_start
     print(f"load average at end: {' '.join(f'{x:.2f}' for x in os.getloadavg())}; "
           f"benchmark wall time {elapsed:.0f} s\n")
@@ -319,7 +340,7 @@ def main() -> None:
     print("\nelem: mesh elements; net: network elements (RVE holders); fibers, int, L blk: mean fibers, interior (free) crosslinks and 3x3 blocks of the LDLᵀ factor per RVE; Newton: "
           "macroscopic iterations incl. cut-back retries; fact/RVE/it: RVE factorizations per RVE per Newton "
           "iteration; ms/RVE-it: CPU per RVE per Newton iteration; us/fact: CPU per RVE factorization (all of the "
-          "run's CPU over its factorizations: the cost of the unit of RVE work); peak MiB: ru_maxrss of the run's process; "
+          "run's CPU over its factorizations: the cost of the unit of RVE work); spread: largest / least CPU of the repetitions; peak MiB: ru_maxrss of the run's process; "
           "run MiB: its growth during the run (over imports, mesh, pool, model set-up)")
 
     by_mesh = [r for r in (results.get((m, mid_density, 1)) for m in meshes) if r is not None]
@@ -358,7 +379,7 @@ def main() -> None:
     t1, t2 = results.get((mid_mesh, mid_density, 1)), results.get((mid_mesh, mid_density, 2))
     C = os.cpu_count() or 1
     if t1 and t2:
-        speedup = t1["wall_s"] / t2["wall_s"]
+        speedup = t1["wall_min_s"] / t2["wall_min_s"]
         same = t1["sigma11_last"] == t2["sigma11_last"] and t1["newton"] == t2["newton"]
         print(f"threads 1 -> 2 (mesh {mid_mesh}, density {mid_density:g}, {C} cores): wall speed-up "
               f"{speedup:.2f}x (CPU time ratio {t2['cpu_s'] / t1['cpu_s']:.2f}); target >= {SPEEDUP_TARGET}x: "
