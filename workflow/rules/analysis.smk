@@ -9,6 +9,8 @@ rule aggregate:
         results=lambda w, output: str(Path(output[0]).parent),
     log:
         f"{RESULTS}/logs/aggregate.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/aggregate.tsv"
     threads: 1
     resources:
         mem_mb=lambda w: 2000,
@@ -33,6 +35,8 @@ rule statistics:
         out_dir=lambda w, output: str(Path(output.summary).parent),
     log:
         f"{RESULTS}/logs/statistics.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/statistics.tsv"
     threads: 1
     resources:
         mem_mb=lambda w: 1000,
@@ -58,6 +62,8 @@ rule figures:
         results=lambda w, input: str(Path(input.study).parent),
     log:
         f"{RESULTS}/logs/figures.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/figures.tsv"
     threads: 1
     resources:
         mem_mb=lambda w: 2000,
@@ -77,6 +83,8 @@ rule claims:
         report(f"{RESULTS}/claims.md", caption="../report/claims.rst", category="Claims"),
     log:
         f"{RESULTS}/logs/claims.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/claims.tsv"
     threads: 1
     resources:
         mem_mb=lambda w: 1000,

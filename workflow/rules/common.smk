@@ -6,6 +6,7 @@ import shlex
 import sys
 from pathlib import Path
 
+from netfem.study import resources
 from netfem.study.cases import case_seeds, case_spec, mesh_spec, meshes_needed, requested_cases
 
 # Rules call the `netfem` of the interpreter that runs Snakemake (the venv's).
@@ -58,44 +59,20 @@ def all_targets():
 
 
 def mesh_elements(name):
-    """Element count of a mesh from its block divisions (FACTS: cell n³+3n²m, matrix 3n²k)."""
-    m = mesh_spec(config, name)
-    return m.n**3 + 3 * m.n**2 * m.m + 3 * m.n**2 * m.k
+    return resources.mesh_elements(config, name)
 
 
-def run_cost(case):
-    """(Gauss points that hold an RVE, fibers per RVE, load steps) of a case: what its cost scales with."""
-    spec = case_spec(config, case)
-    if spec.mesh is None:
-        return 0, 0, spec.n_steps
-    n_elem = mesh_elements(spec.mesh)
-    if not spec.is_network:
-        return 8 * n_elem, 0, spec.n_steps
-    cell = mesh_spec(config, spec.mesh)
-    n_cell = cell.n**3 + 3 * cell.n**2 * cell.m
-    n_rve = 8 * (n_elem - (n_cell if spec.cell == "rigid" else 0))
-    # ~350 fibers at the default seed density of 21 per unit volume (netfem.network)
-    fibers = 350.0 * config["network"]["seed_density"] / 21.0
-    return n_rve, fibers, spec.n_steps
-
-
+# Resource requests derived from the case (netfem.study.resources: formulas and their calibration).
 def run_mem_mb(w):
-    """Peak memory: ~400 MB of interpreter, numba and solver; per RVE two states (accepted,
-    trial) of interior positions and dx/dF, ~100 kB at 350 fibers; continuum ~20 kB per Gauss point."""
-    n_gp, fibers, _ = run_cost(w.case)
-    per_gp_kb = 100.0 * fibers / 350.0 if fibers else 20.0
-    return int(400 + n_gp * per_gp_kb / 1024)
+    return resources.run_mem_mb(config, w.case)
 
 
 def run_runtime_min(w):
-    """Wall-time limit (minutes): ~1 ms per RVE solve + tangent at 350 fibers, ~6 macroscopic
-    iterations per step, a factor 3 of headroom; continuum runs take seconds."""
-    n_gp, fibers, steps = run_cost(w.case)
-    if not fibers:
-        return 5 + n_gp // 5000
-    threads = case_spec(config, w.case).threads
-    seconds = n_gp * steps * 6 * 1e-3 * (fibers / 350.0) / threads
-    return int(10 + 3 * seconds / 60)
+    return resources.run_runtime_min(config, w.case)
+
+
+def run_threads(w):
+    return resources.run_threads(config, w.case)
 
 
 def run_inputs(w):

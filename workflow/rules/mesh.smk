@@ -12,6 +12,8 @@ rule mesh:
         out_dir=lambda w, output: str(Path(output.msh).parent),
     log:
         f"{RESULTS}/logs/mesh/{{mesh}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/mesh/{{mesh}}.tsv"
     threads: 1
     resources:
         mem_mb=lambda w: 500 + mesh_elements(w.mesh) // 10,

@@ -7,6 +7,8 @@ rule network_pool:
         density=config["network"]["seed_density"],
     log:
         f"{RESULTS}/logs/network_pool/pool-{{seed}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/network_pool/pool-{{seed}}.tsv"
     threads: 1
     resources:
         mem_mb=lambda w: 500 + config["network"]["pool_size"],
@@ -28,6 +30,8 @@ rule pool_stats:
         json=f"{RESULTS}/figures/network_pools.json",
     log:
         f"{RESULTS}/logs/pool_stats.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/pool_stats.tsv"
     threads: 1
     resources:
         mem_mb=lambda w: 1000,

@@ -10,7 +10,9 @@ rule run_case:
         options=run_options,
     log:
         f"{RESULTS}/logs/run_case/{{case}}/seed-{{seed}}.log",
-    threads: lambda w: case_spec(config, w.case).threads if case_spec(config, w.case).is_network else 1
+    benchmark:
+        f"{RESULTS}/benchmarks/run_case/{{case}}/seed-{{seed}}.tsv"
+    threads: run_threads
     resources:
         mem_mb=run_mem_mb,
         runtime=run_runtime_min,

@@ -1,0 +1,90 @@
+"""What a run costs: the resource requests (``threads``, ``mem_mb``, ``runtime``) of the workflow's rules.
+
+A multiscale run's cost grows with the RVEs it equilibrates (8 Gauss points ×
+network elements), the fibers per RVE and the load steps (issue 7: "derived
+from the case, not constants"). The formulas live here, not in the Snakefile,
+so that ``benchmarks/rule_resources.py`` can set them beside what the rules'
+``benchmark:`` files measured, and tests can check them.
+
+Calibration (the coefficients below; ``benchmarks/multiscale_run.py`` and
+``benchmarks/rule_resources.py`` measure them):
+
+* memory: ~400 MB of interpreter, Numba and solver, plus per RVE two states
+  (accepted, trial) of interior positions and ∂x/∂F, ~100 kB at 350 fibers;
+  continuum runs ~20 kB per Gauss point;
+* time: CPU per RVE and load step at 350 fibers (``CPU_PER_RVE_STEP_S``),
+  linear in fibers, divided by the run's threads, times ``RUNTIME_HEADROOM``
+  for a scheduler's limit (a slow network, a busy node).
+"""
+
+from __future__ import annotations
+
+from netfem.mesh.sphere_in_box import expected_element_counts
+from netfem.study.cases import case_spec, mesh_spec
+
+#: Fibers per network at the default seed density of 21 per unit volume (netfem.network).
+FIBERS_AT_DENSITY_21 = 350.0
+#: Fixed memory of a run process (interpreter, Numba, gmsh/meshio, solver), MB.
+BASE_MEM_MB = 400.0
+#: Memory per RVE at 350 fibers (two states of positions and ∂x/∂F, workspaces), kB.
+RVE_MEM_KB = 100.0
+#: Memory per continuum Gauss point, kB.
+CONTINUUM_GP_MEM_KB = 20.0
+#: CPU time per RVE and load step at 350 fibers, s (macroscopic Newton iterations included).
+CPU_PER_RVE_STEP_S = 6e-3
+#: Factor between the expected time and the requested ``runtime``.
+RUNTIME_HEADROOM = 3.0
+
+
+def mesh_elements(config: dict, name: str) -> int:
+    """Element count of mesh ``name`` from its block divisions (FACTS: cell n³+3n²m, matrix 3n²k)."""
+    m = mesh_spec(config, name)
+    return sum(expected_element_counts(m.n, m.m, m.k))
+
+
+def run_cost(config: dict, case: str) -> tuple[int, float, int]:
+    """(Gauss points, fibers per RVE, load steps) of ``case``: what its cost scales with.
+
+    Gauss points are those that hold an RVE for a network case (8 × elements that are not a
+    rigid cell), all of them for a continuum case; fibers is 0 for a continuum case.
+    """
+    spec = case_spec(config, case)
+    if spec.mesh is None:
+        return 0, 0.0, spec.n_steps
+    n_elem = mesh_elements(config, spec.mesh)
+    if not spec.is_network:
+        return 8 * n_elem, 0.0, spec.n_steps
+    m = mesh_spec(config, spec.mesh)
+    n_cell, _ = expected_element_counts(m.n, m.m, m.k)
+    n_rve = 8 * (n_elem - (n_cell if spec.cell == "rigid" else 0))
+    fibers = FIBERS_AT_DENSITY_21 * float(config["network"]["seed_density"]) / 21.0
+    return n_rve, fibers, spec.n_steps
+
+
+def run_threads(config: dict, case: str) -> int:
+    """Threads of a run: the case's ``threads`` (numba.prange over RVEs) for network cases, else 1."""
+    spec = case_spec(config, case)
+    return int(spec.threads) if spec.is_network else 1
+
+
+def run_mem_mb(config: dict, case: str) -> int:
+    """Peak memory request of ``run_case`` for ``case``, MB."""
+    n_gp, fibers, _ = run_cost(config, case)
+    per_gp_kb = RVE_MEM_KB * fibers / FIBERS_AT_DENSITY_21 if fibers else CONTINUUM_GP_MEM_KB
+    return int(BASE_MEM_MB + n_gp * per_gp_kb / 1024.0)
+
+
+def run_expected_s(config: dict, case: str) -> float:
+    """Expected wall time of ``run_case`` for ``case`` on an idle node, s (continuum: ~0)."""
+    n_gp, fibers, steps = run_cost(config, case)
+    if not fibers:
+        return 0.0
+    return n_gp * steps * CPU_PER_RVE_STEP_S * (fibers / FIBERS_AT_DENSITY_21) / run_threads(config, case)
+
+
+def run_runtime_min(config: dict, case: str) -> int:
+    """Wall-time limit of ``run_case`` for ``case``, minutes (Slurm's ``--time``)."""
+    n_gp, fibers, _ = run_cost(config, case)
+    if not fibers:
+        return 5 + n_gp // 5000
+    return int(10 + RUNTIME_HEADROOM * run_expected_s(config, case) / 60.0)

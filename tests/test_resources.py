@@ -1,0 +1,59 @@
+"""Resource requests of the workflow (netfem.study.resources) against what a run actually holds."""
+
+import numpy as np
+import pytest
+
+from netfem.mesh.sphere_in_box import build_cell_mesh
+from netfem.network.pool import generate_pool
+from netfem.rve import prepare_networks
+from netfem.study import resources
+from netfem.study.cases import case_spec
+from netfem.study.config import load_config
+from netfem.study.multiscale import build_network_model
+
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def ci():
+    cfg = load_config(REPO / "config" / "ci.yaml")
+    m = cfg["resolutions"]["coarse"]
+    mesh = build_cell_mesh("cell10", 0.10, m["n"], m["m"], m["k"])
+    pool = generate_pool(1, 2, seed_density=7.0)
+    return cfg, mesh, pool, prepare_networks(pool)
+
+
+@pytest.mark.parametrize("case", ["rigid_network_10", "cell_equal_compressible", "cell_equal_incompressible"])
+def test_rve_count_is_the_models(ci, case):
+    """run_cost's Gauss points = the RVEs the built FE² model holds (rigid cell: matrix elements only)."""
+    cfg, mesh, pool, prepared = ci
+    spec = case_spec(cfg, case)
+    model = build_network_model(spec, mesh, prepared, seed=1, pool=pool)
+    n_rve = sum(m.n_points for m in model.materials)
+    n_gp, fibers, steps = resources.run_cost(cfg, case)
+    assert n_gp == n_rve
+    assert resources.mesh_elements(cfg, "cell10") == mesh.n_elements
+    assert steps == cfg["loading"]["n_steps"]
+    # fibers scale with the seed density (Voronoi: fibers ∝ seeds; 350 at density 21)
+    assert fibers == pytest.approx(350.0 * cfg["network"]["seed_density"] / 21.0)
+
+
+def test_requests_grow_with_the_case():
+    """Memory and time requests are linear in RVEs × fibers × steps / threads (the formulas' premise)."""
+    cfg = load_config(REPO / "config" / "config.yaml")
+    coarse, fine = "cell_equal_compressible", "cell_equal_compressible_fine"
+    g_c, _, _ = resources.run_cost(cfg, coarse)
+    g_f, _, _ = resources.run_cost(cfg, fine)
+    assert g_f > g_c
+    ratio = (resources.run_expected_s(cfg, fine) / resources.run_expected_s(cfg, coarse))
+    assert ratio == pytest.approx(g_f / g_c, rel=1e-12)
+    mem_extra = [resources.run_mem_mb(cfg, c) - resources.BASE_MEM_MB for c in (coarse, fine)]
+    assert mem_extra[1] / mem_extra[0] == pytest.approx(g_f / g_c, rel=1e-2)  # int rounding of MB
+    cfg2 = dict(cfg, run=dict(cfg["run"], threads=2))
+    assert resources.run_expected_s(cfg2, coarse) == pytest.approx(resources.run_expected_s(cfg, coarse) / 2)
+    # continuum runs: no fibers, a few minutes at most
+    assert resources.run_cost(cfg, "rigid_linear_10")[1] == 0.0
+    assert resources.run_runtime_min(cfg, "rigid_linear_10") <= 10
+    assert resources.run_threads(cfg2, "rigid_linear_10") == 1
