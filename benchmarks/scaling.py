@@ -35,10 +35,10 @@ configuration is run ``--repeat`` times and the least CPU kept (``spread``
 column). The thread speed-up is necessarily wall time (least 1-thread wall /
 least 2-thread wall, the 1-/2-thread runs done first, back to back), so it is
 only meaningful when the load average printed at start and end is well below
-the core count. Two figures help read it on a busy machine: the fair-share
-ceiling (the speed-up a perfectly scaling code could show under the start
-load) and, from the per-thread CPU times in ``/proc/self/task`` (Linux), an
-idle-core estimate: the busiest thread's CPU in the 1-thread run over that in
+the core count. Two figures help read it on a busy machine: the cores each
+run actually obtained (its CPU / its wall time: a 2-thread run that got ~1
+core cannot be faster, whatever the code) and, from the per-thread CPU times
+in ``/proc/self/task`` (Linux), an idle-core estimate: the busiest thread's CPU in the 1-thread run over that in
 the 2-thread run (the critical paths if every thread had a core of its own).
 
 Caveat: the FE² cost is RVEs × (macroscopic Newton iterations per step) ×
@@ -384,12 +384,10 @@ def main() -> None:
         print(f"threads 1 -> 2 (mesh {mid_mesh}, density {mid_density:g}, {C} cores): wall speed-up "
               f"{speedup:.2f}x (CPU time ratio {t2['cpu_s'] / t1['cpu_s']:.2f}); target >= {SPEEDUP_TARGET}x: "
               f"{verdict(speedup, speedup >= SPEEDUP_TARGET)}; results identical: {'yes' if same else 'NO'}")
-        load0 = loads[0]
-        # CFS fair share with L other busy threads on C cores: one thread gets min(1, C/(1+L)) cores,
-        # two threads min(2, 2C/(2+L)); their ratio bounds the speed-up measurable now.
-        ceiling = min(2.0, 2.0 * C / (2.0 + load0)) / min(1.0, C / (1.0 + load0))
-        print(f"  fair-share ceiling with the start load {load0:.2f} on {C} cores: ~{ceiling:.2f}x (what this "
-              "machine could show right now even with perfect scaling)")
+        # CPU / wall of a run = the cores it actually got (the load average lags, and counts this
+        # benchmark's own earlier runs): with ~1 core obtained, no code can show a speed-up
+        print(f"  cores obtained (CPU / wall): 1-thread run {t1['cpu_s'] / t1['wall_s']:.2f}, 2-thread run "
+              f"{t2['cpu_s'] / t2['wall_s']:.2f} of 2 -- below ~1.9 the machine, not the code, bounds the speed-up")
         b1, b2 = t1["thread_cpu_s"], t2["thread_cpu_s"]
         if b1 and b2 and b1[0] > 0 and b2[0] > 0:
             print(f"  CPU per thread, busiest first (steps 1..{steps}; /proc/self/task): 1-thread run "
@@ -397,7 +395,8 @@ def main() -> None:
                   "(threads beyond the numba ones: OpenBLAS workers)")
             print(f"  idle-core estimate of the speed-up: busiest thread 1-thread / 2-thread = {b1[0] / b2[0]:.2f}x "
                   f"(the critical path if every thread had its own core; it ignores the waits for the slower "
-                  "thread at the end of each RVE batch)")
+                  f"thread at the end of each RVE batch); target >= {SPEEDUP_TARGET}x on this estimate: "
+                  f"{verdict(b1[0] / b2[0], b1[0] / b2[0] >= SPEEDUP_TARGET)} (an estimate, not a measurement)")
         if t1["numba_threads"] < 2:
             print(f"  note: numba.config.NUMBA_NUM_THREADS = {t1['numba_threads']}: the 2-thread run was clamped")
     else:
