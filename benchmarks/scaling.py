@@ -162,8 +162,8 @@ def one_run(job: dict) -> dict:
     before_threads = clock.get("threads", {})
     busy = sorted((after_threads[t] - before_threads.get(t, 0.0) for t in after_threads), reverse=True)
     region = np.asarray(mesh.element_region)
-    return {"thread_cpu_s": busy[:4], **job, "n_elements": int(mesh.n_elements), "n_cell_elements": int((region == 1).sum()),
-            "numba_threads": int(numba.config.NUMBA_NUM_THREADS), **info,
+    return {**job, "n_elements": int(mesh.n_elements), "n_cell_elements": int((region == 1).sum()),
+            "numba_threads": int(numba.config.NUMBA_NUM_THREADS), "thread_cpu_s": busy[:4], **info,
             "steps_done": len(per_step), "per_step": per_step,
             "cpu_s": sum(s["cpu_s"] for s in per_step.values()),
             "wall_s": sum(s["wall_s"] for s in per_step.values()),
