@@ -35,6 +35,7 @@ network runs (issue 5) also
     ``cell_surface_element``. ``VARIABLES`` defines each.
 global attributes
     ``case`` (name), ``case_spec`` (the CaseSpec JSON), ``seed``, ``netfem_version``,
+    ``netfem_source_revision`` (git commit of the code, "+modified" if uncommitted edits; netfem.provenance),
     ``mesh_name`` ("none" for the constitutive-law cases), ``model``,
     ``composite_stress_definition``, ``newton_options``.
 
@@ -55,6 +56,7 @@ import numpy as np
 import xarray as xr
 
 import netfem
+from netfem.provenance import source_revision
 from netfem.io import atomic_path, write_dataset_atomic
 
 #: name → (units, long_name) of every variable a run file may hold.
@@ -196,6 +198,7 @@ def run_dataset(spec, seed: int, per_step: dict, scalars: dict, fields: dict | N
         case_spec=spec.to_json(),
         seed=int(seed),
         netfem_version=netfem.__version__,
+        netfem_source_revision=source_revision(),
         Conventions="CF-1.8",
         step_convention="step 0 is the undeformed state; applied_stretch[k] = 1 + (final - 1) k / n_steps",
     )
