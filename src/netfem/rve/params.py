@@ -55,7 +55,13 @@ class RVEParams:
         After the factorization budget is spent, a state with residual ≤
         loose_rtol · max|force| is accepted and flagged (status ``LOOSE``).
     max_factorizations : int
-        Factorization budget of one Newton solve (one increment or sub-step).
+        Factorization budget of one Newton solve (one increment or sub-step). Generous on
+        purpose: after an ordinary 0.5 % increment a few networks creep for hundreds of damped
+        iterations (compressed fibers, indefinite K_ii) and then converge; restarting them in
+        sub-steps throws that progress away. Measured on FE² batches of the first macroscopic
+        iteration of late steps (coarse cell10 case (c), pool 1): budget 60 → 43 350
+        factorizations (worst RVE 3 553, via 16 sub-steps), 1 000 → 16 254 (worst 959, no
+        sub-steps), no change beyond.
     rescue_factorizations : int
         Budget of the last-resort attempt (``substeps[-1]`` sub-steps).
     substeps : tuple[int, int]
@@ -82,7 +88,7 @@ class RVEParams:
     rtol: float = 1e-10
     atol: float = 1e-12
     loose_rtol: float = 1e-6
-    max_factorizations: int = 60
+    max_factorizations: int = 1000
     rescue_factorizations: int = 20000
     substeps: tuple[int, int] = (4, 16)
     tangent_shift: float = 1e-10

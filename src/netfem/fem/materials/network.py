@@ -50,6 +50,9 @@ from netfem.rve.prepare import PreparedNetworks
 
 log = logging.getLogger(__name__)
 
+#: Factorization budget of a saddle-escape re-solve (per attempt and for the last resort).
+_ESCAPE_BUDGET = 60
+
 #: Counter names of :meth:`NetworkMaterial.take_counters`.
 COUNTERS = ("evaluations", "rve_solves", "factorizations", "rve_iterations", "substeps", "loose",
             "saddle_escapes", "shallow_saddles", "rescues", "rve_time_s")
@@ -115,11 +118,11 @@ class NetworkMaterial:
         if any(m < 1 for m in self.rescue_substeps):
             raise ValueError(f"rescue_substeps must be positive integers, got {rescue_substeps!r}")
         # The escape re-solves at an unchanged F, where the kernel's sub-steps (from the pushed
-        # state to the same F) cannot help: a push that does not descend into a minimum within the
-        # ordinary budget is abandoned (measured on the coarse cell10 mesh: with the 20 000-
-        # factorization last resort each abandoned escape cost ~6 s, 70 % of the first step).
-        self._escape_params = dataclasses.replace(self.params,
-                                                  rescue_factorizations=self.params.max_factorizations)
+        # state to the same F) cannot help: a push that does not descend into a minimum within
+        # _ESCAPE_BUDGET factorizations is abandoned (measured on the coarse cell10 mesh: with the
+        # 20 000-factorization last resort each abandoned escape cost ~6 s, 70 % of the first step).
+        self._escape_params = dataclasses.replace(self.params, max_factorizations=_ESCAPE_BUDGET,
+                                                  rescue_factorizations=_ESCAPE_BUDGET)
         self.accepted = RVEBatchState.create(prepared, self.point_networks)
         self.trial = self.accepted.copy()
         self.last: RVEBatchResult | None = None
