@@ -14,7 +14,7 @@ every converged load step. It holds
 
 A run restarts from a checkpoint only if its ``meta`` matches the run exactly
 (same spec JSON apart from the thread count, which changes no number; seed, mesh,
-pool and Newton options); otherwise — or if the file cannot be
+pool, Newton options and the code's git revision, ``netfem.provenance``); otherwise — or if the file cannot be
 read — the run logs a warning and starts over (a stale checkpoint of an
 older configuration must not block a rerun; it is overwritten at the next
 step). The checkpoint is removed when the run's output has been written.

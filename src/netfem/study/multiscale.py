@@ -66,6 +66,7 @@ from netfem.mesh.model import CELL, MATRIX, HexMesh
 from netfem.network.pool import NetworkPool
 from netfem.rve import RVEParams, prepare_networks
 from netfem.rve.prepare import PreparedNetworks
+from netfem.provenance import source_revision
 from netfem.study import checkpoint as ckpt
 from netfem.study.cases import CaseSpec
 from netfem.study.continuation import PathState, follow_path
@@ -291,6 +292,8 @@ def _meta(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool, options: 
         "pool": ckpt.fingerprint(pool.node_xyz, pool.fiber_nodes, pool.boundary_face, pool.node_offset,
                                  pool.fiber_offset),
         "newton_options": json.dumps(options.__dict__, sort_keys=True),
+        # other code may take other RVE equilibrium branches: never continue another revision's path
+        "source_revision": source_revision(),
     }
 
 
