@@ -53,7 +53,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--pool-size", type=int, default=20)
-    ap.add_argument("--copies", type=int, default=10, help="RVEs per network in the batched runs")
+    ap.add_argument("--copies", type=int, default=100,
+                    help="RVEs per network in the batched runs (the threading figure needs a batch of ~thousands, as in FE²)")
     ap.add_argument("--scipy-networks", type=int, default=10)
     args = ap.parse_args(argv)
 
