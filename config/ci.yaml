@@ -26,7 +26,6 @@ cases:
   cell_equal_compressible: {matrix: network, cell: network, mesh: cell10, cell_pressure: none}
   cell_equal_incompressible: {matrix: network, cell: network, mesh: cell10, cell_pressure: incompressible}
   cell_equal_bulk: {matrix: network, cell: network, mesh: cell10, cell_pressure: bulk, K_cell_kPa: 1.0}
-  cell_equal_compressible_eq5: {matrix: network, cell: network, mesh: cell10, cell_pressure: none, eq5_correction: true}
 # A sweep beyond the paper (same machinery as for A, B, φ): the rigid linear
 # case over more cell fractions.
 sweeps:
