@@ -54,13 +54,15 @@ def main() -> None:
     cpu_units = []  # (CPU s, RVE-steps × fibers / 350) of network runs
     for f in files:
         rel = f.relative_to(bench)
-        rule = rel.parts[0]
-        job = str(rel.with_suffix(""))[len(rule) + 1:] or rule
+        if len(rel.parts) == 1:  # a rule with a single job: {results}/benchmarks/<rule>.tsv
+            rule, job = rel.stem, rel.stem
+        else:
+            rule, job = rel.parts[0], str(rel.with_suffix(""))[len(rel.parts[0]) + 1:]
         m = read_tsv(f)
         per_rule[rule].append(m["s"])
         cols = f"{rule:12s} {job:44s} {m['s']:8.1f} {m['cpu_s']:8.1f} {m['max_rss_mb']:7.0f}"
         if rule == "run_case":
-            case, seed = rel.parts[1], rel.parts[2]
+            case = rel.parts[1]
             if case not in cfg["cases"]:
                 print(cols + "  (case not in this config)")
                 continue

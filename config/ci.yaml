@@ -1,9 +1,9 @@
 # The reduced study: the same DAG as config/config.yaml, small enough for CI.
 # Outputs apart from the full study's, which a CI run must never overwrite.
 results_dir: results/ci
-# Seeds 1 and 3: at this reduced density pool 2 holds a network whose RVE solves
-# creep along a near-zero mode (the slow tail of FACTS.md) and make its runs
-# ~10x slower (287 s vs 15-27 s) — a performance lead recorded in the notes.
+# Seeds 1 and 3 (two samples are what the t-tests need). Pool 2 used to make every
+# run ~10x slower (rigid_network_00 287 s); since the RVE budget of 1000 and the
+# 60-factorization saddle escapes it takes 12.7 s (pool 1: 5-6 s), so any seeds do.
 seeds: [1, 3]
 loading:
   final_stretch: 1.10
