@@ -15,6 +15,18 @@ Calibration (the coefficients below; ``benchmarks/multiscale_run.py`` and
 * time: CPU per RVE and load step at 350 fibers (``CPU_PER_RVE_STEP_S``),
   linear in fibers, divided by the run's threads, times ``RUNTIME_HEADROOM``
   for a scheduler's limit (a slow network, a busy node).
+
+Measured basis (2026-12-15, 2-core machine, Snakemake benchmark files):
+paper-size coarse runs (592 elements, pools of ~340 fibers, 20 steps)
+``cell_equal_incompressible`` seed 1: 383 s CPU = 4.0 ms per RVE-step, 791 MB
+peak (request 862 MB); ``rigid_network_10`` seed 1: 422 s = 5.5 ms, 685 MB
+(request 775 MB); ``benchmarks/multiscale_run.py`` on a shared machine
+(cell_equal_compressible): 6.7 ms, 733 MiB. Reduced study (56 elements, ~190
+fibers, 4 steps, process start-up included): 6.2 ms per RVE-step at 350
+fibers (4.4–10.1), 340–355 MB peak (requests 416–425 MB). Fibers enter
+linearly here although one factorization costs ~fibers^1.7
+(``benchmarks/scaling.py``): between 190 and 350 fibers the difference is
+within the headroom.
 """
 
 from __future__ import annotations
