@@ -89,20 +89,36 @@ def _ok(flag: bool) -> str:
     return REPRODUCED if flag else NOT_REPRODUCED
 
 
+def _verdict(parts: list[str], flags: list[bool], what: str, test: str, prefix: str = "") -> Verdict:
+    """Reproduced when every flag holds (measured: ``prefix`` + the parts joined by '; ');
+    not run (the study holds no ``what``) when there is no flag."""
+    if not flags:
+        return _not_run(what)
+    return Verdict(_ok(all(flags)), prefix + "; ".join(parts), test)
+
+
+def _strictly_monotone(v, increasing: bool = True) -> bool:
+    return all((b > a) if increasing else (b < a) for a, b in zip(v, v[1:]))
+
+
 # ----------------------------------------------------------------------------- rigid cell
 
-def _stress_rises_with_fraction(ds):
+def _fraction_trend(ds, matrices, var, increasing: bool, unit: str = "") -> tuple[list[str], list[bool]]:
+    """For every matrix of ``matrices`` whose rigid/no-cell cases span two or more cell fractions: the part
+    '<matrix>: <fraction series of the mean final ``var``>' and the flag 'strictly monotone in fraction'."""
     parts, flags = [], []
-    for matrix in ("linear", "neohookean", "network"):
-        d = _by_fraction(ds, matrix, "composite_stress_11")
+    for matrix in matrices:
+        d = _by_fraction(ds, matrix, var)
         if len(d) >= 2:
-            v = list(d.values())
-            flags.append(all(b > a for a, b in zip(v, v[1:])))
-            parts.append(f"{matrix}: {_fmt_series(d, ' kPa')}")
-    if not flags:
-        return _not_run("rigid-cell cases at two or more fractions")
-    return Verdict(_ok(all(flags)), "; ".join(parts),
-                   "σ11 at the final step strictly increasing with cell fraction, for every matrix run")
+            flags.append(_strictly_monotone(list(d.values()), increasing))
+            parts.append(f"{matrix}: {_fmt_series(d, unit)}")
+    return parts, flags
+
+
+def _stress_rises_with_fraction(ds):
+    parts, flags = _fraction_trend(ds, ("linear", "neohookean", "network"), "composite_stress_11", True, " kPa")
+    return _verdict(parts, flags, "rigid-cell cases at two or more fractions",
+                    "σ11 at the final step strictly increasing with cell fraction, for every matrix run")
 
 
 def _continuum_curves_coincide(ds):
@@ -162,7 +178,7 @@ def _hashin_agreement(ds):
         return _not_run("linear rigid-cell cases at two or more fractions")
     dev = {c: abs(e / hashin_rigid(c, G, nu).E - 1.0) for c, e in d.items()}
     v = list(dev.values())
-    grows = all(b > a for a, b in zip(v, v[1:]))
+    grows = _strictly_monotone(v)
     return Verdict(_ok(grows and v[0] < 0.05),
                    "|E*/E*_Hashin − 1|: " + _fmt_series({c: 100 * x for c, x in dev.items()}, " %"),
                    "deviation < 5 % at the lowest fraction and growing with fraction")
@@ -178,13 +194,7 @@ def _network_nu_above_half(ds):
 
 
 def _nu_trend(ds):
-    parts, flags = [], []
-    for matrix in ("linear", "neohookean"):
-        d = _by_fraction(ds, matrix, "composite_poisson_ratio")
-        if len(d) >= 2:
-            v = list(d.values())
-            flags.append(all(b < a for a, b in zip(v, v[1:])))
-            parts.append(f"{matrix}: {_fmt_series(d)}")
+    parts, flags = _fraction_trend(ds, ("linear", "neohookean"), "composite_poisson_ratio", increasing=False)
     if not flags:
         return _not_run("continuum rigid-cell cases")
     net = _by_fraction(ds, "network", "composite_poisson_ratio")
@@ -211,26 +221,8 @@ def _pressure_lowers_nu(ds):
                    "mean ν* incompressible < compressible for every stiffness ratio (t-test p reported)")
 
 
-def _omega_pressure(ds):
-    if "element_omega_11" not in ds:
-        return _not_run("network-cell cases with orientation tensors")
-    parts, flags = [], []
-    for c_comp in _cases(ds, cell_model="network", pressure_model="none"):
-        ratio = float(ds["stiffness_ratio"].sel(case=c_comp))
-        inc = [c for c in _cases(ds, cell_model="network", pressure_model="incompressible")
-               if float(ds["stiffness_ratio"].sel(case=c)) == ratio]
-        if not inc:
-            continue
-        vals = []
-        for c in (c_comp, inc[0]):
-            region = ds["element_region"].sel(case=c).values
-            v = ds["element_omega_11"].sel(case=c).isel(step=-1).values[:, region == 1]
-            vals.append(float(np.nanmean(v)))
-        flags.append(vals[1] < vals[0])
-        parts.append(f"A_cell/A_matrix = {ratio:g}: ⟨Ω11⟩ {vals[0]:.4f} → {vals[1]:.4f}")
-    if not flags:
-        return _not_run("pair of compressible and incompressible network-cell cases")
-    return Verdict(_ok(all(flags)), "; ".join(parts), "cell-element mean Ω11 at the final step lower with pressure")
+_PRESSURE_PAIR = ("none", "incompressible")   # compressible vs incompressible cell
+_NO_PAIR = "pair of compressible and incompressible network-cell cases"
 
 
 def _cell_pairs(ds) -> dict[float, dict[str, str]]:
@@ -246,62 +238,83 @@ def _cell_pairs(ds) -> dict[float, dict[str, str]]:
     return out
 
 
-def _cell_mean(ds, case, var) -> float:
-    """Mean of an element field over the cell elements at the final step, averaged over runs."""
+def _pressure_groups(ds, models, value: Callable[[str], object] | None = None) -> list[tuple[float, list]]:
+    """[(stiffness ratio, [value(case) of the case of each pressure model in ``models``])], by increasing ratio,
+    over the ratios whose network-cell cases (:func:`_cell_pairs`) include every one of ``models``;
+    without ``value``, the cases themselves."""
+    out = []
+    for ratio, d in sorted(_cell_pairs(ds).items()):
+        if all(m in d for m in models):
+            out.append((ratio, [d[m] if value is None else value(d[m]) for m in models]))
+    return out
+
+
+def _ratio_parts(rows, fmt: Callable[..., str], holds: Callable[..., bool]) -> tuple[list[str], list[bool]]:
+    """One part 'A_cell/A_matrix = <ratio>' + fmt(*values) and one flag holds(*values) per (ratio, values) row."""
+    return [f"A_cell/A_matrix = {ratio:g}{fmt(*v)}" for ratio, v in rows], [holds(*v) for _, v in rows]
+
+
+def _cell_mean(ds, case, var, runs_only: bool = True) -> float:
+    """Mean of an element field over the cell elements at the final step, averaged over runs
+    (over every seed, NaN skipped, with ``runs_only=False``)."""
     region = ds["element_region"].sel(case=case).values
-    v = ds[var].sel(case=case).isel(step=-1).values[ds["has_run"].sel(case=case).values][:, region == 1]
-    return float(np.nanmean(v))
+    v = ds[var].sel(case=case).isel(step=-1).values
+    if runs_only:
+        v = v[ds["has_run"].sel(case=case).values]
+    return float(np.nanmean(v[:, region == 1]))
+
+
+def _omega_pressure(ds):
+    if "element_omega_11" not in ds:
+        return _not_run("network-cell cases with orientation tensors")
+    # Paired its own way, not by _cell_pairs: every compressible network-cell case in study order (whether
+    # run or not, on any mesh) with the first incompressible one at its ratio, averaged over every seed.
+    rows = []
+    for c_comp in _cases(ds, cell_model="network", pressure_model="none"):
+        ratio = float(ds["stiffness_ratio"].sel(case=c_comp))
+        inc = [c for c in _cases(ds, cell_model="network", pressure_model="incompressible")
+               if float(ds["stiffness_ratio"].sel(case=c)) == ratio]
+        if inc:
+            rows.append((ratio, [_cell_mean(ds, c, "element_omega_11", runs_only=False) for c in (c_comp, inc[0])]))
+    parts, flags = _ratio_parts(rows, lambda a, b: f": ⟨Ω11⟩ {a:.4f} → {b:.4f}", lambda a, b: b < a)
+    return _verdict(parts, flags, _NO_PAIR, "cell-element mean Ω11 at the final step lower with pressure")
 
 
 def _pressure_raises_cell_stress(ds):
     if "element_stress_11" not in ds:
         return _not_run("network-cell cases")
-    parts, flags = [], []
-    for ratio, d in sorted(_cell_pairs(ds).items()):
-        if "none" in d and "incompressible" in d:
-            a, b = _cell_mean(ds, d["none"], "element_stress_11"), _cell_mean(ds, d["incompressible"], "element_stress_11")
-            flags.append(b > a)
-            parts.append(f"A_cell/A_matrix = {ratio:g}: {a:.3g} → {b:.3g} kPa")
-    if not flags:
-        return _not_run("pair of compressible and incompressible network-cell cases")
-    return Verdict(_ok(all(flags)), "cell-element mean network σ11 at the final step: " + "; ".join(parts),
-                   "higher with pressure for every stiffness ratio")
+    rows = _pressure_groups(ds, _PRESSURE_PAIR, lambda c: _cell_mean(ds, c, "element_stress_11"))
+    parts, flags = _ratio_parts(rows, lambda a, b: f": {a:.3g} → {b:.3g} kPa", lambda a, b: b > a)
+    return _verdict(parts, flags, _NO_PAIR, "higher with pressure for every stiffness ratio",
+                    prefix="cell-element mean network σ11 at the final step: ")
+
+
+def _traction_range(ds, case) -> list[float]:
+    """[min, max] over the cell-surface quads of the run-averaged network n·σ·n at the final step (kPa)."""
+    t = ds["cell_traction_network"].sel(case=case).isel(step=-1).values[ds["has_run"].sel(case=case).values]
+    t = np.nanmean(t, axis=0)
+    t = t[np.isfinite(t)]
+    return [float(t.min()), float(t.max())]
 
 
 def _negligible_compression(ds):
     if "cell_traction_network" not in ds:
         return _not_run("network-cell cases with cell-surface tractions")
-    parts, flags = [], []
-    for ratio, d in sorted(_cell_pairs(ds).items()):
-        if "none" not in d:
-            continue
-        case = d["none"]
-        t = ds["cell_traction_network"].sel(case=case).isel(step=-1).values[ds["has_run"].sel(case=case).values]
-        t = np.nanmean(t, axis=0)
-        t = t[np.isfinite(t)]
-        tmin, tmax = float(t.min()), float(t.max())
-        flags.append(tmin >= -0.1 * tmax)
-        parts.append(f"A_cell/A_matrix = {ratio:g}: min {tmin:.3g}, max {tmax:.3g} kPa")
-    if not flags:
-        return _not_run("compressible network-cell cases")
-    return Verdict(_ok(all(flags)), "compressible cell, n·σ·n on the cell surface at the final step: " + "; ".join(parts),
-                   "most compressive traction ≥ −10 % of the largest tensile traction, every stiffness ratio")
+    rows = [(ratio, _traction_range(ds, case)) for ratio, (case,) in _pressure_groups(ds, ("none",))]
+    parts, flags = _ratio_parts(rows, lambda tmin, tmax: f": min {tmin:.3g}, max {tmax:.3g} kPa",
+                                lambda tmin, tmax: tmin >= -0.1 * tmax)
+    return _verdict(parts, flags, "compressible network-cell cases",
+                    "most compressive traction ≥ −10 % of the largest tensile traction, every stiffness ratio",
+                    prefix="compressible cell, n·σ·n on the cell surface at the final step: ")
 
 
 def _pressure_widens_cell(ds):
     if "cell_dimension_ratio_3" not in ds:
         return _not_run("network-cell cases with cell dimensions")
-    parts, flags = [], []
-    for ratio, d in sorted(_cell_pairs(ds).items()):
-        if "none" in d and "incompressible" in d:
-            a = _mean_final(ds, d["none"], "cell_dimension_ratio_3")
-            b = _mean_final(ds, d["incompressible"], "cell_dimension_ratio_3")
-            flags.append(b > a)
-            parts.append(f"A_cell/A_matrix = {ratio:g}: {a:.4f} → {b:.4f}")
-    if not flags:
-        return _not_run("pair of compressible and incompressible network-cell cases")
-    return Verdict(_ok(all(flags)), "cell/composite dimension in direction 3 at the final step: " + "; ".join(parts),
-                   "larger with pressure for every stiffness ratio")
+    rows = _pressure_groups(ds, _PRESSURE_PAIR, lambda c: _mean_final(ds, c, "cell_dimension_ratio_3"))
+    parts, flags = _ratio_parts(rows, lambda a, b: f": {a:.4f} → {b:.4f}", lambda a, b: b > a)
+    return _verdict(parts, flags, _NO_PAIR, "larger with pressure for every stiffness ratio",
+                    prefix="cell/composite dimension in direction 3 at the final step: ")
 
 
 def _anova_compressible(ds):
@@ -339,17 +352,14 @@ def _refinement(ds):
 
 
 def _bulk_between(ds):
-    parts, flags = [], []
-    for ratio, d in sorted(_cell_pairs(ds).items()):
-        if all(k in d for k in ("none", "bulk", "incompressible")):
-            for var, label in (("composite_stress_11", "σ11"), ("composite_poisson_ratio", "ν*")):
-                a, m, b = (_mean_final(ds, d[k], var) for k in ("none", "bulk", "incompressible"))
-                flags.append(min(a, b) <= m <= max(a, b))
-                parts.append(f"A_cell/A_matrix = {ratio:g} {label}: {a:.4g} / {m:.4g} / {b:.4g}")
-    if not flags:
-        return _not_run("compressible, bulk and incompressible versions of a network-cell case")
-    return Verdict(_ok(all(flags)), "compressible / bulk / incompressible at the final step: " + "; ".join(parts),
-                   "the bulk-modulus cell's σ11 and ν* lie between the two extremes")
+    rows = [(ratio, [label] + [_mean_final(ds, c, var) for c in cases])
+            for ratio, cases in _pressure_groups(ds, ("none", "bulk", "incompressible"))
+            for var, label in (("composite_stress_11", "σ11"), ("composite_poisson_ratio", "ν*"))]
+    parts, flags = _ratio_parts(rows, lambda label, a, m, b: f" {label}: {a:.4g} / {m:.4g} / {b:.4g}",
+                                lambda label, a, m, b: min(a, b) <= m <= max(a, b))
+    return _verdict(parts, flags, "compressible, bulk and incompressible versions of a network-cell case",
+                    "the bulk-modulus cell's σ11 and ν* lie between the two extremes",
+                    prefix="compressible / bulk / incompressible at the final step: ")
 
 
 def _network_below_continuum(ds):
