@@ -267,15 +267,9 @@ def _cell_mean(ds, case, var, runs_only: bool = True) -> float:
 def _omega_pressure(ds):
     if "element_omega_11" not in ds:
         return _not_run("network-cell cases with orientation tensors")
-    # Paired its own way, not by _cell_pairs: every compressible network-cell case in study order (whether
-    # run or not, on any mesh) with the first incompressible one at its ratio, averaged over every seed.
-    rows = []
-    for c_comp in _cases(ds, cell_model="network", pressure_model="none"):
-        ratio = float(ds["stiffness_ratio"].sel(case=c_comp))
-        inc = [c for c in _cases(ds, cell_model="network", pressure_model="incompressible")
-               if float(ds["stiffness_ratio"].sel(case=c)) == ratio]
-        if inc:
-            rows.append((ratio, [_cell_mean(ds, c, "element_omega_11", runs_only=False) for c in (c_comp, inc[0])]))
+    # paired like the other pressure claims: same deformable-cell mesh (a fine-mesh case would
+    # otherwise be compared with a coarse one), runs only
+    rows = _pressure_groups(ds, _PRESSURE_PAIR, lambda c: _cell_mean(ds, c, "element_omega_11"))
     parts, flags = _ratio_parts(rows, lambda a, b: f": ⟨Ω11⟩ {a:.4f} → {b:.4f}", lambda a, b: b < a)
     return _verdict(parts, flags, _NO_PAIR, "cell-element mean Ω11 at the final step lower with pressure")
 
