@@ -13,9 +13,11 @@ network:
   seed_density: 12.0   # ~200 fibers per network instead of ~350: RVE solves ~2x cheaper
 resolutions:
   coarse: {n: 2, m: 1, k: 3}
+  fine: {n: 3, m: 1, k: 4}
 meshes:
   cell05: {cell_fraction: 0.05, resolution: coarse}
   cell10: {cell_fraction: 0.10, resolution: coarse}
+  cell10_fine: {cell_fraction: 0.10, resolution: fine}
 cases:
   rigid_linear_00: {matrix: linear, cell: none}
   rigid_linear_10: {matrix: linear, cell: rigid, mesh: cell10}
@@ -26,6 +28,8 @@ cases:
   cell_equal_compressible: {matrix: network, cell: network, mesh: cell10, cell_pressure: none}
   cell_equal_incompressible: {matrix: network, cell: network, mesh: cell10, cell_pressure: incompressible}
   cell_equal_bulk: {matrix: network, cell: network, mesh: cell10, cell_pressure: bulk, K_cell_kPa: 1.0}
+  # the mesh-refinement check (padded element dimension, refinement figure and claim)
+  cell_equal_compressible_fine: {matrix: network, cell: network, mesh: cell10_fine, cell_pressure: none}
 # A sweep beyond the paper (same machinery as for A, B, φ): the rigid linear
 # case over more cell fractions.
 sweeps:

@@ -80,6 +80,11 @@ def test_reduced_workflow_produces_every_output(ci_workdir):
     assert len(rows) == len(CLAIMS)
     for claim in CLAIMS:
         assert sum(claim.statement.replace("|", "\\|") in row for row in rows) == 1, claim.key
+    # a case on two meshes (padded element dimension): the refinement figure and a verdict on the claim
+    if any(cfg["cases"][c].get("mesh", "").endswith("_fine") for c in cases):
+        assert (results / "figures" / "fig_mesh_refinement.png").stat().st_size > 10_000
+        row = [r for r in rows if "Refining the deformable-cell mesh" in r]
+        assert len(row) == 1 and not row[0].rstrip(" |").endswith("**not run**"), row
     # the Eq. (5) correction's effect (beyond the paper): one table row per corrected case, against its twin
     if eq5_cases:
         section = text.split("## Beyond the paper: the Eq. (5) volume-averaging correction", 1)[1]
