@@ -2,7 +2,9 @@
 
 References: Q = 0 without deformation (H = 0); a fiber crossing two opposite faces contributes
 two cancelling terms; a single oblique fiber from the x- face to the y+ face, evaluated by hand
-from Q_j = (1/V) Σ_b F_b t_j (t · Hᵀ n) / |t · n|.
+from Q_j = (1/V) Σ_b (n · H n) F_b t_j sign(t · n) (the normal part of u_k,i n_k; the in-plane part
+is singular for fibers in a face, netfem.study.eq5 docstring); a fiber lying in a face; H = h I;
+the physical scaling A/L² · ℓ/L.
 """
 
 import numpy as np
@@ -48,10 +50,68 @@ def test_q_of_one_oblique_fiber_by_hand():
     for t, N in ((d / length, np.array([0.0, 1.0, 0.0])), (-d / length, np.array([-1.0, 0.0, 0.0]))):
         n = np.linalg.inv(F).T @ N
         n /= np.linalg.norm(n)
-        expect += force * t * (t @ H.T @ n) / abs(t @ n)
+        expect += force * t * np.sign(t @ n) * (n @ H @ n)  # normal part of u_k,i n_k (eq5 docstring)
     expect /= np.linalg.det(F)
     np.testing.assert_allclose(q, np.repeat(expect[None], 8, axis=0), rtol=1e-12, atol=1e-15)
     assert np.abs(expect).max() > 0
+
+
+def test_a_fiber_lying_in_a_face_crosses_nothing():
+    # A fiber with both ends on the x+ face lies in the face: t · n = 0 exactly, so the crossing patch
+    # a/|t · n| of the module docstring does not exist. In floating point t · n is ~1e-17 (asserted
+    # below, so a guard `t · n == 0` cannot catch it) and 1/|t · n| made Q ~ 1e15 (the reduced-mesh
+    # failure of issue 5). Expected: the in-face fiber adds nothing; Q is the oblique fiber's alone.
+    a, b = np.array([-0.5, -0.1, 0.05]), np.array([0.2, 0.5, -0.1])  # x- face to y+ face
+    c, d = np.array([0.5, -0.3, 0.1]), np.array([0.5, 0.2, 0.3])     # both on the x+ face
+    alone, _ = _q(Network(np.array([a, b]), np.array([[0, 1]]), np.array([0, 3], dtype=np.int8)), F_TEST)
+    both = Network(np.array([a, b, c, d]), np.array([[0, 1], [2, 3]]), np.array([0, 3, 1, 1], dtype=np.int8))
+    q, _ = _q(both, F_TEST)
+    t = F_TEST @ (d - c)
+    n = np.linalg.inv(F_TEST).T @ np.array([1.0, 0.0, 0.0])
+    assert t @ n != 0.0 and abs(t @ n) < 1e-12 * np.linalg.norm(t) * np.linalg.norm(n)
+    np.testing.assert_allclose(q, alone, rtol=1e-12, atol=1e-15)
+
+
+def test_a_crosslink_on_a_face_plane_adds_nothing():
+    # A crosslink whose three fibers all end on the y+ face is pulled onto that face's plane by the
+    # RVE solve (seen at 7.5 % on the reduced cell10 mesh): its fibers lie in the face, t · n ~ 1e-16,
+    # and the full in-plane form gave Q ~ 1e12. Placed exactly on the current plane F X (X_2 = 0.5),
+    # the crosslink's fibers must add nothing (their forces also sum to zero by its equilibrium).
+    nodes = np.array([[0.1, 0.3, 0.0], [0.3, 0.5, 0.2], [-0.2, 0.5, 0.1], [0.1, 0.5, -0.3]])
+    net = Network(nodes, np.array([[0, 1], [0, 2], [0, 3]]), np.array([-1, 3, 3, 3], dtype=np.int8))
+    pool = NetworkPool.from_networks([net])
+    mat = NetworkMaterial(prepare_networks(pool), [0], RVEParams(), rescue_substeps=())
+    mat.evaluate(np.repeat(F_TEST[None], 8, axis=0))
+    st = mat.trial
+    for r in range(8):
+        st.x[st.offset[r]] = F_TEST @ np.array([0.1, 0.5, 0.0])
+    assert np.all(Eq5BodyForce([mat], pool).rve_q(mat) == 0.0)
+
+
+def test_q_vanishes_under_isotropic_stretch_of_an_equilibrated_network():
+    # H = h I: Q_j = (h/V) Σ_b F_b t_j sign(t · n) = (h/V) × (sum of the boundary reactions)_j = 0, since
+    # the interior crosslinks are in equilibrium and every fiber pulls its two ends equally and oppositely.
+    # This checks the normal, the 1/|t · n| patch and the crossing bookkeeping on Voronoi networks.
+    from netfem.network import generate_pool
+
+    pool = generate_pool(5, 2, seed_density=7.0)
+    prep = prepare_networks(pool)
+    mat = NetworkMaterial(prep, [0, 1], RVEParams(), rescue_substeps=())
+    mat.evaluate(np.repeat((1.03 * np.eye(3))[None], 16, axis=0))
+    q = Eq5BodyForce([mat], pool).rve_q(mat)
+    assert np.abs(q).max() <= 1e-9 * np.abs(mat.last.sigma).max()
+
+
+def test_body_force_density_is_q_times_a_over_l2_times_macro_over_rve_length():
+    # Units by hand: Q [A per L³ in RVE units] → Q A/L³ [nN/nm³]; on the mesh of unit length ℓ,
+    # ∂σ/∂x̂ = ℓ Q A/L³ = Q (A/L²)(ℓ/L), with 1 nN/nm² = 1e6 kPa and L = sqrt(ℓ_tot π r_f² / φ).
+    a, b = np.array([-0.5, -0.1, 0.05]), np.array([0.2, 0.5, -0.1])
+    net = Network(np.array([a, b]), np.array([[0, 1]]), np.array([0, 3], dtype=np.int8))
+    q, mat = _q(net, F_TEST)
+    ell_um = 7.0
+    body = Eq5BodyForce([mat], NetworkPool.from_networks([net]), ell_um).body_force_density(mat)
+    L_nm = np.sqrt(np.linalg.norm(b - a) * np.pi * 100.0 ** 2 / 0.04)  # RVEParams defaults r_f, φ
+    np.testing.assert_allclose(body, q * 340.0 / L_nm ** 2 * 1e6 * (ell_um * 1e3 / L_nm), rtol=1e-12)
 
 
 @pytest.mark.parametrize("macro_length_um", [0.0, -1.0, np.nan])

@@ -7,9 +7,27 @@ With affine boundary motion u_k,i = H_ki (H = ∂u/∂x = I - F⁻¹, constant),
 integrates to zero over the closed RVE surface (∮ n dS = 0), and σ^micro is non-zero on the
 surface only where fibers cross it: a fiber of force F_b and direction t carries the bar stress
 (F_b/a) t⊗t over its cross-section a, which meets a face of normal n on a patch of area
-a/|t·n|. Hence (DESIGN §3)
+a/|t·n|. Hence (DESIGN §3) the crossings' part is
 
     Q_j = (1/V) Σ_b F_b t_j (t · Hᵀ n) / |t · n|          (b: boundary crossings)
+
+In-plane part (issue 5). Split Hᵀn = (n·Hn) n + P Hᵀn (P = I - n⊗n). The normal part gives
+(n·Hn) F_b t_j sign(t·n): (n·Hn) times the force the fiber carries through the face, bounded.
+The in-plane part is F_b t_j (t · P Hᵀn)/|t·n|, the in-plane micro stress integrated over the face,
+which for bars is singular: a fiber lying in (or grazing) the face has an unbounded patch a/|t·n|.
+It happens on real networks: fibers with both ends on one face (t·n ≈ 1e-17 in floating point
+gave Q ≈ 1e15), and crosslinks that the RVE solve pulls onto a face plane (three fibers to one
+face's crosslinks; Q ≈ 1e12 at 7.5 % on the reduced cell10 mesh). Its surface integral depends on
+the fiber thickness, and its statistically homogeneous estimate, (face area) × ⟨σ⟩, is exactly what
+the σ^macro term cancels. netfem therefore keeps the normal part only:
+
+    Q_j = (1/V) Σ_b (n·H n) F_b t_j sign(t · n)          (b: crossings with |t·n| > TN_IN_FACE)
+
+exact for H diagonal in the face axes (uniaxial loading of an unrotated RVE), and, like the full
+form, zero for H = h I (Σ_b F_b t sign(t·n) is the sum of the boundary reactions, zero by the
+RVE's equilibrium). With n = ±e_f (F diagonal), Q = (1/V) Σ_f H_ff R_f, R_f the reaction resultant
+of face f: the imbalance R_a+ + R_a- of opposite faces of one finite RVE, a zero-mean fluctuation
+(about 30-60 % of R_a+ for the ~60-crossing test networks), not a systematic term.
 
 in RVE units (force unit A, RVE edge 1, V = det F, n the current unit normal F⁻ᵀN/|F⁻ᵀN| of the
 crossing's face N). In physical units Q is a force per volume, Q̂ A / L³ (L the RVE edge), and
@@ -25,7 +43,7 @@ f_a = ∫ N_a Q ℓ A/L³ dv (current volume, 2×2×2 Gauss). It is *lagged*: ev
 states of the last accepted (sub-)step and frozen during the next Newton solve, so every solve
 sees a true dead load and Newton keeps its quadratic convergence (evaluating it at every iterate
 without its tangent made Newton converge linearly and stall at the 1e-10 tolerance). The lag is
-one load increment (0.5 %) on a correction term.
+one load increment on a correction term.
 """
 
 from __future__ import annotations
@@ -39,6 +57,8 @@ from netfem.rve.params import rve_edge_nm
 
 #: Default physical edge of the macroscopic unit cube (module docstring), μm.
 MACRO_LENGTH_UM = 20.0
+#: |t · n| below which a fiber lies in the face plane (crosses nothing); float noise is ~1e-16.
+TN_IN_FACE = 1e-9
 
 
 @numba.njit(cache=True)
@@ -79,11 +99,16 @@ def _q_kernel(ids, st_off, st_x, st_F, int_off, bnd_off, fib_off, X_bnd, fib_end
                 b = bnd_off[k] + (-1 - eb)
                 for i in range(3):
                     xb[i] = F[i, 0] * X_bnd[b, 0] + F[i, 1] * X_bnd[b, 1] + F[i, 2] * X_bnd[b, 2]
+                face = bnd_face[b]
                 if ea >= 0:
                     for i in range(3):
                         xa[i] = x[ea, i]
                 else:
                     a = bnd_off[k] + (-1 - ea)
+                    if bnd_face[a] == face:
+                        # the fiber lies in the face (t · n = 0 exactly, but ~1e-17 in floating point:
+                        # 1/|t · n| made Q ~ 1e15); it crosses no face, its patch is not a/|t · n|
+                        continue
                     for i in range(3):
                         xa[i] = F[i, 0] * X_bnd[a, 0] + F[i, 1] * X_bnd[a, 1] + F[i, 2] * X_bnd[a, 2]
                 d0 = xb[0] - xa[0]
@@ -95,7 +120,6 @@ def _q_kernel(ids, st_off, st_x, st_F, int_off, bnd_off, fib_off, X_bnd, fib_end
                 t0, t1, t2 = d0 / length, d1 / length, d2 / length
                 lam = length / fib_L0[f]
                 force = np.expm1(B * 0.5 * (lam * lam - 1.0)) / B  # Eqs. (3)-(4), units of A
-                face = bnd_face[b]
                 N[0] = N[1] = N[2] = 0.0
                 N[face // 2] = 1.0 if face % 2 == 1 else -1.0
                 # current normal ∝ F⁻ᵀ N
@@ -104,16 +128,18 @@ def _q_kernel(ids, st_off, st_x, st_F, int_off, bnd_off, fib_off, X_bnd, fib_end
                 nn = np.sqrt(nrm[0] ** 2 + nrm[1] ** 2 + nrm[2] ** 2)
                 for i in range(3):
                     nrm[i] /= nn
-                tn = abs(t0 * nrm[0] + t1 * nrm[1] + t2 * nrm[2])
-                if tn == 0.0:
+                tn = t0 * nrm[0] + t1 * nrm[1] + t2 * nrm[2]
+                if abs(tn) <= TN_IN_FACE:
+                    # the fiber lies in the face plane (a crosslink pulled onto the face by fibers to
+                    # that face's crosslinks): it crosses nothing, and the forces of such a crosslink's
+                    # fibers sum to zero anyway (its equilibrium)
                     continue
-                # t · Hᵀ n = t_i H_ki n_k
-                tHn = 0.0
+                # normal part of u_k,i n_k only: n_k H_ki n_i (module docstring, "in-plane part")
+                nHn = 0.0
                 for i in range(3):
-                    ti = t0 if i == 0 else (t1 if i == 1 else t2)
                     for kk in range(3):
-                        tHn += ti * H[kk, i] * nrm[kk]
-                c = force * tHn / tn
+                        nHn += nrm[kk] * H[kk, i] * nrm[i]
+                c = force * nHn * (1.0 if tn > 0.0 else -1.0)  # F_b t sign(t · n): the force through the face
                 q0 += c * t0
                 q1 += c * t1
                 q2 += c * t2
