@@ -43,7 +43,12 @@ f_a = ∫ N_a Q ℓ A/L³ dv (current volume, 2×2×2 Gauss). It is *lagged*: ev
 states of the last accepted (sub-)step and frozen during the next Newton solve, so every solve
 sees a true dead load and Newton keeps its quadratic convergence (evaluating it at every iterate
 without its tangent made Newton converge linearly and stall at the 1e-10 tolerance). The lag is
-one load increment on a correction term.
+one load increment, and the result is *not* converged in the step size (issue 5, rigid_network_10 on
+the reduced cell10 mesh, pool seed 1, 10 %: σ11 3.982 / 3.906 / 3.651 kPa and ν* 0.922 / 1.037 /
+1.276 with 4 / 8 / 16 steps, uncorrected 3.999 kPa, 0.825 at any step count; with 32 steps an
+element inverts at 7.8 %): the force grows with the deformation it causes, and the lag damps that
+feedback. A staggered scheme (re-solve a step with the force of its converged state until the force
+stops changing) would give the step-independent answer, if there is one.
 """
 
 from __future__ import annotations
