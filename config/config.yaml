@@ -64,7 +64,7 @@ cases:
   cell_stiffer_matrix_bulk: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 3400.0, A_cell_nN: 340.0, cell_pressure: bulk, K_cell_kPa: 1.0}
   cell_stiffer_cell_bulk: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 3400.0, cell_pressure: bulk, K_cell_kPa: 1.0}
   cell_equal_bulk: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 340.0, cell_pressure: bulk, K_cell_kPa: 1.0}
-  # Beyond the paper, not run yet: the Eq. (5) correction (DESIGN §3). On the sphere-in-box meshes the
-  # first Newton iterate after the lagged body force switches on (step 2) inverts elements for every
-  # case tried (README, Reproduction notes). When it works, this case makes claims.md report its effect:
+  # Beyond the paper, not run yet: the Eq. (5) correction (DESIGN §3). Lagged by one step it converges,
+  # but its result depends on the step size (README, Reproduction notes); with a staggered solve this
+  # case makes claims.md report its effect:
   # cell_equal_compressible_eq5: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 340.0, cell_pressure: none, eq5_correction: true}
