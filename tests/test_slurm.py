@@ -282,15 +282,22 @@ def _written_files(work: Path, logs: set) -> list:
 @pytest.mark.workflow
 @pytest.mark.slow
 def test_slurm_results_equal_local_bit_for_bit(studies):
-    """Byte equality of every output and side file; logs are excluded (they hold wall times), and in
-    netCDF files the variables tagged as wall-clock measurements (every other number bit for bit)."""
+    """Byte equality of every output and side file; logs and the rules' benchmark files are excluded
+    (they hold wall times and memory use), and in netCDF files the variables tagged as wall-clock
+    measurements (every other number bit for bit)."""
     local, slurm = studies["local"], studies["slurm"]
     outputs, logs = _summary(local)
     assert (outputs, logs) == _summary(slurm)
     files = _written_files(local, logs)
     assert set(outputs) <= set(files), f"declared but not written: {sorted(set(outputs) - set(files))}"
     assert files == _written_files(slurm, logs)
-    differ = [f for f in files if (local / f).read_bytes() != (slurm / f).read_bytes()
+    measured = [f for f in files if "benchmarks" in Path(f).parts]  # Snakemake `benchmark:` files
+    assert measured, "the rules wrote no benchmark files"
+    for f in measured:  # measurements differ from run to run; their form does not
+        for root in (local, slurm):
+            header = (root / f).read_text().splitlines()[0].split("\t")
+            assert {"s", "max_rss", "cpu_time"} <= set(header), f"{root / f}: {header}"
+    differ = [f for f in files if f not in measured and (local / f).read_bytes() != (slurm / f).read_bytes()
               and not _equal_but_wall_clock(local / f, slurm / f)]
     assert not differ, "\n".join(f"{f}: {_describe_difference(local / f, slurm / f)}" for f in differ)
 
