@@ -9,9 +9,10 @@ __version__ = "0.1.0"
 import os as _os
 
 # netfem's threads are Numba's (numba.prange over RVEs). BLAS/LAPACK pools are pinned to one
-# thread, before numpy loads them, because (1) a dense eigen-solve (the saddle escape's mode) gave
-# bitwise-different vectors with 1 and 2 OpenBLAS threads, and runs must not depend on the thread
-# count (checkpoints resume across thread counts); (2) a "1-thread" run otherwise borrows a second
-# core (measured: 1.07 cores). An explicit setting in the environment wins.
+# thread, before numpy loads them, because (1) with OpenBLAS threads = run threads, 1- and 2-thread
+# FE² runs differed bitwise (BLAS reductions depend on the thread count, e.g. in the saddle escape's
+# dense eigen-solve), and runs must not depend on the thread count (checkpoints resume across thread
+# counts); (2) a "1-thread" run otherwise borrows a second core (measured: 1.07 cores). An explicit
+# setting in the environment wins.
 for _var in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):  # not OMP_*: Numba may use OpenMP
     _os.environ.setdefault(_var, "1")
