@@ -1,6 +1,7 @@
 """Resource requests of the workflow (netfem.study.resources) against what a run actually holds."""
 
-import numpy as np
+from pathlib import Path
+
 import pytest
 
 from netfem.mesh.sphere_in_box import build_cell_mesh
@@ -10,8 +11,6 @@ from netfem.study import resources
 from netfem.study.cases import case_spec
 from netfem.study.config import load_config
 from netfem.study.multiscale import build_network_model
-
-from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 

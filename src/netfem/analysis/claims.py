@@ -424,8 +424,8 @@ def eq5_effect_rows(ds: xr.Dataset) -> list[dict]:
     σ11 and ν* (means over the seeds both ran) and their relative change."""
     if "eq5_correction" not in ds.coords:
         return []
-    keys = [k for k in ("matrix", "cell_model", "pressure_model", "stiffness_ratio", "cell_fraction", "mesh",
-                        "K_cell_kPa", "B", "fiber_volume_fraction", "sweep") if k in ds.coords]
+    keys = [k for k in ("matrix", "cell_model", "pressure_model", "A_matrix_nN", "A_cell_nN", "cell_fraction",
+                        "mesh", "K_cell_kPa", "B", "fiber_volume_fraction", "sweep") if k in ds.coords]
 
     rows = []
     flags = ds["eq5_correction"].values.astype(bool)

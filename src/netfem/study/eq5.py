@@ -58,6 +58,7 @@ import numpy as np
 
 from netfem.fem import hex8
 from netfem.fem.assembly import ConstraintLinearization, Kinematics
+from netfem.fem.materials.conversion import _inv_det
 from netfem.rve.params import rve_edge_nm
 
 #: Default physical edge of the macroscopic unit cube (module docstring), μm.
@@ -78,18 +79,7 @@ def _q_kernel(ids, st_off, st_x, st_F, int_off, bnd_off, fib_off, X_bnd, fib_end
     for r in range(ids.shape[0]):
         k = ids[r]
         F = st_F[r]
-        det = (F[0, 0] * (F[1, 1] * F[2, 2] - F[1, 2] * F[2, 1])
-               - F[0, 1] * (F[1, 0] * F[2, 2] - F[1, 2] * F[2, 0])
-               + F[0, 2] * (F[1, 0] * F[2, 1] - F[1, 1] * F[2, 0]))
-        Finv[0, 0] = (F[1, 1] * F[2, 2] - F[1, 2] * F[2, 1]) / det
-        Finv[0, 1] = (F[0, 2] * F[2, 1] - F[0, 1] * F[2, 2]) / det
-        Finv[0, 2] = (F[0, 1] * F[1, 2] - F[0, 2] * F[1, 1]) / det
-        Finv[1, 0] = (F[1, 2] * F[2, 0] - F[1, 0] * F[2, 2]) / det
-        Finv[1, 1] = (F[0, 0] * F[2, 2] - F[0, 2] * F[2, 0]) / det
-        Finv[1, 2] = (F[0, 2] * F[1, 0] - F[0, 0] * F[1, 2]) / det
-        Finv[2, 0] = (F[1, 0] * F[2, 1] - F[1, 1] * F[2, 0]) / det
-        Finv[2, 1] = (F[0, 1] * F[2, 0] - F[0, 0] * F[2, 1]) / det
-        Finv[2, 2] = (F[0, 0] * F[1, 1] - F[0, 1] * F[1, 0]) / det
+        det = _inv_det(F, Finv)
         for i in range(3):
             for j in range(3):
                 H[i, j] = (1.0 if i == j else 0.0) - Finv[i, j]

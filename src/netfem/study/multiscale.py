@@ -70,6 +70,7 @@ from netfem.provenance import source_revision
 from netfem.study import checkpoint as ckpt
 from netfem.study.cases import CaseSpec
 from netfem.study.continuation import PathState, follow_path
+from netfem.study.eq5 import MACRO_LENGTH_UM, Eq5BodyForce
 from netfem.study.network_fields import (DeformedNetworks, cell_axis_nodes, cell_dimension_ratios,
                                          fiber_stretches)
 
@@ -169,8 +170,6 @@ def build_network_model(spec: CaseSpec, mesh: HexMesh, prepared: PreparedNetwork
     if spec.eq5_correction:
         if pool is None:
             raise ValueError(f"case '{spec.name}': eq5_correction needs the pool (face labels)")
-        from netfem.study.eq5 import Eq5BodyForce
-
         constraints.append(Eq5BodyForce(materials, pool))
     problem = MechanicalProblem(mesh.nodes, mesh.hexes, sections, paper_bcs(mesh, rigid_cell=rigid),
                                 constraints=constraints, label=spec.name)
@@ -468,17 +467,11 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
                                      "(1 + lateral_strain_33); a, c the cell-surface nodes on the x1, x3 axes",
         "resumed": restored is not None,
         "eq5_correction": (f"lagged dead body force from the RVE boundary crossings (netfem.study.eq5), macroscopic "
-                           f"unit length {_eq5_length_um():g} um" if spec.eq5_correction else "off"),
+                           f"unit length {MACRO_LENGTH_UM:g} um" if spec.eq5_correction else "off"),
     }
     scalars = {"E_tangent_kPa": E_t, "E_secant_kPa": E_s, "cell_volume_fraction": cell_frac,
                "run_time_s": elapsed_before + time.perf_counter() - t0}
     return run_dataset(spec, seed, per_step, scalars, fields, attrs, extra=extra)
-
-
-def _eq5_length_um() -> float:
-    from netfem.study.eq5 import MACRO_LENGTH_UM
-
-    return MACRO_LENGTH_UM
 
 
 def _take_counters(model: NetworkModel) -> dict:
