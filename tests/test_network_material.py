@@ -5,6 +5,7 @@ on fresh states) and from central finite differences of re-solved RVEs.
 """
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -170,3 +171,42 @@ def test_results_do_not_depend_on_the_thread_count(prepared):
         out.append((r.P, r.dPdF, mat.trial.x.copy()))
     for a, b in zip(*out):
         np.testing.assert_array_equal(a, b)
+
+
+def test_a_deep_saddle_is_escaped_with_the_larger_budget(monkeypatch):
+    # A real refused state (issue 5): network 3 of the paper's pool 1 (seed density 21, generated here
+    # by its SeedSequence([1, 3])) in a matrix RVE next to the 10x stiffer incompressible cell at step 1
+    # of cell_stiffer_cell_incompressible (coarse cell10 mesh): an equilibrium with 68 negative pivots,
+    # λ_min/λ_max = -2e-6 (deep: beyond saddle_tol 1e-6). With the 60-factorization escape alone
+    # every step-1 attempt was refused and the run failed; the second round must reach a minimum.
+    import netfem.fem.materials.network as nm
+    from netfem.network import generate_pool
+
+    data = np.load(Path(__file__).parent / "data" / "deep_saddle_pool1_network3.npz")
+    prepared = prepare_networks(generate_pool(1, 4))
+
+    def at_saddle():
+        mat = NetworkMaterial(prepared, [3], RVEParams(), elements=[434])
+        mat.trial.positions(0)[...] = data["x"]
+        mat.trial.F[0] = data["F"]
+        mat.trial.has_sens[0] = False
+        F = np.repeat(np.eye(3)[None], 8, axis=0)
+        F[0] = data["F"]
+        return mat, F
+
+    mat, F = at_saddle()
+    _, lam_min, lam_max = nm._extreme_modes(prepared, 3, data["x"], data["F"], mat.params.B)
+    assert lam_min < -mat.saddle_tol * lam_max  # the stored state is the deep saddle (precondition)
+
+    monkeypatch.setattr(nm, "_DEEP_ESCAPE_BUDGET", nm._ESCAPE_BUDGET)  # the old behaviour: refused
+    old, F = at_saddle()
+    old.evaluate(F)
+    assert old.last.n_negative_pivots[0] > 0 and "saddle" in old.converged_state_error()
+    monkeypatch.undo()
+
+    mat.evaluate(F)
+    assert mat.last.n_negative_pivots[0] == 0  # a minimum: positive-definite interior stiffness
+    assert mat.converged_state_error() is None
+    assert mat.take_counters()["saddle_escapes"] >= 1
+    # and still an equilibrium at the same F
+    assert mat.last.residual[0] <= mat.params.rtol * 10

@@ -23,9 +23,10 @@ A converged macroscopic state is refused (``converged_state_error``) while an
 RVE sits at a saddle point (a negative pivot of the converged, shifted
 interior stiffness) — the solver then cuts the step back. Before that, a
 flagged RVE is pushed along its most negative curvature mode and re-solved
-(``_escape_saddles``); one that stays put is accepted only if the saddle is
+(``_escape_saddles``; a deep saddle gets a second push with a larger
+factorization budget); one that stays put is accepted only if the saddle is
 *shallow*, λ_min ≥ -saddle_tol · λ_max of its interior stiffness (default
-1e-6; the saddles met on the paper meshes have λ_min/λ_max ~ -1e-8 and
+1e-6; most saddles met on the paper meshes have λ_min/λ_max ~ -1e-8 and
 escaping them changes the RVE stress by ~3e-4 relative: compressed fibers
 around force-free mechanisms), and counted. An RVE that fails to
 reach equilibrium raises :class:`MaterialError` naming the point (the problem
@@ -50,8 +51,13 @@ from netfem.rve.prepare import PreparedNetworks
 
 log = logging.getLogger(__name__)
 
-#: Factorization budget of a saddle-escape re-solve (per attempt and for the last resort).
+#: Factorization budgets of the saddle-escape re-solves (per attempt and for the last resort):
+#: every saddle RVE gets the cheap one; a *deep* saddle that it does not escape (one that would make
+#: the step be refused) gets the second. Measured (coarse cell10 mesh, cell_stiffer_cell_incompressible,
+#: pool 1, step 1): deep saddles with 50-110 negative pivots escaped in 87-185 factorizations, so with
+#: 60 alone every step-1 attempt was refused and the cut-backs never ended (the run failed).
 _ESCAPE_BUDGET = 60
+_DEEP_ESCAPE_BUDGET = 1000
 
 #: Counter names of :meth:`NetworkMaterial.take_counters`.
 COUNTERS = ("evaluations", "rve_solves", "factorizations", "rve_iterations", "substeps", "loose",
@@ -121,8 +127,8 @@ class NetworkMaterial:
         # state to the same F) cannot help: a push that does not descend into a minimum within
         # _ESCAPE_BUDGET factorizations is abandoned (measured on the coarse cell10 mesh: with the
         # 20 000-factorization last resort each abandoned escape cost ~6 s, 70 % of the first step).
-        self._escape_params = dataclasses.replace(self.params, max_factorizations=_ESCAPE_BUDGET,
-                                                  rescue_factorizations=_ESCAPE_BUDGET)
+        self._escape_params = [dataclasses.replace(self.params, max_factorizations=b, rescue_factorizations=b)
+                               for b in (_ESCAPE_BUDGET, _DEEP_ESCAPE_BUDGET)]
         self.accepted = RVEBatchState.create(prepared, self.point_networks)
         self.trial = self.accepted.copy()
         self.last: RVEBatchResult | None = None
@@ -230,42 +236,54 @@ class NetworkMaterial:
     def _escape_saddles(self, res, bad, F, amplitude: float = 1e-2):
         """Push saddle-point RVEs along the eigenvector of the most negative eigenvalue of the
         interior stiffness K_ii (dense, numpy), largest crosslink move ``amplitude`` (RVE units),
-        then re-solve at the same F (the damped Newton descends into a minimum); + then - direction.
-        RVEs that stay at a saddle are classified *shallow* when λ_min(K_ii) ≥ -saddle_tol λ_max(K_ii)
-        (``self.shallow``; see ``converged_state_error``).
+        then re-solve at the same F (the damped Newton descends into a minimum); + then - direction,
+        first with a budget of ``_ESCAPE_BUDGET`` factorizations, then, for the *deep* saddles left,
+        λ_min(K_ii) < -saddle_tol λ_max(K_ii), with ``_DEEP_ESCAPE_BUDGET``. RVEs that stay at a
+        shallow saddle are classified so (``self.shallow``; see ``converged_state_error``).
 
-        The saddles met on the paper meshes are genuine but shallow: compressed fibers around
-        force-free mechanisms (measured: λ_min/λ_max = -7e-9; escaping lowered the energy by 4e-9
-        relative and changed that RVE's stress by 3e-4 relative), and the kernel's pivot-direction
-        escape does not take them."""
+        Two kinds are met on the paper meshes. Shallow ones: compressed fibers around force-free
+        mechanisms (measured: λ_min/λ_max = -7e-9; escaping lowered the energy by 4e-9 relative and
+        changed that RVE's stress by 3e-4 relative), which the kernel's pivot-direction escape does
+        not take and a re-solve rarely leaves (so they get the small budget only). Deep ones: 50-110
+        negative pivots, smallest relative pivot ~ -3e-3, in matrix RVEs next to a 10x stiffer
+        incompressible cell at 0.5 % (cell_stiffer_cell_incompressible, step 1): genuine unstable
+        equilibria that the damped Newton leaves in 87-185 factorizations."""
         modes = {}
         for p in bad:
             modes[int(p)] = _extreme_modes(self.prepared, int(self.point_networks[p]), self.trial.positions(p),
                                            self.trial.F[p], self.params.B)
-        todo = bad
-        for sign in (1.0, -1.0):
-            if todo.size == 0:
-                break
-            st = self.trial.subset(todo)
-            for i, p in enumerate(todo):
-                st.positions(i)[...] += (sign * amplitude) * modes[int(p)][0]
-            st.has_sens[:] = False  # at unchanged F the predictor has nothing to predict
-            r = solve_rve_batch(self.prepared, self.point_networks[todo], F[todo], st, self._escape_params,
-                                tangent=True, threads=self.threads)
-            self._count(r)
-            good = (r.status != FAILED) & (r.n_negative_pivots == 0)
-            if good.any():
-                self._counters["saddle_escapes"] += int(good.sum())
-                res = self._merge(res, todo[good], st.subset(np.flatnonzero(good)), _take(r, good))
-            todo = todo[~good]
-        for p in todo:
+
+        def shallow(p):
             _, lam_min, lam_max = modes[int(p)]
-            if lam_min >= -self.saddle_tol * lam_max:
+            return lam_min >= -self.saddle_tol * lam_max
+
+        todo = bad
+        for round_, params in enumerate(self._escape_params):
+            if round_ > 0:
+                todo = np.array([p for p in todo if not shallow(p)], dtype=bad.dtype)
+            for sign in (1.0, -1.0):
+                if todo.size == 0:
+                    break
+                st = self.trial.subset(todo)
+                for i, p in enumerate(todo):
+                    st.positions(i)[...] += (sign * amplitude) * modes[int(p)][0]
+                st.has_sens[:] = False  # at unchanged F the predictor has nothing to predict
+                r = solve_rve_batch(self.prepared, self.point_networks[todo], F[todo], st, params,
+                                    tangent=True, threads=self.threads)
+                self._count(r)
+                good = (r.status != FAILED) & (r.n_negative_pivots == 0)
+                if good.any():
+                    self._counters["saddle_escapes"] += int(good.sum())
+                    res = self._merge(res, todo[good], st.subset(np.flatnonzero(good)), _take(r, good))
+                todo = todo[~good]
+        left = [p for p in bad if res.n_negative_pivots[p] > 0]
+        for p in left:
+            if shallow(p):
                 self.shallow[p] = True
                 self._counters["shallow_saddles"] += 1
-        if todo.size:
-            log.debug("%s: %d RVE(s) stay at a saddle point after the escape (%d shallow)", self.name, todo.size,
-                      int(self.shallow[todo].sum()))
+        if left:
+            log.debug("%s: %d RVE(s) stay at a saddle point after the escape (%d shallow)", self.name, len(left),
+                      int(self.shallow[left].sum()))
         return res
 
     def _merge(self, res: RVEBatchResult, idx: np.ndarray, st, r: RVEBatchResult) -> RVEBatchResult:
