@@ -115,6 +115,12 @@ def _mutations():
     def missing_seeds(c):
         del c["seeds"]
 
+    def macro_length_without_eq5(c):
+        c["cases"]["rigid_network_10"]["eq5_macro_length_um"] = 5.0
+
+    def macro_length_zero(c):
+        c["cases"]["rigid_network_10"].update(eq5_correction=True, eq5_macro_length_um=0.0)
+
     return [
         ("unknown top-level key", unknown_top, "sedes"),
         ("unknown case key", unknown_case_key, "cases.rigid_linear_05.matrx"),
@@ -130,6 +136,8 @@ def _mutations():
         ("negative modulus", negative_modulus, "continuum.G_m_kPa"),
         ("nu = 0.5", poisson_too_big, "continuum.nu_m"),
         ("missing seeds", missing_seeds, "seeds"),
+        ("eq5 length without eq5", macro_length_without_eq5, "cases.rigid_network_10.eq5_macro_length_um"),
+        ("eq5 length = 0", macro_length_zero, "cases.rigid_network_10.eq5_macro_length_um"),
     ]
 
 

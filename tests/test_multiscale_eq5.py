@@ -172,3 +172,55 @@ def test_resume_with_the_correction_is_bit_identical(tmp_path):
     resumed = run_network(sp, 5, mesh, pool, checkpoint=path)
     for name in ("displacement", "gauss_stress", "composite_stress_11", "newton_residuals"):
         np.testing.assert_array_equal(resumed[name].values, full[name].values, err_msg=name)
+
+
+def _box_case(**kw):
+    from netfem.mesh.box import box_mesh
+    from netfem.network import generate_pool
+    from netfem.study.cases import CaseSpec
+
+    mesh = box_mesh((2, 2, 2))
+    base = dict(name="eq5", matrix="network", cell="none", mesh=mesh.name, final_stretch=1.05, n_steps=4,
+                G_m_kPa=4.2, nu_m=0.3, A_matrix_nN=340.0, A_cell_nN=340.0, B=2.5, fiber_radius_nm=100.0,
+                fiber_volume_fraction=0.04, eq5_correction=True)
+    return CaseSpec(**{**base, **kw}), mesh, generate_pool(21, 4, seed_density=7.0)
+
+
+def test_the_staggered_correction_converges_in_the_step_size():
+    # Each step is in equilibrium with its own body force, so refining the increments converges to
+    # one answer, as without the correction (measured on this case: uncorrected 0.41421 / 0.41385 /
+    # 0.41373 / 0.41373 kPa with 2 / 4 / 8 / 16 steps; the networks' own path dependence). The lagged
+    # force it replaces drifted instead (3.98 / 3.91 / 3.65 kPa with 4 / 8 / 16 steps on the reduced
+    # cell10 mesh: netfem.study.eq5). The correction itself must move sigma11 by far more than that.
+    import dataclasses
+
+    from netfem.study.multiscale import run_network
+
+    sp, mesh, pool = _box_case(eq5_macro_length_um=5.0)
+    s = {n: float(run_network(dataclasses.replace(sp, n_steps=n), 3, mesh, pool)["composite_stress_11"][-1])
+         for n in (4, 8, 16)}
+    off = float(run_network(dataclasses.replace(sp, eq5_correction=False, n_steps=16), 3, mesh, pool)
+                ["composite_stress_11"][-1])
+    assert abs(s[8] - s[16]) <= 1e-4 * s[16], s
+    assert abs(s[4] - s[16]) <= 3e-3 * s[16], s
+    assert abs(s[16] / off - 1) >= 1e-2, (s, off)
+
+
+def test_an_unsettled_staggered_force_fails_the_run_naming_it():
+    from netfem.fem.solver import ConvergenceError, NewtonOptions
+    from netfem.study.multiscale import run_network
+
+    sp, mesh, pool = _box_case(n_steps=2)
+    with pytest.raises(ConvergenceError, match="staggered force did not settle in 1 passes"):
+        run_network(sp, 3, mesh, pool, options=NewtonOptions(max_lagged_passes=1, max_cutbacks=1))
+
+
+def test_the_macro_length_is_part_of_the_spec_only_with_the_correction():
+    sp, _, _ = _box_case(eq5_macro_length_um=5.0)
+    assert '"eq5_macro_length_um": 5.0' in sp.to_json()
+    import dataclasses
+
+    assert "eq5_macro_length_um" not in dataclasses.replace(sp, eq5_correction=False).to_json()
+    from netfem.study.cases import CaseSpec
+
+    assert CaseSpec.from_json(sp.to_json()) == sp

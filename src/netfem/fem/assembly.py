@@ -258,6 +258,13 @@ class MechanicalProblem:
         return np.zeros(self.n_unknowns)
 
     # -- the linearization the Newton loop needs
+    def update_lagged(self) -> float | None:
+        """Staggered constraints (a force frozen during a solve, e.g. the Eq. (5) body force):
+        re-freeze each at the last converged linearization and return the largest relative change;
+        None when the problem has none (the solve needs no second pass)."""
+        changes = [c.update_lagged() for c in self.constraints if hasattr(c, "update_lagged")]
+        return max(changes) if changes else None
+
     def linearize(self, x: np.ndarray, load: float, tangent: bool = True) -> Linearization:
         """Residual (and tangent) at unknowns ``x`` and load parameter ``load``.
 

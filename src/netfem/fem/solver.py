@@ -24,6 +24,12 @@ materials roll back) and the increment is halved, down to a minimum of
 the case, step, load and residual. After a successful sub-step the increment
 doubles again (never past the step's target). The sub-step loads are part of
 the loading path and recorded.
+
+Staggered forces (``system.update_lagged``, e.g. the Eq. (5) body force of
+``netfem.study.eq5``, frozen during a solve): ``netfem.study.continuation``
+re-solves a converged (sub-)step with the force of its converged state until
+the force changes by ≤ ``lagged_rtol``; more than ``max_lagged_passes`` passes
+fail the (sub-)step like a Newton failure.
 """
 
 from __future__ import annotations
@@ -72,9 +78,13 @@ class NewtonOptions:
     max_iter: int = 25
     max_cutbacks: int = 8
     divergence: float = 1e8
+    lagged_rtol: float = 1e-6
+    max_lagged_passes: int = 50
 
     def __post_init__(self):
-        for key in ("rtol", "utol", "floor"):
+        if self.max_lagged_passes < 1:
+            raise ValueError("NewtonOptions.max_lagged_passes must be >= 1")
+        for key in ("rtol", "utol", "floor", "lagged_rtol"):
             if not getattr(self, key) > 0:
                 raise ValueError(f"NewtonOptions.{key} must be > 0")
         if self.max_iter < 1:

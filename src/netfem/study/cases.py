@@ -56,6 +56,7 @@ class CaseSpec:
     cell_pressure: str = "none"  # "none" | "incompressible" | "bulk"
     K_cell_kPa: float | None = None
     eq5_correction: bool = False
+    eq5_macro_length_um: float = 20.0  # ℓ: the macroscopic unit length, μm (netfem.study.eq5)
     threads: int = 1
     sweep: str = ""              # the sweep that generated this case ("" for a case of `cases`)
 
@@ -79,7 +80,13 @@ class CaseSpec:
         return 1.0 + (self.final_stretch - 1.0) * np.arange(self.n_steps + 1) / self.n_steps
 
     def to_json(self) -> str:
-        return json.dumps(asdict(self), sort_keys=True)
+        """Canonical JSON (the workflow's ``--spec``). ``eq5_macro_length_um`` only where the Eq. (5)
+        correction is on: a parameter that cannot change a run is not part of its identity (and so
+        adding it left the specs, and Snakemake's params, of every other run unchanged)."""
+        data = asdict(self)
+        if not self.eq5_correction:
+            data.pop("eq5_macro_length_um")
+        return json.dumps(data, sort_keys=True)
 
     @classmethod
     def from_json(cls, text: str) -> "CaseSpec":
@@ -124,6 +131,7 @@ def case_spec(config: dict, name: str) -> CaseSpec:
         cell_pressure=c.get("cell_pressure", "none"),
         K_cell_kPa=c.get("K_cell_kPa"),
         eq5_correction=bool(c.get("eq5_correction", False)),
+        eq5_macro_length_um=float(c.get("eq5_macro_length_um", 20.0)),
         threads=int(config["run"]["threads"]),
         sweep=c.get("sweep", ""),
     )

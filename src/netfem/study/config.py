@@ -151,6 +151,8 @@ def check_config(config: dict) -> None:
             for k in ("A_matrix_nN", "eq5_correction", "B", "fiber_volume_fraction"):
                 if k in case:
                     raise ConfigError(f"config key '{key}.{k}': only meaningful for matrix: network")
+        if "eq5_macro_length_um" in case and not case.get("eq5_correction", False):
+            raise ConfigError(f"config key '{key}.eq5_macro_length_um': only meaningful with eq5_correction: true")
         pressure = case.get("cell_pressure", "none")
         if pressure == "bulk" and "K_cell_kPa" not in case:
             raise ConfigError(f"missing config key '{key}.K_cell_kPa' (required for cell_pressure: bulk)")

@@ -37,7 +37,7 @@ from typing import Callable
 
 import numpy as np
 
-from netfem.fem.solver import ConvergenceError, NewtonOptions, StepRecord, _message, newton
+from netfem.fem.solver import ConvergenceError, NewtonOptions, NewtonResult, StepRecord, _message, newton
 
 log = logging.getLogger(__name__)
 
@@ -103,7 +103,7 @@ def follow_path(system, loads, state: PathState, options: NewtonOptions | None =
             dt = min(dt, 1.0 - t)
             trial = target if t + dt >= 1.0 else start + (t + dt) * span
             x0 = state.predict(trial, first_guess) if predictor else state.x.copy()
-            res = newton(system, x0, trial, options)
+            res = solve_staggered(system, x0, trial, options)
             rec.iterations_total += res.iterations
             if res.converged:
                 system.accept()
@@ -127,3 +127,33 @@ def follow_path(system, loads, state: PathState, options: NewtonOptions | None =
         if on_step is not None:
             on_step(k, state.x, rec, state)
     return records
+
+
+def solve_staggered(system, x0: np.ndarray, load: float, options: NewtonOptions) -> NewtonResult:
+    """Newton at ``load``, then, for a system with staggered forces (``update_lagged`` returning a
+    change, e.g. the Eq. (5) body force), re-solve from the converged state with the force of that
+    state until it changes by ≤ ``options.lagged_rtol`` (a fixed-point iteration on the force; each
+    pass is a Newton solve with a dead load). Iterations add up over the passes; more than
+    ``options.max_lagged_passes`` passes fail the solve (the force's feedback does not settle)."""
+    res = newton(system, x0, load, options)
+    update = getattr(system, "update_lagged", None)
+    if update is None:
+        return res
+    iterations, passes = res.iterations, 0
+    while res.converged:
+        change = update()
+        if change is None or change <= options.lagged_rtol:
+            if passes:
+                log.debug("load %.6g: staggered force settled after %d pass(es) (change %.2e)", load, passes, change)
+            res.iterations = iterations
+            return res
+        if passes == options.max_lagged_passes:
+            return NewtonResult(False, res.x, iterations, res.residuals, res.increments,
+                                f"staggered force did not settle in {passes} passes (relative change "
+                                f"{change:.2e} > {options.lagged_rtol:g})")
+        res = newton(system, res.x, load, options)
+        iterations += res.iterations
+        passes += 1
+    res.iterations = iterations
+    return res
+

@@ -39,16 +39,24 @@ fibroblast-sized cell; L ≈ 5.9 μm for ℓ_tot = 45, r_f = 100 nm, φ = 0.04, 
 
 The body force is held constant under virtual displacement (no tangent contribution): it enters
 through the 0-unknown constraint hook of ``MechanicalProblem`` as nodal forces
-f_a = ∫ N_a Q ℓ A/L³ dv (current volume, 2×2×2 Gauss). It is *lagged*: evaluated from the RVE
-states of the last accepted (sub-)step and frozen during the next Newton solve, so every solve
-sees a true dead load and Newton keeps its quadratic convergence (evaluating it at every iterate
-without its tangent made Newton converge linearly and stall at the 1e-10 tolerance). The lag is
-one load increment, and the result is *not* converged in the step size (issue 5, rigid_network_10 on
-the reduced cell10 mesh, pool seed 1, 10 %: σ11 3.982 / 3.906 / 3.651 kPa and ν* 0.922 / 1.037 /
-1.276 with 4 / 8 / 16 steps, uncorrected 3.999 kPa, 0.825 at any step count; with 32 steps an
-element inverts at 7.8 %): the force grows with the deformation it causes, and the lag damps that
-feedback. A staggered scheme (re-solve a step with the force of its converged state until the force
-stops changing) would give the step-independent answer, if there is one.
+f_a = ∫ N_a Q ℓ A/L³ dv (current volume, 2×2×2 Gauss). Each load (sub-)step is solved
+*staggered*: a Newton solve with the force frozen (a dead load: Newton keeps its quadratic
+convergence; evaluating the force at every iterate without its tangent made Newton converge
+linearly and stall at 1e-10), then the force is re-evaluated from the converged state and the step
+re-solved, until the force changes by ≤ ``NewtonOptions.lagged_rtol`` (``update_lagged``;
+``netfem.study.continuation``). A state is accepted only when it is in equilibrium with its own
+body force. (Lagging the force by one step instead gave answers that depend on the step size:
+issue 5, rigid_network_10 on the reduced cell10 mesh, ℓ = 20 μm, σ11 3.98 / 3.91 / 3.65 kPa with
+4 / 8 / 16 steps.)
+
+Measured (reduced cell10 mesh, ~190-fiber networks, pool 1, rigid_network_10, σ11 / ν* at 10 %;
+uncorrected 3.999 kPa / 0.825): ℓ = 5 μm (ℓ/L ≈ 0.85): 5-9 passes per step, 3.9746 / 3.9751 /
+3.9759 kPa and ν* 0.8595 with 4 / 8 / 16 steps — independent of the step; ℓ = 10 μm: up to 29
+passes, 3.904 kPa, ν* 0.928; ℓ = 20 μm (ℓ/L ≈ 3.4): the fixed point contracts at 1.25-2.5 %
+(15 passes), stops contracting at 3.75 % and then diverges until an element inverts. The force
+grows with the deformation it causes about ℓ/L times faster than the equilibrium resists it: at
+the default ℓ the correction has no stable self-consistent state beyond a few percent, and a run
+stops with a :class:`~netfem.fem.solver.ConvergenceError` that says so.
 """
 
 from __future__ import annotations
@@ -170,7 +178,8 @@ class Eq5BodyForce:
             raise ValueError("a boundary crosslink of the pool has no face label")
         self._faces = faces
         self.last_Q = [None] * len(self.materials)  # (n_points, 3) per material, mesh units [kPa / length]
-        self._frozen = None
+        self._frozen = None     # the force of the current solve (3 n_nodes,)
+        self._accepted = None   # the force of the last accepted state
         self._kin = None
 
     def rve_q(self, mat) -> np.ndarray:
@@ -210,20 +219,37 @@ class Eq5BodyForce:
         u = problem.displacement(x, load)
         F = hex8.deformation_gradients(u, problem.hexes, problem.dndx)
         self._frozen = self.nodal_force(F, problem.wdet, problem.hexes)
+        self._accepted = self._frozen.copy()
 
     def linearize(self, kin: Kinematics, q, tangent: bool) -> ConstraintLinearization:
-        # Lagged: the force of the last accepted state, constant during a Newton solve (a dead load:
-        # quadratic convergence is kept); ``accept`` updates it from the converged state.
+        # The frozen force: constant during a Newton solve (a dead load: quadratic convergence is kept).
         self._kin = kin
         force = self._frozen if self._frozen is not None else np.zeros(3 * kin.u.shape[0])
         return ConstraintLinearization(force=force.copy(), residual=np.zeros(0), residual_scale=1.0)
 
+    def update_lagged(self) -> float:
+        """After a converged solve: freeze the force of the converged state (the materials' trial
+        states, the last linearization's kinematics) and return its change, max |Δf| / max |f|
+        (0 when both vanish). The staggered loop re-solves while this exceeds its tolerance."""
+        kin = self._kin
+        if kin is None:
+            return 0.0
+        new = self.nodal_force(kin.F, kin.wdet, kin.hexes)
+        old = self._frozen if self._frozen is not None else np.zeros_like(new)
+        scale = float(np.abs(new).max())
+        change = float(np.abs(new - old).max()) / scale if scale > 0 else 0.0
+        self._frozen = new
+        return change
+
     def accept(self) -> None:
         # materials accept before constraints: their trial states are the converged ones, and the
-        # last linearize was at the converged unknowns
+        # last linearize was at the converged unknowns (the staggered loop has already frozen the
+        # force of this state; recomputing it keeps a non-staggered caller consistent too)
         kin = self._kin
         if kin is not None:
             self._frozen = self.nodal_force(kin.F, kin.wdet, kin.hexes)
+        self._accepted = None if self._frozen is None else self._frozen.copy()
 
     def reject(self) -> None:
-        pass
+        # a failed solve leaves the force of the last accepted state
+        self._frozen = None if self._accepted is None else self._accepted.copy()

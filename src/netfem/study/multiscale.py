@@ -170,7 +170,7 @@ def build_network_model(spec: CaseSpec, mesh: HexMesh, prepared: PreparedNetwork
     if spec.eq5_correction:
         if pool is None:
             raise ValueError(f"case '{spec.name}': eq5_correction needs the pool (face labels)")
-        constraints.append(Eq5BodyForce(materials, pool))
+        constraints.append(Eq5BodyForce(materials, pool, macro_length_um=spec.eq5_macro_length_um))
     problem = MechanicalProblem(mesh.nodes, mesh.hexes, sections, paper_bcs(mesh, rigid_cell=rigid),
                                 constraints=constraints, label=spec.name)
     # Uniaxial-strain guess u = load (X1 - X1_min) e1 for the first step (before the secant predictor has

@@ -54,11 +54,17 @@ def mesh_elements(config: dict, name: str) -> int:
     return sum(expected_element_counts(m.n, m.m, m.k))
 
 
+#: Cost of a step with the staggered Eq. (5) body force over one without (measured: reduced cell10
+#: mesh, rigid_network_10, l = 5 um: 6.1 s vs 2.0 s CPU, 5-9 passes per step; rounded up).
+EQ5_STEP_FACTOR = 4
+
+
 def run_cost(config: dict, case: str) -> tuple[int, float, int]:
     """(Gauss points, fibers per RVE, load steps) of ``case``: what its cost scales with.
 
     Gauss points are those that hold an RVE for a network case (8 × elements that are not a
-    rigid cell), all of them for a continuum case; fibers is 0 for a continuum case.
+    rigid cell), all of them for a continuum case; fibers is 0 for a continuum case. With the
+    staggered Eq. (5) correction the steps count ``EQ5_STEP_FACTOR`` times (its passes).
     """
     spec = case_spec(config, case)
     if spec.mesh is None:
@@ -70,7 +76,7 @@ def run_cost(config: dict, case: str) -> tuple[int, float, int]:
     n_cell, _ = expected_element_counts(m.n, m.m, m.k)
     n_rve = 8 * (n_elem - (n_cell if spec.cell == "rigid" else 0))
     fibers = FIBERS_AT_DENSITY_21 * float(config["network"]["seed_density"]) / 21.0
-    return n_rve, fibers, spec.n_steps
+    return n_rve, fibers, spec.n_steps * (EQ5_STEP_FACTOR if spec.eq5_correction else 1)
 
 
 def run_threads(config: dict, case: str) -> int:
