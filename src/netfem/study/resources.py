@@ -10,7 +10,8 @@ Calibration (the coefficients below; ``benchmarks/multiscale_run.py`` and
 ``benchmarks/rule_resources.py`` measure them):
 
 * memory: ~400 MB of interpreter, Numba and solver, plus per RVE two states
-  (accepted, trial) of interior positions and ∂x/∂F, ~100 kB at 350 fibers;
+  (accepted, trial) of interior positions and ∂x/∂F and workspaces, ~140 kB at
+  350 fibers (the largest run measured; most need ~80-85 kB);
   continuum runs ~20 kB per Gauss point;
 * time: CPU per RVE and load step at 350 fibers (``CPU_PER_RVE_STEP_S``),
   linear in fibers, divided by the run's threads, times ``RUNTIME_HEADROOM``
@@ -23,7 +24,9 @@ peak (request 862 MB); ``rigid_network_10`` seed 1: 422 s = 5.5 ms, 685 MB
 (request 775 MB); ``benchmarks/multiscale_run.py`` on a shared machine
 (cell_equal_compressible): 6.7 ms, 733 MiB. Reduced study (56 elements, ~190
 fibers, 4 steps, process start-up included): 6.2 ms per RVE-step at 350
-fibers (4.4–10.1), 340–355 MB peak (requests 416–425 MB). Fibers enter
+fibers (4.4–10.1), 340–355 MB peak (requests 416–425 MB). With 100 kB per RVE
+``cell_stiffer_cell_incompressible`` seed 1 (4736 RVEs, deep-saddle escapes) peaked at 1014 MB
+against a request of 862 MB (``/usr/bin/time -v``): 130 kB per RVE, hence 140. Fibers enter
 linearly here although one factorization costs ~fibers^1.7
 (``benchmarks/scaling.py``): between 190 and 350 fibers the difference is
 within the headroom.
@@ -39,7 +42,7 @@ FIBERS_AT_DENSITY_21 = 350.0
 #: Fixed memory of a run process (interpreter, Numba, gmsh/meshio, solver), MB.
 BASE_MEM_MB = 400.0
 #: Memory per RVE at 350 fibers (two states of positions and ∂x/∂F, workspaces), kB.
-RVE_MEM_KB = 100.0
+RVE_MEM_KB = 140.0
 #: Memory per continuum Gauss point, kB.
 CONTINUUM_GP_MEM_KB = 20.0
 #: CPU time per RVE and load step at 350 fibers, s (macroscopic Newton iterations included).
