@@ -30,6 +30,7 @@ def _study():
                 "cell_fraction": ("case", [0.1, 0.1, 0.1]),
                 "K_cell_kPa": ("case", [np.nan, np.nan, np.nan]),
                 "eq5_correction": ("case", [False, True, False]),
+                "eq5_macro_length_um": ("case", [np.nan, 5.0, np.nan]),
                 "sweep": ("case", np.array(["", "", ""], dtype=object))})
 
 
@@ -42,7 +43,7 @@ def test_eq5_rows_pair_each_corrected_case_with_its_twin_on_common_seeds():
     assert r["sigma11_rel_change"] == pytest.approx(0.1, rel=1e-12)
     assert r["nu_rel_change"] == pytest.approx(-0.1, rel=1e-12)
     text = eq5_markdown(rows)
-    assert "| a_eq5 | a | 1 |" in text and "+10.00 %" in text and "-10.00 %" in text
+    assert "| a_eq5 | 5 | a | 1 |" in text and "+10.00 %" in text and "-10.00 %" in text
 
 
 def test_no_twin_or_no_corrected_case_gives_no_rows():

@@ -155,3 +155,70 @@ def test_resume_from_a_step_repeats_the_uninterrupted_path_bit_for_bit():
     recs = solve_path(b, loads, x0=xs[2], resume_from=2, on_step=lambda k, x, rec: xs.__setitem__(("b", k), x.copy()))
     assert [r.step for r in recs] == [3, 4]
     np.testing.assert_array_equal(xs["b", 4], xs[4])
+
+
+class _LaggedSpring:
+    """One unknown: k x = load + c f, with f frozen during a solve and updated to x between passes
+    (the shape of the Eq. (5) body force: a dead load that depends on the state it produces). The
+    staggered fixed point is x* = load / (k - c); each pass shrinks the error by c / k."""
+
+    def __init__(self, k, c):
+        self.k, self.c, self.f, self.f_accepted, self.x_last = k, c, 0.0, 0.0, 0.0
+
+    def linearize(self, x, load, tangent=True):
+        import scipy.sparse as sp
+        from types import SimpleNamespace
+
+        self.x_last = float(x[0])
+        return SimpleNamespace(residual=np.array([self.k * x[0] - load - self.c * self.f]),
+                               matrix=sp.csr_matrix([[self.k]]))
+
+    def residual_norm(self, lin):
+        return abs(float(lin.residual[0])) / self.k
+
+    def increment_norm(self, dx, x, load):
+        return abs(float(dx[0])) / max(abs(float(x[0])), 1e-300)
+
+    def update_lagged(self):
+        new, old = self.x_last, self.f
+        self.f = new
+        return abs(new - old) / abs(new) if new else 0.0
+
+    def accept(self):
+        self.f_accepted = self.f
+
+    def reject(self):
+        self.f = self.f_accepted
+
+
+def test_staggered_solve_reaches_the_fixed_point_at_the_contraction_rate():
+    from netfem.study.continuation import solve_staggered
+
+    k, c, load = 1.0, 0.5, 2.0
+    spring = _LaggedSpring(k, c)
+    opts = NewtonOptions(lagged_rtol=1e-6)
+    res = solve_staggered(spring, np.zeros(1), load, opts)
+    assert res.converged
+    x_star = load / (k - c)  # analytic fixed point
+    assert abs(res.x[0] - x_star) <= 2e-6 * x_star
+    # the error halves per pass (c / k): 1e-6 needs ~log(1e-6)/log(0.5) ≈ 20 passes; a linear
+    # spring takes one Newton iteration per solve, so the iterations count the solves
+    assert 18 <= res.iterations <= 23, res.iterations
+
+
+def test_staggered_solve_fails_on_a_diverging_or_slow_fixed_point_and_reject_restores():
+    from netfem.study.continuation import solve_staggered
+
+    spring = _LaggedSpring(1.0, 1.5)  # c > k: no stable fixed point, x grows by 1.5 per pass
+    res = solve_staggered(spring, np.zeros(1), 1.0, NewtonOptions())
+    assert not res.converged and "does not contract" in res.reason
+    # the relative change tends to 1 - k/c = 1/3 instead of shrinking: stalled after ~8 passes, not 50
+    assert res.iterations <= 12
+    spring.reject()
+    assert spring.f == spring.f_accepted == 0.0
+
+    slow = _LaggedSpring(1.0, 0.9)
+    res = solve_staggered(slow, np.zeros(1), 1.0, NewtonOptions(max_lagged_passes=3))
+    assert not res.converged and "did not settle after 3 passes" in res.reason
+    with pytest.raises(ValueError, match="max_lagged_passes"):
+        NewtonOptions(max_lagged_passes=2.5)

@@ -146,7 +146,7 @@ def test_a_run_with_the_correction_converges_and_reports_its_effect(capsys):
 
 
 def test_resume_with_the_correction_is_bit_identical(tmp_path):
-    # the lagged body force is rebuilt from the restored RVE states (Eq5BodyForce.refresh)
+    # the frozen body force is rebuilt from the restored RVE states (Eq5BodyForce.refresh)
     from netfem.mesh.box import box_mesh
     from netfem.network import generate_pool
     from netfem.study.cases import CaseSpec
@@ -211,7 +211,7 @@ def test_an_unsettled_staggered_force_fails_the_run_naming_it():
     from netfem.study.multiscale import run_network
 
     sp, mesh, pool = _box_case(n_steps=2)
-    with pytest.raises(ConvergenceError, match="staggered force did not settle in 1 passes"):
+    with pytest.raises(ConvergenceError, match="staggered force did not settle after 1 passes"):
         run_network(sp, 3, mesh, pool, options=NewtonOptions(max_lagged_passes=1, max_cutbacks=1))
 
 

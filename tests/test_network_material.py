@@ -208,5 +208,7 @@ def test_a_deep_saddle_is_escaped_with_the_larger_budget(monkeypatch):
     assert mat.last.n_negative_pivots[0] == 0  # a minimum: positive-definite interior stiffness
     assert mat.converged_state_error() is None
     assert mat.take_counters()["saddle_escapes"] >= 1
-    # and still an equilibrium at the same F
-    assert mat.last.residual[0] <= mat.params.rtol * 10
+    # and converged at the same F (not a LOOSE acceptance)
+    from netfem.rve import OK
+
+    assert mat.last.status[0] == OK

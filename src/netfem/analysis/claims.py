@@ -439,7 +439,9 @@ def eq5_effect_rows(ds: xr.Dataset) -> list[dict]:
             both = ds["has_run"].sel(case=on).values & ds["has_run"].sel(case=off).values
             if not both.any():
                 continue
-            row = {"case": on, "reference": off, "seeds": int(both.sum())}
+            row = {"case": on, "reference": off, "seeds": int(both.sum()),
+                   "macro_length_um": (float(ds["eq5_macro_length_um"].values[i])
+                                       if "eq5_macro_length_um" in ds.coords else float("nan"))}
             for var, label in (("composite_stress_11", "sigma11"), ("composite_poisson_ratio", "nu")):
                 a = ds[var].sel(case=on).isel(step=-1).values[both]
                 b = ds[var].sel(case=off).isel(step=-1).values[both]
@@ -465,10 +467,11 @@ def eq5_markdown(rows: list[dict]) -> str:
              "The paper drops the right-hand side of Eq. (5); these cases apply it as a body force "
              "(`eq5_correction: true`, DESIGN §3). Final-step values, mean over the seeds both cases ran; "
              "the relative change is the mean over those seeds of (with − without) / |without|.", "",
-             "| case | without (reference) | seeds | σ11 with / without (kPa) | Δσ11 | ν* with / without | Δν* |",
-             "|---|---|---|---|---|---|---|"]
+             "| case | ℓ (μm) | without (reference) | seeds | σ11 with / without (kPa) | Δσ11 | ν* with / without | Δν* |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['case']} | {r['reference']} | {r['seeds']} | {r['sigma11']:.4g} / {r['sigma11_ref']:.4g} "
+        ell = r.get("macro_length_um", float("nan"))
+        lines.append(f"| {r['case']} | {ell:g} | {r['reference']} | {r['seeds']} | {r['sigma11']:.4g} / {r['sigma11_ref']:.4g} "
                      f"| {100 * r['sigma11_rel_change']:+.2f} % | {r['nu']:.4g} / {r['nu_ref']:.4g} "
                      f"| {100 * r['nu_rel_change']:+.2f} % |")
     return "\n".join(lines) + "\n"

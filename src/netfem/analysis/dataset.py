@@ -86,6 +86,10 @@ def _case_coordinates(config: dict, cases: list[str]) -> dict[str, tuple]:
                        {"long_name": "cell bulk modulus (cell_pressure = bulk)", "units": "kPa"}),
         "eq5_correction": ("case", np.array([s.eq5_correction for s in specs], dtype=bool),
                            {"long_name": "Eq. (5) volume-averaging correction applied (DESIGN §3)"}),
+        "eq5_macro_length_um": ("case", np.array([s.eq5_macro_length_um if s.eq5_correction else np.nan
+                                                  for s in specs]),
+                                {"long_name": "macroscopic unit length of the Eq. (5) body force (NaN: off)",
+                                 "units": "um"}),
         "sweep": ("case", np.array([s.sweep for s in specs], dtype=object),
                   {"long_name": "parameter sweep that generated the case ('' = a case of the paper)"}),
     }

@@ -28,8 +28,8 @@ the loading path and recorded.
 Staggered forces (``system.update_lagged``, e.g. the Eq. (5) body force of
 ``netfem.study.eq5``, frozen during a solve): ``netfem.study.continuation``
 re-solves a converged (sub-)step with the force of its converged state until
-the force changes by ≤ ``lagged_rtol``; more than ``max_lagged_passes`` passes
-fail the (sub-)step like a Newton failure.
+the force changes by ≤ ``lagged_rtol``; more than ``max_lagged_passes`` passes,
+or a change that keeps growing, fail the (sub-)step like a Newton failure.
 """
 
 from __future__ import annotations
@@ -82,8 +82,8 @@ class NewtonOptions:
     max_lagged_passes: int = 50
 
     def __post_init__(self):
-        if self.max_lagged_passes < 1:
-            raise ValueError("NewtonOptions.max_lagged_passes must be >= 1")
+        if not (isinstance(self.max_lagged_passes, (int, np.integer)) and self.max_lagged_passes >= 1):
+            raise ValueError("NewtonOptions.max_lagged_passes must be an integer >= 1")
         for key in ("rtol", "utol", "floor", "lagged_rtol"):
             if not getattr(self, key) > 0:
                 raise ValueError(f"NewtonOptions.{key} must be > 0")

@@ -56,7 +56,7 @@ class CaseSpec:
     cell_pressure: str = "none"  # "none" | "incompressible" | "bulk"
     K_cell_kPa: float | None = None
     eq5_correction: bool = False
-    eq5_macro_length_um: float = 20.0  # ℓ: the macroscopic unit length, μm (netfem.study.eq5)
+    eq5_macro_length_um: float = 20.0  # ℓ: the macroscopic unit length, μm (= netfem.study.eq5.MACRO_LENGTH_UM)
     threads: int = 1
     sweep: str = ""              # the sweep that generated this case ("" for a case of `cases`)
 
@@ -131,7 +131,7 @@ def case_spec(config: dict, name: str) -> CaseSpec:
         cell_pressure=c.get("cell_pressure", "none"),
         K_cell_kPa=c.get("K_cell_kPa"),
         eq5_correction=bool(c.get("eq5_correction", False)),
-        eq5_macro_length_um=float(c.get("eq5_macro_length_um", 20.0)),
+        eq5_macro_length_um=float(c.get("eq5_macro_length_um", CaseSpec.eq5_macro_length_um)),
         threads=int(config["run"]["threads"]),
         sweep=c.get("sweep", ""),
     )

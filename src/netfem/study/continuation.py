@@ -129,17 +129,27 @@ def follow_path(system, loads, state: PathState, options: NewtonOptions | None =
     return records
 
 
+#: A staggered pass whose relative force change is above _CONTRACTION × the previous one has stalled;
+#: _STALLED_PASSES in a row fail the solve. (Measured contraction per pass of the Eq. (5) force: ~0.4 at
+#: l = 5 um, ~0.6 at the slowest steps of l = 10 um; 1 and above where it diverges.)
+_CONTRACTION = 0.95
+_STALLED_PASSES = 4
+
+
 def solve_staggered(system, x0: np.ndarray, load: float, options: NewtonOptions) -> NewtonResult:
     """Newton at ``load``, then, for a system with staggered forces (``update_lagged`` returning a
     change, e.g. the Eq. (5) body force), re-solve from the converged state with the force of that
     state until it changes by ≤ ``options.lagged_rtol`` (a fixed-point iteration on the force; each
     pass is a Newton solve with a dead load). Iterations add up over the passes; more than
-    ``options.max_lagged_passes`` passes fail the solve (the force's feedback does not settle)."""
+    ``options.max_lagged_passes`` passes, or ``_STALLED_PASSES`` passes in a row whose relative change
+    does not shrink below ``_CONTRACTION`` × the previous one (a fixed point that does not contract:
+    the force's feedback outruns the equilibrium; diverging geometrically the relative change stays
+    constant), fail the solve."""
     res = newton(system, x0, load, options)
     update = getattr(system, "update_lagged", None)
     if update is None:
         return res
-    iterations, passes = res.iterations, 0
+    iterations, passes, stalled, last = res.iterations, 0, 0, float("inf")
     while res.converged:
         change = update()
         if change is None or change <= options.lagged_rtol:
@@ -147,9 +157,12 @@ def solve_staggered(system, x0: np.ndarray, load: float, options: NewtonOptions)
                 log.debug("load %.6g: staggered force settled after %d pass(es) (change %.2e)", load, passes, change)
             res.iterations = iterations
             return res
-        if passes == options.max_lagged_passes:
+        stalled = stalled + 1 if change > _CONTRACTION * last else 0
+        last = change
+        if passes >= options.max_lagged_passes or stalled >= _STALLED_PASSES:
+            why = "does not contract" if stalled >= _STALLED_PASSES else "did not settle"
             return NewtonResult(False, res.x, iterations, res.residuals, res.increments,
-                                f"staggered force did not settle in {passes} passes (relative change "
+                                f"staggered force {why} after {passes} passes (relative change "
                                 f"{change:.2e} > {options.lagged_rtol:g})")
         res = newton(system, res.x, load, options)
         iterations += res.iterations

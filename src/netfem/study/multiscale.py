@@ -70,7 +70,7 @@ from netfem.provenance import source_revision
 from netfem.study import checkpoint as ckpt
 from netfem.study.cases import CaseSpec
 from netfem.study.continuation import PathState, follow_path
-from netfem.study.eq5 import MACRO_LENGTH_UM, Eq5BodyForce
+from netfem.study.eq5 import Eq5BodyForce
 from netfem.study.network_fields import (DeformedNetworks, cell_axis_nodes, cell_dimension_ratios,
                                          fiber_stretches)
 
@@ -466,8 +466,8 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
         "cell_dimension_definition": "r1 = (X1_a + u1_a)/X1_a / (1 + strain_11), r3 = (X3_c + u3_c)/X3_c / "
                                      "(1 + lateral_strain_33); a, c the cell-surface nodes on the x1, x3 axes",
         "resumed": restored is not None,
-        "eq5_correction": (f"lagged dead body force from the RVE boundary crossings (netfem.study.eq5), macroscopic "
-                           f"unit length {MACRO_LENGTH_UM:g} um" if spec.eq5_correction else "off"),
+        "eq5_correction": (f"staggered body force from the RVE boundary crossings (netfem.study.eq5), macroscopic "
+                           f"unit length {spec.eq5_macro_length_um:g} um" if spec.eq5_correction else "off"),
     }
     scalars = {"E_tangent_kPa": E_t, "E_secant_kPa": E_s, "cell_volume_fraction": cell_frac,
                "run_time_s": elapsed_before + time.perf_counter() - t0}

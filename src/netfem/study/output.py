@@ -90,7 +90,7 @@ VARIABLES = {
     "element_network": ("1", "pool index of the network of each element (all 8 Gauss points)"),
     "newton_iterations_total": ("1", "Newton iterations of the step including failed (cut-back) attempts"),
     "newton_residuals": ("1", "relative residual before each Newton iteration of the step's last sub-step "
-                              "(NaN padded)"),
+                              "(its last staggered pass with the Eq. (5) force; NaN padded)"),
     "rve_evaluations": ("1", "material evaluations (macroscopic iterates) in the step, all sections"),
     "rve_solves": ("1", "RVE solves in the step (Gauss points x evaluations)"),
     "rve_factorizations": ("1", "RVE LDL^T factorizations in the step (Newton, PD tests, tangents)"),

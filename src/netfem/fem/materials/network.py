@@ -126,7 +126,8 @@ class NetworkMaterial:
         # The escape re-solves at an unchanged F, where the kernel's sub-steps (from the pushed
         # state to the same F) cannot help: a push that does not descend into a minimum within
         # _ESCAPE_BUDGET factorizations is abandoned (measured on the coarse cell10 mesh: with the
-        # 20 000-factorization last resort each abandoned escape cost ~6 s, 70 % of the first step).
+        # 20 000-factorization last resort each abandoned escape cost ~6 s, 70 % of the first step);
+        # only a deep saddle, which would make the step be refused, gets _DEEP_ESCAPE_BUDGET.
         self._escape_params = [dataclasses.replace(self.params, max_factorizations=b, rescue_factorizations=b)
                                for b in (_ESCAPE_BUDGET, _DEEP_ESCAPE_BUDGET)]
         self.accepted = RVEBatchState.create(prepared, self.point_networks)
