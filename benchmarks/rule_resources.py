@@ -51,7 +51,7 @@ def main() -> None:
     print(f"{'rule':12s} {'job':44s} {'wall s':>8s} {'CPU s':>8s} {'RSS MB':>7s} {'mem_mb':>7s} "
           f"{'RSS/req':>7s} {'limit min':>9s} {'wall/lim':>8s} {'expect s':>8s} {'wall/exp':>8s}")
     per_rule = defaultdict(list)
-    cpu_units = []  # (CPU s, RVE-steps × fibers / 350) of network runs
+    cpu_units = []  # (CPU s, RVE-steps × (fibers / 350)^FIBER_TIME_EXPONENT) of network runs
     for f in files:
         rel = f.relative_to(bench)
         if len(rel.parts) == 1:  # a rule with a single job: {results}/benchmarks/<rule>.tsv
@@ -74,7 +74,8 @@ def main() -> None:
             n_gp, fibers, steps = resources.run_cost(cfg, case)
             if fibers:
                 threads = resources.run_threads(cfg, case)
-                cpu_units.append((m["cpu_s"], n_gp * steps * fibers / resources.FIBERS_AT_DENSITY_21, threads))
+                cpu_units.append((m["cpu_s"], n_gp * steps * (fibers / resources.FIBERS_AT_DENSITY_21)
+                                  ** resources.FIBER_TIME_EXPONENT, threads))
         print(cols)
     print("\nper rule: jobs, total wall, mean wall, max wall [s]")
     for rule, ts in sorted(per_rule.items()):

@@ -40,7 +40,7 @@ def test_rve_count_is_the_models(ci, case):
 
 
 def test_requests_grow_with_the_case():
-    """Memory and time requests are linear in RVEs × fibers × steps / threads (the formulas' premise)."""
+    """Requests are linear in RVEs × steps / threads; time grows as fibers^1.49, memory linearly."""
     cfg = load_config(REPO / "config" / "config.yaml")
     coarse, fine = "cell_equal_compressible", "cell_equal_compressible_fine"
     g_c, _, _ = resources.run_cost(cfg, coarse)
@@ -50,6 +50,11 @@ def test_requests_grow_with_the_case():
     assert ratio == pytest.approx(g_f / g_c, rel=1e-12)
     mem_extra = [resources.run_mem_mb(cfg, c) - resources.BASE_MEM_MB for c in (coarse, fine)]
     assert mem_extra[1] / mem_extra[0] == pytest.approx(g_f / g_c, rel=1e-2)  # int rounding of MB
+    # time ∝ fibers^1.49 (measured, benchmarks/scaling.py), memory ∝ fibers (the RVE states)
+    dense = dict(cfg, network=dict(cfg["network"], seed_density=2 * cfg["network"]["seed_density"]))
+    assert (resources.run_expected_s(dense, coarse) / resources.run_expected_s(cfg, coarse)
+            == pytest.approx(2.0 ** resources.FIBER_TIME_EXPONENT, rel=1e-12))
+    assert (resources.run_mem_mb(dense, coarse) - resources.BASE_MEM_MB) / mem_extra[0] == pytest.approx(2.0, rel=1e-2)
     cfg2 = dict(cfg, run=dict(cfg["run"], threads=2))
     assert resources.run_expected_s(cfg2, coarse) == pytest.approx(resources.run_expected_s(cfg, coarse) / 2)
     # continuum runs: no fibers, a few minutes at most

@@ -24,12 +24,11 @@ peak (request 862 MB); ``rigid_network_10`` seed 1: 422 s = 5.5 ms, 685 MB
 (request 775 MB); ``benchmarks/multiscale_run.py`` on a shared machine
 (cell_equal_compressible): 6.7 ms, 733 MiB. Reduced study (56 elements, ~190
 fibers, 4 steps, process start-up included): 6.2 ms per RVE-step at 350
-fibers (4.4–10.1), 340–355 MB peak (requests 416–425 MB). With 100 kB per RVE
+fibers (4.4–10.1), 340–355 MB peak (requests 416–425 MB). Time grows with fibers per
+network as fibers^1.49 (``FIBER_TIME_EXPONENT``; ``benchmarks/scaling.py``: 132 → 340 fibers,
+the LDLᵀ factor of a 3-D network fills as fibers^1.48), memory linearly (the states). With 100 kB per RVE
 ``cell_stiffer_cell_incompressible`` seed 1 (4736 RVEs, deep-saddle escapes) peaked at 1014 MB
-against a request of 862 MB (``/usr/bin/time -v``): 130 kB per RVE, hence 140. Fibers enter
-linearly here although one factorization costs ~fibers^1.7
-(``benchmarks/scaling.py``): between 190 and 350 fibers the difference is
-within the headroom.
+against a request of 862 MB (``/usr/bin/time -v``): 130 kB per RVE, hence 140. 
 """
 
 from __future__ import annotations
@@ -43,6 +42,9 @@ FIBERS_AT_DENSITY_21 = 350.0
 BASE_MEM_MB = 400.0
 #: Memory per RVE at 350 fibers (two states of positions and ∂x/∂F, workspaces), kB.
 RVE_MEM_KB = 140.0
+#: Exponent of the CPU time in fibers per network (benchmarks/scaling.py, session 2: CPU per step of
+#: rigid_network_10 on mesh (3, 1, 4) at 132-340 fibers, BLAS pinned; the LDLᵀ fill of a 3-D network).
+FIBER_TIME_EXPONENT = 1.49
 #: Memory per continuum Gauss point, kB.
 CONTINUUM_GP_MEM_KB = 20.0
 #: CPU time per RVE and load step at 350 fibers, s (macroscopic Newton iterations included).
@@ -100,7 +102,8 @@ def run_expected_s(config: dict, case: str) -> float:
     n_gp, fibers, steps = run_cost(config, case)
     if not fibers:
         return 0.0
-    return n_gp * steps * CPU_PER_RVE_STEP_S * (fibers / FIBERS_AT_DENSITY_21) / run_threads(config, case)
+    return (n_gp * steps * CPU_PER_RVE_STEP_S * (fibers / FIBERS_AT_DENSITY_21) ** FIBER_TIME_EXPONENT
+            / run_threads(config, case))
 
 
 def run_runtime_min(config: dict, case: str) -> int:
