@@ -50,10 +50,17 @@ def plot(ds: xr.Dataset, results="results"):
     for r, (ratio, row) in enumerate(zip(ratios, panels)):
         for k, panel in enumerate(row):
             ax = axes[r][k]
+            # column titles and row labels also where a case has not run (an empty panel says so)
+            ax.set_title(columns[k][2] if r == 0 else "", fontsize=8)
+            if k == 0:
+                ax.text2D(-0.05, 0.5, f"A$_c$/A$_m$ = {ratio:g}", transform=ax.transAxes, rotation=90,
+                          va="center", fontsize=8)
             if panel is None:
                 ax.axis("off")
+                ax.text2D(0.5, 0.5, "not run", transform=ax.transAxes, ha="center", va="center", fontsize=8,
+                          color="0.5")
                 continue
-            title, polys, t = panel
+            _, polys, t = panel
             coll = Poly3DCollection(polys, array=t, cmap="RdBu_r", edgecolor="k", linewidths=0.1)
             coll.set_clim(-lim, lim)
             ax.add_collection3d(coll)
@@ -63,9 +70,5 @@ def plot(ds: xr.Dataset, results="results"):
             ax.set_box_aspect((1, 1, 1))
             ax.set_xticks([]), ax.set_yticks([]), ax.set_zticks([])
             ax.set_xlabel("1"), ax.set_ylabel("2"), ax.set_zlabel("3")
-            ax.set_title(title if r == 0 else "", fontsize=8)
-            if k == 0:
-                ax.text2D(-0.05, 0.5, f"A$_c$/A$_m$ = {ratio:g}", transform=ax.transAxes, rotation=90,
-                          va="center", fontsize=8)
     fig.colorbar(coll, ax=axes, shrink=0.7, label="n·σ·n (kPa), > 0 tension")
     return fig
