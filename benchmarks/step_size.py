@@ -44,7 +44,7 @@ def run(cfg, case: str, seed: int, n_steps: int, results: Path):
 def main() -> None:
     import xarray as xr
 
-    from netfem.study.cases import case_spec
+    from netfem.study.cases import CaseSpec, case_spec
     from netfem.study.config import load_config
 
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -63,10 +63,15 @@ def main() -> None:
     print(f"cores: {os.cpu_count()}, case {args.case}, seed {args.seed}: {args.steps} vs {n_ref} steps")
     if ref_file.exists():
         ref = xr.load_dataset(ref_file)
-        ref_cpu = float(ref["run_time_s"]) if "run_time_s" in ref else float("nan")
+        want = dataclasses.replace(case_spec(cfg, args.case), threads=1)
+        have = CaseSpec.from_json(ref.attrs.get("case_spec", "{}")) if "case_spec" in ref.attrs else None
+        if have is None or dataclasses.replace(have, threads=1) != want:
+            raise SystemExit(f"{ref_file} was run with another spec than the config's case '{args.case}' "
+                             f"(rerun it, or point --results elsewhere)")
+        ref_time = float(ref["run_time_s"]) if "run_time_s" in ref else float("nan")
         print(f"reference: {ref_file} (run_time_s is its wall time)")
     else:
-        ref, ref_cpu = run(cfg, args.case, args.seed, n_ref, results)
+        ref, ref_time = run(cfg, args.case, args.seed, n_ref, results)
     new, new_cpu = run(cfg, args.case, args.seed, args.steps, results)
 
     e_ref = ref["engineering_strain"].values
@@ -89,7 +94,7 @@ def main() -> None:
     print(f"\nmax |rel. diff sigma11|: {worst:.2e}; nu* at the final strain: {nu_a:.6f} vs {nu_b:.6f} "
           f"(diff {nu_b - nu_a:+.2e})")
     print(f"RVE factorizations: {fa:.0f} vs {fb:.0f} (ratio {fb / fa:.3f}: the cost ratio); time: reference "
-          f"{ref_cpu:.0f} s ({'its recorded wall time' if ref_file.exists() else 'CPU here'}), "
+          f"{ref_time:.0f} s ({'its recorded wall time' if ref_file.exists() else 'CPU here'}), "
           f"{args.steps} steps {new_cpu:.0f} s CPU here")
 
 

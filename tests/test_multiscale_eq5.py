@@ -122,20 +122,15 @@ def test_bad_macro_length_is_a_value_error(macro_length_um):
 
 
 def test_a_run_with_the_correction_converges_and_reports_its_effect(capsys):
-    # Effect on one tiny case (rigid_network_00-like: every element a network, the 3×3×3 box, 4 steps
-    # to 5 %); the body force is a dead load (no tangent), so only convergence is asserted.
-    from netfem.mesh.box import box_mesh
-    from netfem.network import generate_pool
-    from netfem.study.cases import CaseSpec
+    # Effect on one tiny case (rigid_network_00-like: every element a network, the 2×2×2 box, 4 steps
+    # to 5 %) at the default l = 20 um, staggered; only convergence is asserted (the size is reported).
+    import dataclasses
+
     from netfem.study.multiscale import run_network
 
-    pool = generate_pool(21, 4, seed_density=7.0)
-    mesh = box_mesh((2, 2, 2))
-    base = dict(name="eq5", matrix="network", cell="none", mesh=mesh.name, final_stretch=1.05, n_steps=4,
-                G_m_kPa=4.2, nu_m=0.3, A_matrix_nN=340.0, A_cell_nN=340.0, B=2.5, fiber_radius_nm=100.0,
-                fiber_volume_fraction=0.04)
-    off = run_network(CaseSpec(**base), 3, mesh, pool)
-    on = run_network(CaseSpec(**base, eq5_correction=True), 3, mesh, pool)
+    sp, mesh, pool = _box_case()
+    off = run_network(dataclasses.replace(sp, eq5_correction=False), 3, mesh, pool)
+    on = run_network(sp, 3, mesh, pool)
     s_off, s_on = off["composite_stress_11"].values, on["composite_stress_11"].values
     nu_off, nu_on = off["composite_poisson_ratio"].values, on["composite_poisson_ratio"].values
     with capsys.disabled():
@@ -147,16 +142,9 @@ def test_a_run_with_the_correction_converges_and_reports_its_effect(capsys):
 
 def test_resume_with_the_correction_is_bit_identical(tmp_path):
     # the frozen body force is rebuilt from the restored RVE states (Eq5BodyForce.refresh)
-    from netfem.mesh.box import box_mesh
-    from netfem.network import generate_pool
-    from netfem.study.cases import CaseSpec
     from netfem.study.multiscale import run_network
 
-    pool = generate_pool(21, 4, seed_density=7.0)
-    mesh = box_mesh((2, 2, 2))
-    sp = CaseSpec(name="eq5", matrix="network", cell="none", mesh=mesh.name, final_stretch=1.05, n_steps=4,
-                  G_m_kPa=4.2, nu_m=0.3, A_matrix_nN=340.0, A_cell_nN=340.0, B=2.5, fiber_radius_nm=100.0,
-                  fiber_volume_fraction=0.04, eq5_correction=True)
+    sp, mesh, pool = _box_case()
     full = run_network(sp, 5, mesh, pool)
 
     class Killed(Exception):
