@@ -239,36 +239,60 @@ def solve_path(system: NonlinearSystem, loads, options: NewtonOptions | None = N
             rec.substep_loads.append(float(target))
             rec.residuals.append(res.residuals)
         else:
-            start = float(loads[k - 1])
-            span = float(target) - start
-            t, dt = 0.0, 1.0
-            min_dt = 0.5 ** options.max_cutbacks
-            while t < 1.0:
-                dt = min(dt, 1.0 - t)
-                trial = float(target) if t + dt >= 1.0 else start + (t + dt) * span
-                res = newton(system, x, trial, options)
-                rec.iterations_total += res.iterations
-                if res.converged:
-                    system.accept()
-                    x = res.x
-                    t = 1.0 if trial == float(target) else t + dt
-                    rec.iterations += res.iterations
-                    rec.substep_loads.append(trial)
-                    rec.residuals.append(res.residuals)
-                    dt = 2.0 * dt
-                else:
-                    system.reject()
-                    rec.cutbacks += 1
-                    log.info("%s step %d: Newton failed at load %.6g (%s); cutting the increment back",
-                             label or "run", k, trial, res.reason)
-                    dt = 0.5 * dt
-                    if dt < min_dt * (1.0 - 1e-12):
-                        raise ConvergenceError(_message(label, k, start + t * span, trial, res))
+            x_box = [x]
+
+            def accepted(x_new, trial):
+                x_box[0] = x_new
+
+            rec = solve_step(system, k, float(loads[k - 1]), float(target), options, label,
+                             lambda trial: x_box[0], accepted)
+            x = x_box[0]
         rec.time_s = time.perf_counter() - t_start
         records.append(rec)
         if on_step is not None:
             on_step(k, x, rec)
     return records
+
+
+def solve_step(system: NonlinearSystem, k: int, start: float, target: float, options: NewtonOptions,
+               label: str, initial_guess: Callable[[float], np.ndarray],
+               accepted: Callable[[np.ndarray, float], None], solve=None) -> StepRecord:
+    """Output step ``k`` from load ``start`` (converged, accepted) to ``target`` with cut-back (module
+    docstring): the one load-increment loop, shared by :func:`solve_path` and
+    ``netfem.study.continuation.follow_path``.
+
+    ``initial_guess(trial)`` gives the first iterate of the solve at load ``trial``;
+    ``accepted(x, trial)`` is told of every converged (sub-)step after ``system.accept()``;
+    ``solve(system, x0, load, options)`` is the (sub-)step solver (default :func:`newton`).
+    Raises :class:`ConvergenceError` below the minimum increment ``2**-max_cutbacks``.
+    """
+    solve = newton if solve is None else solve
+    rec = StepRecord(step=k, load=float(target))
+    span = target - start
+    t, dt = 0.0, 1.0
+    min_dt = 0.5 ** options.max_cutbacks
+    while t < 1.0:
+        dt = min(dt, 1.0 - t)
+        trial = target if t + dt >= 1.0 else start + (t + dt) * span
+        res = solve(system, initial_guess(trial), trial, options)
+        rec.iterations_total += res.iterations
+        if res.converged:
+            system.accept()
+            accepted(res.x, trial)
+            t = 1.0 if trial == target else t + dt
+            rec.iterations += res.iterations
+            rec.substep_loads.append(trial)
+            rec.residuals.append(res.residuals)
+            dt = 2.0 * dt
+        else:
+            system.reject()
+            rec.cutbacks += 1
+            log.info("%s step %d: Newton failed at load %.6g (%s); cutting the increment back",
+                     label or "run", k, trial, res.reason)
+            dt = 0.5 * dt
+            if dt < min_dt * (1.0 - 1e-12):
+                raise ConvergenceError(_message(label, k, start + t * span, trial, res))
+    return rec
 
 
 def _message(label, step, last_ok, trial, res: NewtonResult) -> str:

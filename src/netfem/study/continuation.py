@@ -17,7 +17,7 @@ small, nearly monotone increment (FACTS.md: 20 steps of 0.5 % are the path).
 Before two accepted states exist, ``first_guess(s)`` (e.g. the affine field of
 the boundary conditions) or the last solution is used.
 
-Cut-back is that of ``solve_path``: a failed Newton solve (MaterialError,
+Cut-back is ``netfem.fem.solver.solve_step``, the loop ``solve_path`` uses too: a failed Newton solve (MaterialError,
 diverging, too many iterations, a refused converged state such as an RVE at a
 saddle point) is rejected (materials roll back) and the increment halved, down
 to ``nominal / 2**max_cutbacks``; after a success it doubles again. The
@@ -37,7 +37,7 @@ from typing import Callable
 
 import numpy as np
 
-from netfem.fem.solver import ConvergenceError, NewtonOptions, NewtonResult, StepRecord, _message, newton
+from netfem.fem.solver import NewtonOptions, NewtonResult, StepRecord, newton, solve_step
 
 log = logging.getLogger(__name__)
 
@@ -91,36 +91,14 @@ def follow_path(system, loads, state: PathState, options: NewtonOptions | None =
     if float(loads[state.step]) != state.load:
         raise ValueError(f"state.load {state.load} differs from loads[{state.step}] = {loads[state.step]}")
     records: list[StepRecord] = []
-    min_dt = 0.5 ** options.max_cutbacks
     for k in range(state.step + 1, loads.size):
         t_start = time.perf_counter()
-        target = float(loads[k])
-        start = float(loads[k - 1])
-        span = target - start
-        rec = StepRecord(step=k, load=target)
-        t, dt = 0.0, 1.0
-        while t < 1.0:
-            dt = min(dt, 1.0 - t)
-            trial = target if t + dt >= 1.0 else start + (t + dt) * span
-            x0 = state.predict(trial, first_guess) if predictor else state.x.copy()
-            res = solve_staggered(system, x0, trial, options)
-            rec.iterations_total += res.iterations
-            if res.converged:
-                system.accept()
-                state.advance(res.x, trial)
-                t = 1.0 if trial == target else t + dt
-                rec.iterations += res.iterations
-                rec.substep_loads.append(trial)
-                rec.residuals.append(res.residuals)
-                dt = 2.0 * dt
-            else:
-                system.reject()
-                rec.cutbacks += 1
-                log.info("%s step %d: Newton failed at load %.6g (%s); cutting the increment back",
-                         label or "run", k, trial, res.reason)
-                dt = 0.5 * dt
-                if dt < min_dt * (1.0 - 1e-12):
-                    raise ConvergenceError(_message(label, k, start + t * span, trial, res))
+
+        def guess(trial):
+            return state.predict(trial, first_guess) if predictor else state.x.copy()
+
+        rec = solve_step(system, k, float(loads[k - 1]), float(loads[k]), options, label, guess, state.advance,
+                         solve=solve_staggered)
         state.step = k
         rec.time_s = time.perf_counter() - t_start
         records.append(rec)
