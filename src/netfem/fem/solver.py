@@ -75,7 +75,9 @@ class NewtonOptions:
     rtol: float = 1e-10
     utol: float = 1e-8
     floor: float = 1e-12
-    max_iter: int = 25
+    # 50, not 25: step 4 (2 %) of cell_stiffer_cell_incompressible, pool 3, needs 28 iterations (floppy
+    # networks beside the stiff incompressible cell); at 25 every cut-back failed too and the run died
+    max_iter: int = 50
     max_cutbacks: int = 8
     divergence: float = 1e8
     lagged_rtol: float = 1e-6
