@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import warnings
+
 import numpy as np
 import xarray as xr
 
@@ -44,7 +46,11 @@ def final_mean_ci(ds: xr.Dataset, case: str, var: str) -> tuple[float, float, in
 def seed_mean(ds: xr.Dataset, case: str, var: str) -> np.ndarray:
     """``var`` of ``case`` averaged over its runs (NaN-aware), seed dimension dropped."""
     ok = ds["has_run"].sel(case=case).values
-    return np.nanmean(ds[var].sel(case=case).values[ok], axis=0)
+    with warnings.catch_warnings():
+        # all-NaN entries are quantities a run does not have (the elements of a rigid cell carry no
+        # material): NaN is the answer there, not a reason for "Mean of empty slice"
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return np.nanmean(ds[var].sel(case=case).values[ok], axis=0)
 
 
 def open_run(ds: xr.Dataset, results: str | Path, case: str) -> xr.Dataset:
