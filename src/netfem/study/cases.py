@@ -13,6 +13,10 @@ from dataclasses import asdict, dataclass
 
 from netfem.study.config import ConfigError
 
+#: Default physical edge ℓ of the macroscopic unit cube for the Eq. (5) body force, μm (why 20:
+#: netfem.study.eq5 docstring; that module reads it from here, so the default lives in one place).
+EQ5_MACRO_LENGTH_UM = 20.0
+
 MATRIX_MODELS = ("linear", "neohookean", "network")
 CELL_MODELS = ("none", "rigid", "network")
 
@@ -56,7 +60,7 @@ class CaseSpec:
     cell_pressure: str = "none"  # "none" | "incompressible" | "bulk"
     K_cell_kPa: float | None = None
     eq5_correction: bool = False
-    eq5_macro_length_um: float = 20.0  # ℓ: the macroscopic unit length, μm (= netfem.study.eq5.MACRO_LENGTH_UM)
+    eq5_macro_length_um: float = EQ5_MACRO_LENGTH_UM  # ℓ: the macroscopic unit length, μm
     threads: int = 1
     sweep: str = ""              # the sweep that generated this case ("" for a case of `cases`)
 
@@ -131,7 +135,7 @@ def case_spec(config: dict, name: str) -> CaseSpec:
         cell_pressure=c.get("cell_pressure", "none"),
         K_cell_kPa=c.get("K_cell_kPa"),
         eq5_correction=bool(c.get("eq5_correction", False)),
-        eq5_macro_length_um=float(c.get("eq5_macro_length_um", CaseSpec.eq5_macro_length_um)),
+        eq5_macro_length_um=float(c.get("eq5_macro_length_um", EQ5_MACRO_LENGTH_UM)),
         threads=int(config["run"]["threads"]),
         sweep=c.get("sweep", ""),
     )

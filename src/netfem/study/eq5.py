@@ -68,9 +68,8 @@ from netfem.fem import hex8
 from netfem.fem.assembly import ConstraintLinearization, Kinematics
 from netfem.fem.materials.conversion import _inv_det
 from netfem.rve.params import rve_edge_nm
+from netfem.study.cases import EQ5_MACRO_LENGTH_UM as MACRO_LENGTH_UM
 
-#: Default physical edge of the macroscopic unit cube (module docstring), μm.
-MACRO_LENGTH_UM = 20.0
 #: |t · n| below which a fiber lies in the face plane (crosses nothing); float noise is ~1e-16.
 TN_IN_FACE = 1e-9
 
@@ -179,6 +178,7 @@ class Eq5BodyForce:
         self._faces = faces
         self.last_Q = [None] * len(self.materials)  # (n_points, 3) per material, mesh units [kPa / length]
         self._frozen = None     # the force of the current solve (3 n_nodes,)
+        self._frozen_at = None  # the Kinematics update_lagged evaluated it at
         self._accepted = None   # the force of the last accepted state
         self._kin = None
 
@@ -240,15 +240,16 @@ class Eq5BodyForce:
         old = self._frozen if self._frozen is not None else np.zeros_like(new)
         scale = float(np.abs(new).max())
         change = float(np.abs(new - old).max()) / scale if scale > 0 else 0.0
-        self._frozen = new
+        self._frozen, self._frozen_at = new, kin
         return change
 
     def accept(self) -> None:
         # materials accept before constraints: their trial states are the converged ones, and the
-        # last linearize was at the converged unknowns (the staggered loop has already frozen the
-        # force of this state; recomputing it keeps a non-staggered caller consistent too)
+        # last linearize was at the converged unknowns. The staggered loop has normally frozen the
+        # force of this very state (update_lagged at the same kinematics); only a caller without it
+        # needs the force evaluated here.
         kin = self._kin
-        if kin is not None:
+        if kin is not None and kin is not self._frozen_at:
             self._frozen = self.nodal_force(kin.F, kin.wdet, kin.hexes)
         self._accepted = None if self._frozen is None else self._frozen.copy()
 

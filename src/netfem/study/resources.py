@@ -28,7 +28,7 @@ fibers (4.4–10.1), 340–355 MB peak (requests 416–425 MB). Time grows with 
 network as fibers^1.49 (``FIBER_TIME_EXPONENT``; ``benchmarks/scaling.py``: 132 → 340 fibers,
 the LDLᵀ factor of a 3-D network fills as fibers^1.48), memory linearly (the states). With 100 kB per RVE
 ``cell_stiffer_cell_incompressible`` seed 1 (4736 RVEs, deep-saddle escapes) peaked at 1014 MB
-against a request of 862 MB (``/usr/bin/time -v``): 130 kB per RVE, hence 140. 
+against a request of 862 MB (``/usr/bin/time -v``): 130 kB per RVE, hence 140.
 """
 
 from __future__ import annotations
