@@ -87,5 +87,7 @@ def plot(ds: xr.Dataset, results="results"):
     for ax, letter in zip(axes[0], "abc"):
         ax.set_xlabel("cell volume fraction (%)")
         ax.set_title(f"({letter})", loc="left")
-    ax_e.legend(frameon=False, loc="lower right")
+    # one legend above the panels: inside (a) it covers the network's points and bands
+    handles, labels = ax_e.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside upper center", ncols=len(labels), frameon=False)
     return fig

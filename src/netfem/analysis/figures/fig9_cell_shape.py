@@ -24,7 +24,8 @@ def plot(ds: xr.Dataset, results="results"):
     if not pairs or "cell_dimension_ratio_1" not in ds:
         return None
     pressures = [p for p in ("none", "incompressible", "bulk") if any(p in v for v in pairs.values())]
-    fig, axes = figure(max(3.6, 2.5 * len(pressures)), 2.8, ncols=len(pressures), sharex=True, sharey=True)
+    fig, axes = figure(max(3.6, 2.5 * len(pressures)), 3.0, ncols=len(pressures), sharex=True, sharey=True)
+    legend = {}
     for ax, pressure, letter in zip(axes[0], pressures, "abc"):
         for ratio in sorted(pairs, reverse=True):
             case = pairs[ratio].get(pressure)
@@ -32,12 +33,15 @@ def plot(ds: xr.Dataset, results="results"):
                 continue
             r1 = seed_mean(ds, case, "cell_dimension_ratio_1")
             r3 = seed_mean(ds, case, "cell_dimension_ratio_3")
-            ax.plot(r1, r3, marker=".", ms=3, color=RATIO_COLOURS.get(ratio, "k"),
-                    label=f"A$_c$/A$_m$ = {ratio:g}")
+            (line,) = ax.plot(r1, r3, marker=".", ms=3, color=RATIO_COLOURS.get(ratio, "k"))
+            legend.setdefault(ratio, line)
         ax.axhline(1, color="0.6", lw=0.8, ls=":")
         ax.axvline(1, color="0.6", lw=0.8, ls=":")
         ax.set_title(f"({letter}) {PRESSURE_LABELS[pressure]}", loc="left")
-        ax.set_xlabel("cell / composite dimension, direction 1")
+    # one x label and one legend for all panels (a label per panel collides with its neighbours')
+    fig.supxlabel("cell / composite dimension, direction 1", fontsize=9)
     axes[0][0].set_ylabel("cell / composite dimension, direction 3")
-    axes[0][0].legend(frameon=False, fontsize=7)
+    ratios = sorted(legend, reverse=True)
+    fig.legend([legend[r] for r in ratios], [f"A$_c$/A$_m$ = {r:g}" for r in ratios],
+               loc="outside upper center", ncols=len(ratios), frameon=False, fontsize=8)
     return fig
