@@ -34,30 +34,46 @@ def _panel(ax, ds, results, case, vmin, vmax, cmap="viridis"):
     return pc
 
 
-def _grid(ds, results, rows, title):
-    """rows: list of (row label, [(column label, case)])"""
-    cols = max(len(r[1]) for r in rows)
-    fig, axes = figure(max(4.0, 1.9 * cols + 1.2), 1.9 * len(rows) + 0.3, ncols=cols, nrows=len(rows))
-    allv = np.concatenate([seed_mean(ds, c, "element_stress_11")[-1] for _, cs in rows for _, c in cs])
-    allv = allv[np.isfinite(allv)]
-    vmin, vmax = np.percentile(allv, [1, 99]) if allv.size else (0, 1)
-    pc = None
+def _grid(ds, results, columns, rows, title):
+    """columns: the column labels; rows: list of (row label, {column label: case}).
+
+    A case sits in its own column (a row without it shows "not run" there), so a
+    column is one model whatever ran. One colour scale per row (1st-99th
+    percentile of the row's elements): the network rows carry several times the
+    continuum's stresses (and the stiffer matrix several times the others'), so a
+    shared scale saturates them and leaves the other rows in one colour.
+    """
+    cols = len(columns)
+    fig, axes = figure(max(4.0, 1.9 * cols + 1.6), 1.9 * len(rows) + 0.3, ncols=cols, nrows=len(rows))
     for r, (row_label, cs) in enumerate(rows):
-        for k in range(cols):
+        rowv = np.concatenate([seed_mean(ds, c, "element_stress_11")[-1] for c in cs.values()])
+        rowv = rowv[np.isfinite(rowv)]
+        vmin, vmax = np.percentile(rowv, [1, 99]) if rowv.size else (0, 1)
+        pc = None
+        for k, col_label in enumerate(columns):
             ax = axes[r][k]
-            if k >= len(cs):
-                ax.axis("off")
-                continue
-            col_label, case = cs[k]
-            pc = _panel(ax, ds, results, case, vmin, vmax)
-            ax.set_title(col_label if r == 0 else "", fontsize=8)
+            if r == 0:
+                ax.set_title(col_label, fontsize=8)
+            if col_label not in cs:
+                ax.set_xticks([])
+                ax.set_yticks([])
+                for side in ax.spines.values():
+                    side.set_visible(False)
+                ax.text(0.5, 0.5, "not run", ha="center", va="center", color="0.5", fontsize=8,
+                        transform=ax.transAxes)
+            else:
+                pc = _panel(ax, ds, results, cs[col_label], vmin, vmax)
+                if r == len(rows) - 1:
+                    ax.set_xlabel("x$_1$")
             if k == 0:
                 ax.set_ylabel(f"{row_label}\nx$_2$")
-            if r == len(rows) - 1:
-                ax.set_xlabel("x$_1$")
-    fig.colorbar(pc, ax=axes, shrink=0.8, label="σ$_{11}$ (kPa)")
+        fig.colorbar(pc, ax=list(axes[r]), shrink=0.9, label="σ$_{11}$ (kPa)")
     fig.suptitle(title, fontsize=9)
     return fig
+
+
+def _fraction_label(ds, case):
+    return f"{100 * float(ds['cell_fraction'].sel(case=case)):.0f} % cell"
 
 
 def plot_rigid(ds: xr.Dataset, results="results"):
@@ -66,33 +82,38 @@ def plot_rigid(ds: xr.Dataset, results="results"):
         return None
     rows = []
     for matrix in ("linear", "neohookean", "network"):
-        cs = sorted((c for c in cases_where(ds, matrix=matrix, cell_model="rigid") if has_runs(ds, c)),
-                    key=lambda c: float(ds["cell_fraction"].sel(case=c)))
+        cs = [c for c in cases_where(ds, matrix=matrix, cell_model="rigid") if has_runs(ds, c)]
         if cs:
-            rows.append((MATRIX_LABELS[matrix], [(f"{100 * float(ds['cell_fraction'].sel(case=c)):.0f} % cell", c)
-                                                 for c in cs]))
+            rows.append((MATRIX_LABELS[matrix], {_fraction_label(ds, c): c for c in cs}))
     if not rows:
         return None
-    return _grid(ds, results, rows, "σ$_{11}$ at the final step on x$_3$ = 0, rigid cell removed")
+    fractions = sorted({float(ds["cell_fraction"].sel(case=c)) for _, cs in rows for c in cs.values()})
+    columns = [f"{100 * f:.0f} % cell" for f in fractions]
+    return _grid(ds, results, columns, rows, "σ$_{11}$ at the final step on x$_3$ = 0, rigid cell removed")
 
 
 def plot_deformable(ds: xr.Dataset, results="results"):
     ds = paper_cases(ds)
     if "element_stress_11" not in ds:
         return None
-    rows = []
-    ratios = sorted({float(ds["stiffness_ratio"].sel(case=c)) for c in cases_where(ds, cell_model="network")},
-                    reverse=True)
+    network_cells = cases_where(ds, cell_model="network")
+    if not network_cells:
+        return None
+    mesh = ds["mesh"].sel(case=network_cells[0]).item()
+    ratios = sorted({float(ds["stiffness_ratio"].sel(case=c)) for c in network_cells}, reverse=True)
+    rows, present = [], set()
     for ratio in ratios:
-        cs = []
+        cs = {}
         for pressure in ("none", "incompressible", "bulk"):
             found = [c for c in cases_where(ds, cell_model="network", pressure_model=pressure)
                      if float(ds["stiffness_ratio"].sel(case=c)) == ratio and has_runs(ds, c)
-                     and ds["mesh"].sel(case=c).item() == ds["mesh"].sel(case=cases_where(ds, cell_model="network")[0]).item()]
+                     and ds["mesh"].sel(case=c).item() == mesh]
             if found:
-                cs.append((PRESSURE_LABELS[pressure], found[0]))
+                cs[PRESSURE_LABELS[pressure]] = found[0]
+                present.add(pressure)
         if cs:
             rows.append((f"A$_c$/A$_m$ = {ratio:g}", cs))
     if not rows:
         return None
-    return _grid(ds, results, rows, "σ$_{11}$ at the final step on x$_3$ = 0, network cell")
+    columns = [PRESSURE_LABELS[p] for p in ("none", "incompressible", "bulk") if p in present]
+    return _grid(ds, results, columns, rows, "σ$_{11}$ at the final step on x$_3$ = 0, network cell")
