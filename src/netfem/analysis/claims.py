@@ -208,6 +208,23 @@ def _nu_trend(ds):
                    "continuum ν* strictly falling with fraction; network ν* not significantly below 0 % (t-test)")
 
 
+def _network_nu_significance(ds):
+    rows = [r for r in fig4_rows(ds) if r.get("matrix") == "network" and r["quantity"] == "nu*"
+            and r.get("test", "").startswith("t-test")]
+    fractions = {r["group_a"]: float(ds["cell_fraction"].sel(case=r["group_a"])) for r in rows}
+    if not rows or max(fractions.values()) < 0.15 - 1e-9:
+        return _not_run("network rigid-cell case at 15 % (and its 0 % case) with ≥ 2 runs each")
+    parts, flags = [], []
+    for r in sorted(rows, key=lambda r: fractions[r["group_a"]]):
+        f = fractions[r["group_a"]]
+        parts.append(f"{100 * f:.0f} %: {r['mean_a']:.3f} vs {r['mean_b']:.3f} (p = {r['p_value']:.3g})")
+        # higher than without cells at every fraction; significant exactly at 15 % (the paper's p = 0.047)
+        flags.append(r["diff"] > 0 and bool(r["significant"]) == (f >= 0.15 - 1e-9))
+    return _verdict(parts, flags, "", "mean ν* above the 0 % case at every fraction; two-tailed t-test "
+                    "significant (p < 0.05) at 15 % and not at the lower fractions",
+                    prefix="network ν* vs the 0 % case: ")
+
+
 # ----------------------------------------------------------------------------- deformable cell
 
 def _pressure_lowers_nu(ds):
@@ -283,11 +300,16 @@ def _pressure_raises_cell_stress(ds):
                     prefix="cell-element mean network σ11 at the final step: ")
 
 
-def _traction_range(ds, case) -> list[float]:
-    """[min, max] over the cell-surface quads of the run-averaged network n·σ·n at the final step (kPa)."""
-    t = ds["cell_traction_network"].sel(case=case).isel(step=-1).values[ds["has_run"].sel(case=case).values]
-    t = np.nanmean(t, axis=0)
-    t = t[np.isfinite(t)]
+def _traction_range(ds, case, with_pressure: bool = False) -> list[float]:
+    """[min, max] over the cell-surface quads of the run-averaged network n·σ·n at the final step (kPa);
+    ``with_pressure``: of the cell's whole surface stress, network n·σ·n − p (paper Fig. 8, 'network − pressure')."""
+    runs = ds["has_run"].sel(case=case).values
+    t = ds["cell_traction_network"].sel(case=case).isel(step=-1).values[runs]
+    if with_pressure:
+        t = t + ds["cell_traction_pressure"].sel(case=case).isel(step=-1).values[runs]
+    # quads beyond this mesh's (the dataset pads to the largest mesh) are NaN in every run: left out
+    quads = np.isfinite(t).any(axis=0)
+    t = np.nanmean(t[:, quads], axis=0)
     return [float(t.min()), float(t.max())]
 
 
@@ -356,6 +378,74 @@ def _bulk_between(ds):
                     prefix="compressible / bulk / incompressible at the final step: ")
 
 
+def _ratio_class(ratio: float) -> str:
+    return "stiffer cell" if ratio > 1 + 1e-9 else ("stiffer matrix" if ratio < 1 - 1e-9 else "equal")
+
+
+def _pressure_nu_significance(ds):
+    rows = [r for r in fig7_rows(ds) if r.get("stiffness_ratio") is not None and r.get("test", "").startswith("t-test")]
+    if {_ratio_class(r["stiffness_ratio"]) for r in rows} != {"stiffer cell", "equal", "stiffer matrix"}:
+        return _not_run("compressible and incompressible network-cell cases at all three stiffness ratios "
+                        "with ≥ 2 runs")
+    parts, flags = [], []
+    for r in sorted(rows, key=lambda r: -r["stiffness_ratio"]):
+        parts.append(f"A_cell/A_matrix = {r['stiffness_ratio']:g}: p = {r['p_value']:.3g}")
+        equal = _ratio_class(r["stiffness_ratio"]) == "equal"
+        flags.append(not r["significant"] if equal else (r["significant"] and r["diff"] > 0))
+    return _verdict(parts, flags, "", "compressible − incompressible ν*: t-test p < 0.05 (and ν* lower with "
+                    "pressure) for the stiffer cell and the stiffer matrix, p ≥ 0.05 for equal stiffness",
+                    prefix="ν* compressible vs incompressible: ")
+
+
+def _compressible_cell_shape(ds):
+    if "cell_dimension_ratio_1" not in ds:
+        return _not_run("network-cell cases with cell dimensions")
+
+    def shape(case):
+        return _mean_final(ds, case, "cell_dimension_ratio_1"), _mean_final(ds, case, "cell_dimension_ratio_3")
+
+    def holds(ratio, r1, r3):
+        kind = _ratio_class(ratio)
+        if kind == "equal":              # "little change in cell proportion in both directions" (1 %)
+            return abs(r1 - 1) < 0.01 and abs(r3 - 1) < 0.01
+        if kind == "stiffer matrix":     # elongates in 1, without a similar contraction in 3
+            return r1 > 1 and abs(r3 - 1) < abs(r1 - 1)
+        return r1 < 1 and r3 > 1         # stiffer cell: resists deformation in both directions
+
+    rows = [(ratio, shape(case)) for ratio, (case,) in _pressure_groups(ds, ("none",))]
+    parts = [f"A_cell/A_matrix = {ratio:g}: {r1:.4f}, {r3:.4f}" for ratio, (r1, r3) in rows]
+    flags = [holds(ratio, r1, r3) for ratio, (r1, r3) in rows]
+    return _verdict(parts, flags, "compressible network-cell cases",
+                    "equal: both ratios within 1 % of 1; stiffer matrix: ratio 1 > 1 and |ratio 3 − 1| < "
+                    "|ratio 1 − 1|; stiffer cell: ratio 1 < 1 and ratio 3 > 1",
+                    prefix="compressible cell / composite dimension in directions 1, 3 at the final step: ")
+
+
+def _pressure_shortens_cell(ds):
+    if "cell_dimension_ratio_1" not in ds:
+        return _not_run("network-cell cases with cell dimensions")
+    rows = [(ratio, v) for ratio, v in _pressure_groups(ds, _PRESSURE_PAIR, lambda c: _mean_final(
+        ds, c, "cell_dimension_ratio_1")) if _ratio_class(ratio) != "equal"]
+    parts, flags = _ratio_parts(rows, lambda a, b: f": {a:.4f} → {b:.4f}", lambda a, b: b < a)
+    return _verdict(parts, flags, "pair of compressible and incompressible cells with unequal stiffness",
+                    "smaller with pressure for the stiffer cell and the stiffer matrix",
+                    prefix="cell/composite dimension in direction 1 at the final step: ")
+
+
+def _pressure_traction_magnitudes(ds):
+    if "cell_traction_pressure" not in ds:
+        return _not_run("network-cell cases with cell-surface tractions")
+    rows = [(ratio, _traction_range(ds, comp) + _traction_range(ds, inc, with_pressure=True))
+            for ratio, (comp, inc) in _pressure_groups(ds, _PRESSURE_PAIR)]
+    parts, flags = _ratio_parts(
+        rows, lambda cmin, cmax, imin, imax: f": [{cmin:.3g}, {cmax:.3g}] → [{imin:.3g}, {imax:.3g}] kPa",
+        lambda cmin, cmax, imin, imax: imax > cmax and imin < cmin)
+    return _verdict(parts, flags, _NO_PAIR, "the incompressible cell's most tensile traction larger and its most "
+                    "compressive traction more negative than the compressible cell's, every stiffness ratio",
+                    prefix="n·σ·n range on the cell surface at the final step, compressible (network) → "
+                    "incompressible (network − p): ")
+
+
 def _network_below_continuum(ds):
     net = _by_fraction(ds, "network", "composite_stress_11")
     lin = _by_fraction(ds, "linear", "composite_stress_11")
@@ -400,6 +490,18 @@ CLAIMS: list[Claim] = [
           "the stiffer matrix's (p = 0.0036) and the equal case's (p = 0.0285).", "Fig. 7", _stiff_cell_nu_incompressible),
     Claim("refinement", "2.2.2", "Refining the deformable-cell mesh (608 → 1812 elements) changes the "
           "stress-strain response by < 3 %.", "§2.2.2", _refinement),
+    Claim("network_nu_significance", "3.1", "The network's ν* is higher at every cell fraction than without "
+          "cells, significantly only at 15 % (p = 0.047).", "Fig. 4c", _network_nu_significance),
+    Claim("pressure_nu_significance", "3.2", "Pressure lowers ν* significantly for the stiffer cell and the "
+          "stiffer matrix, not for equal stiffness.", "Fig. 7", _pressure_nu_significance),
+    Claim("compressible_cell_shape", "3.2", "Compressible cell: equal stiffness keeps the cell's proportions; "
+          "the 10× stiffer matrix's cell elongates in 1 without a similar contraction in 3; the 10× stiffer cell "
+          "resists deformation in both directions.", "Fig. 9a", _compressible_cell_shape),
+    Claim("pressure_shortens_cell", "3.2", "Pressure does not elongate the cell in the 1-direction: its "
+          "dimension falls for the 10× stiffer cell and (slightly) the 10× stiffer matrix.", "Fig. 9",
+          _pressure_shortens_cell),
+    Claim("pressure_traction", "3.2", "Pressure increases the magnitudes of both the tensile and the compressive "
+          "stresses on the cell surface (network − pressure).", "Fig. 8", _pressure_traction_magnitudes),
     Claim("bulk_between", "4", "A moderately compressible cell (finite bulk modulus) lies between the "
           "compressible and incompressible extremes (Discussion's hypothesis).", "Discussion", _bulk_between),
 ]

@@ -1,0 +1,178 @@
+"""The claims added for the paper's finer statements (Fig. 4c significance pattern, Fig. 7 significance
+pattern, Fig. 8 traction range, Fig. 9 cell shape), on hand-built study datasets.
+
+Expected verdicts follow from the numbers in the datasets: a two-sample t-test of [a, a+d, a+2d] against
+[b, b+d, b+2d] has t = (a − b)/(d·sqrt(2/3)) with 4 degrees of freedom (pooled sd = d), so shifts of 10 d
+are significant (|t| = 12.2, p = 2.6e-4) and of 0.5 d are not (|t| = 0.61, p = 0.57).
+"""
+
+import numpy as np
+import pytest
+import xarray as xr
+from scipy import stats
+
+from netfem.analysis.claims import (NOT_REPRODUCED, NOT_RUN, REPRODUCED, _compressible_cell_shape,
+                                    _network_nu_significance, _pressure_nu_significance, _pressure_shortens_cell,
+                                    _pressure_traction_magnitudes)
+
+D = 0.01   # within-group spread of the three seeds
+
+
+def _three(x):
+    return [x, x + D, x + 2 * D]
+
+
+def test_t_statistics_quoted_in_the_module_docstring():
+    sig = stats.ttest_ind(_three(10 * D), _three(0.0))
+    not_sig = stats.ttest_ind(_three(0.5 * D), _three(0.0))
+    assert sig.statistic == pytest.approx(10 / np.sqrt(2 / 3)) and sig.pvalue < 1e-3
+    assert not_sig.statistic == pytest.approx(0.5 / np.sqrt(2 / 3)) and not_sig.pvalue > 0.5
+
+
+def _dataset(cases: dict, n_quads: int = 1):
+    """cases: name -> dict(matrix, cell_model, pressure_model, stiffness_ratio, cell_fraction,
+    nu (3 seeds), r1, r3 (final cell dimension ratios), t_net, t_p (final traction per quad))."""
+    names = list(cases)
+    get = lambda k, default=np.nan: [cases[c].get(k, default) for c in names]
+
+    def final(values):  # (case, seed, step): step 0 zero, step 1 the final value
+        f = np.array(values, dtype=float)
+        return np.stack([np.zeros_like(f), f], axis=-1)
+
+    nu = final([cases[c].get("nu", [np.nan] * 3) for c in names])
+    r1 = final([[cases[c].get("r1", np.nan)] * 3 for c in names])
+    r3 = final([[cases[c].get("r3", np.nan)] * 3 for c in names])
+    tq = lambda k: np.array([[[np.full(n_quads, np.nan), np.asarray(cases[c].get(k, [np.nan] * n_quads), float)]] * 3
+                             for c in names])  # (case, seed, step, quad)
+    return xr.Dataset(
+        {"composite_poisson_ratio": (("case", "seed", "step"), nu),
+         "cell_dimension_ratio_1": (("case", "seed", "step"), r1),
+         "cell_dimension_ratio_3": (("case", "seed", "step"), r3),
+         "cell_traction_network": (("case", "seed", "step", "cell_quad"), tq("t_net")),
+         "cell_traction_pressure": (("case", "seed", "step", "cell_quad"), tq("t_p")),
+         "has_run": (("case", "seed"), np.array([[cases[c].get("run", True)] * 3 for c in names]))},
+        coords={"case": names, "seed": [1, 2, 3], "step": [0, 1],
+                "matrix": ("case", np.array(get("matrix", "network"), dtype=object)),
+                "cell_model": ("case", np.array(get("cell_model", "network"), dtype=object)),
+                "pressure_model": ("case", np.array(get("pressure_model", "none"), dtype=object)),
+                "stiffness_ratio": ("case", np.array(get("stiffness_ratio"), dtype=float)),
+                "mesh": ("case", np.array(["m"] * len(names), dtype=object)),
+                "cell_fraction": ("case", np.array(get("cell_fraction", 0.1), dtype=float))})
+
+
+# ------------------------------------------------------------------ Fig. 4c: rigid network, ν* vs 0 %
+
+def _rigid_network(shifts):
+    cases = {"net_00": dict(cell_model="none", cell_fraction=0.0, nu=_three(0.85))}
+    for frac, shift in shifts.items():
+        cases[f"net_{frac}"] = dict(cell_model="rigid", cell_fraction=frac / 100, nu=_three(0.85 + shift))
+    return _dataset(cases)
+
+
+def test_network_nu_significant_only_at_15_percent_is_reproduced():
+    v = _network_nu_significance(_rigid_network({5: 0.5 * D, 10: 0.5 * D, 15: 10 * D}))
+    assert v.verdict == REPRODUCED
+    assert "15 %: 0.960 vs 0.860" in v.measured   # means of [0.95, 0.96, 0.97] and [0.85, 0.86, 0.87]
+
+
+def test_network_nu_significant_below_15_percent_is_not_reproduced():
+    # the paper: "only statistically significant for the 15 vol. % cell"
+    assert _network_nu_significance(_rigid_network({5: 10 * D, 10: 0.5 * D, 15: 10 * D})).verdict == NOT_REPRODUCED
+    # lower than the 0 % case at 5 % (not significantly): "higher at every fraction" fails
+    assert _network_nu_significance(_rigid_network({5: -0.5 * D, 10: 0.5 * D, 15: 10 * D})).verdict == NOT_REPRODUCED
+    # not significant at 15 %
+    assert _network_nu_significance(_rigid_network({5: 0.5 * D, 15: 0.5 * D})).verdict == NOT_REPRODUCED
+
+
+def test_network_nu_significance_needs_the_15_percent_case():
+    assert _network_nu_significance(_rigid_network({5: 0.5 * D, 10: 10 * D})).verdict == NOT_RUN
+
+
+# ------------------------------------------------------------------ Fig. 7: pressure lowers ν*
+
+def _cells(nu_drop: dict, per_case: dict | None = None):
+    """Compressible and incompressible network cells at ratios 10, 1, 0.1; ν* of the incompressible one
+    lower by nu_drop[ratio]."""
+    per_case = per_case or {}
+    cases = {}
+    for ratio, drop in nu_drop.items():
+        cases[f"comp_{ratio:g}"] = dict(pressure_model="none", stiffness_ratio=ratio, nu=_three(0.85),
+                                        **per_case.get(("none", ratio), {}))
+        cases[f"inc_{ratio:g}"] = dict(pressure_model="incompressible", stiffness_ratio=ratio,
+                                       nu=_three(0.85 - drop), **per_case.get(("incompressible", ratio), {}))
+    return cases
+
+
+def test_pressure_nu_significance_pattern():
+    ok = _dataset(_cells({10.0: 10 * D, 1.0: 0.5 * D, 0.1: 10 * D}))
+    assert _pressure_nu_significance(ok).verdict == REPRODUCED
+    # significant for equal stiffness too (the paper: "not significant at the 95 % level for the equal case")
+    assert _pressure_nu_significance(_dataset(_cells({10.0: 10 * D, 1.0: 10 * D, 0.1: 10 * D}))).verdict \
+        == NOT_REPRODUCED
+    # significant, but ν* *higher* with pressure for the stiffer cell
+    assert _pressure_nu_significance(_dataset(_cells({10.0: -10 * D, 1.0: 0.5 * D, 0.1: 10 * D}))).verdict \
+        == NOT_REPRODUCED
+    # a ratio missing: the pattern cannot be checked
+    assert _pressure_nu_significance(_dataset(_cells({10.0: 10 * D, 1.0: 0.5 * D}))).verdict == NOT_RUN
+
+
+# ------------------------------------------------------------------ Fig. 9: cell shape
+
+def _shape(comp: dict, inc: dict | None = None):
+    """comp/inc: ratio -> (r1, r3)."""
+    per = {("none", r): dict(r1=a, r3=b) for r, (a, b) in comp.items()}
+    per.update({("incompressible", r): dict(r1=a, r3=b) for r, (a, b) in (inc or {}).items()})
+    cases = _cells({r: 0.0 for r in comp}, per)
+    if inc is None:
+        cases = {k: v for k, v in cases.items() if k.startswith("comp")}
+    return _dataset(cases)
+
+
+def test_compressible_cell_shape_criteria():
+    paper = {10.0: (0.97, 1.03), 1.0: (1.001, 0.997), 0.1: (1.024, 0.9996)}
+    assert _compressible_cell_shape(_shape(paper)).verdict == REPRODUCED
+    # equal stiffness changing its proportion by 2 % in direction 3
+    assert _compressible_cell_shape(_shape({**paper, 1.0: (1.001, 0.98)})).verdict == NOT_REPRODUCED
+    # stiffer matrix contracting in 3 as much as it elongates in 1
+    assert _compressible_cell_shape(_shape({**paper, 0.1: (1.02, 0.97)})).verdict == NOT_REPRODUCED
+    # stiffer cell elongating more than the composite
+    assert _compressible_cell_shape(_shape({**paper, 10.0: (1.01, 1.03)})).verdict == NOT_REPRODUCED
+
+
+def test_pressure_shortens_cell_ignores_equal_stiffness():
+    comp = {10.0: (0.97, 1.03), 1.0: (1.001, 0.997), 0.1: (1.024, 1.0)}
+    inc = {10.0: (0.957, 1.06), 1.0: (1.01, 1.04), 0.1: (1.022, 1.02)}   # the equal cell elongates: not judged
+    assert _pressure_shortens_cell(_shape(comp, inc)).verdict == REPRODUCED
+    inc_longer = {**inc, 0.1: (1.026, 1.02)}
+    v = _pressure_shortens_cell(_shape(comp, inc_longer))
+    assert v.verdict == NOT_REPRODUCED and "A_cell/A_matrix = 0.1: 1.0240 → 1.0260" in v.measured
+
+
+# ------------------------------------------------------------------ Fig. 8: traction magnitudes
+
+def test_pressure_traction_uses_network_minus_pressure():
+    # two quads; compressible: network range [-0.1, 1.0]; incompressible: network [0.5, 1.6], pressure part
+    # -p = -0.4 on both -> network - p range [0.1, 1.2]: tensile larger, but no more compression -> not reproduced
+    per = {("none", 1.0): dict(t_net=[-0.1, 1.0], t_p=[0.0, 0.0]),
+           ("incompressible", 1.0): dict(t_net=[0.5, 1.6], t_p=[-0.4, -0.4])}
+    ds = _dataset(_cells({1.0: 0.0}, per), n_quads=2)
+    v = _pressure_traction_magnitudes(ds)
+    assert v.verdict == NOT_REPRODUCED and "[-0.1, 1] → [0.1, 1.2] kPa" in v.measured
+    # a larger p (1.0): network - p = [-0.5, 0.6]: more compression but less tension -> not reproduced
+    per[("incompressible", 1.0)]["t_p"] = [-1.0, -1.0]
+    assert _pressure_traction_magnitudes(_dataset(_cells({1.0: 0.0}, per), n_quads=2)).verdict == NOT_REPRODUCED
+    # network [-0.2, 2.0] with -p = -0.3: [-0.5, 1.7] -> both magnitudes larger -> reproduced
+    per[("incompressible", 1.0)] = dict(t_net=[-0.2, 2.0], t_p=[-0.3, -0.3])
+    assert _pressure_traction_magnitudes(_dataset(_cells({1.0: 0.0}, per), n_quads=2)).verdict == REPRODUCED
+
+
+def test_traction_quads_padded_for_a_larger_mesh_are_left_out():
+    # a third quad that is NaN in every run (another case's mesh is larger): no warning, same range
+    per = {("none", 1.0): dict(t_net=[-0.1, 1.0, np.nan], t_p=[0.0, 0.0, np.nan]),
+           ("incompressible", 1.0): dict(t_net=[-0.2, 2.0, np.nan], t_p=[-0.3, -0.3, np.nan])}
+    with np.errstate(all="raise"):
+        import warnings
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            v = _pressure_traction_magnitudes(_dataset(_cells({1.0: 0.0}, per), n_quads=3))
+    assert v.verdict == REPRODUCED and "[-0.5, 1.7]" in v.measured
