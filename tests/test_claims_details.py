@@ -176,3 +176,37 @@ def test_traction_quads_padded_for_a_larger_mesh_are_left_out():
             warnings.simplefilter("error")
             v = _pressure_traction_magnitudes(_dataset(_cells({1.0: 0.0}, per), n_quads=3))
     assert v.verdict == REPRODUCED and "[-0.5, 1.7]" in v.measured
+
+
+# ------------------------------------------------------------------ Fig. 5: matrix ahead of / above the cell
+
+def _ahead_dataset(stress: dict):
+    """Four elements per case: the cell (at the origin), matrix ahead (x1 beyond R on the 1 axis), matrix
+    above (x2 beyond R), and a far corner that belongs to neither region. stress: case -> (cell, ahead,
+    above, corner) final σ11, the same for the three seeds. cell fraction 0.1: R = (0.6/π)^(1/3) = 0.576."""
+    cases = {name: dict(pressure_model=p, stiffness_ratio=r) for name, (p, r, _) in stress.items()}
+    ds = _dataset(cases)
+    centroid = np.array([[0.2, 0.2, 0.2], [0.9, 0.1, 0.1], [0.1, 0.9, 0.1], [0.9, 0.9, 0.9]])
+    n = len(stress)
+    s11 = np.zeros((n, 3, 2, 4))
+    s11[:, :, 1, :] = np.array([v for _, _, v in stress.values()])[:, None, :]
+    return ds.assign(element_centroid=(("case", "element", "i"), np.broadcast_to(centroid, (n, 4, 3)).copy()),
+                     element_region=(("case", "element"), np.tile([1, 0, 0, 0], (n, 1)).astype(np.int8)),
+                     element_stress_11=(("case", "seed", "step", "element"), s11))
+
+
+def test_matrix_ahead_of_cell_compares_the_two_regions():
+    from netfem.analysis.claims import _matrix_ahead_of_cell
+
+    assert (6 * 0.1 / np.pi) ** (1 / 3) == pytest.approx(0.5759, abs=1e-4)   # 0.9 > R > 0.1·√2
+    paper = {"stiff_cell": ("none", 10.0, (5.0, 3.0, 1.0, 99.0)),      # ahead 3 > above 1
+             "equal": ("none", 1.0, (1.0, 1.0, 2.0, 99.0)),            # not judged
+             "stiff_matrix": ("none", 0.1, (1.0, 4.0, 11.0, -99.0))}   # ahead 4 < above 11
+    v = _matrix_ahead_of_cell(_ahead_dataset(paper))
+    assert v.verdict == REPRODUCED
+    assert "A_cell/A_matrix = 10, compressible: 3 vs 1 kPa" in v.measured and "= 1," not in v.measured
+    # the corner element (±99) would flip both comparisons if it were counted in either region
+    flipped = {**paper, "stiff_matrix": ("none", 0.1, (1.0, 12.0, 11.0, -99.0))}
+    assert _matrix_ahead_of_cell(_ahead_dataset(flipped)).verdict == NOT_REPRODUCED
+    only_equal = {"equal": paper["equal"]}
+    assert _matrix_ahead_of_cell(_ahead_dataset(only_equal)).verdict == NOT_RUN

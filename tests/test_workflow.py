@@ -9,6 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import xarray as xr
 
@@ -63,6 +64,12 @@ def test_reduced_workflow_produces_every_output(ci_workdir):
                       "eq5_correction"):
             assert coord in study.coords
         eq5_cases = sorted(str(c) for c in study["case"].values[study["eq5_correction"].values])
+        # element centroids: the mean of each element's 8 reference nodes in its run file
+        case = next(c for c in cases if cfg["cases"][c]["matrix"] == "network")
+        with xr.open_dataset(results / "runs" / case / f"seed-{case_seeds(cfg, case)[0]}.nc") as run:
+            X, conn = run["reference_coordinates"].values, run["connectivity"].values
+        np.testing.assert_allclose(study["element_centroid"].sel(case=case).values[:conn.shape[0]],
+                                   X[conn].mean(axis=1), rtol=0, atol=1e-15)
     assert eq5_cases == sorted(c for c in cases if cfg["cases"][c].get("eq5_correction"))
     # every figure the study supports, as PNG and PDF, not empty
     figures = sorted((results / "figures").glob("*.png"))

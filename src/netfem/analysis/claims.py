@@ -446,6 +446,40 @@ def _pressure_traction_magnitudes(ds):
                     "incompressible (network − p): ")
 
 
+def _ahead_and_above(ds, case) -> tuple[float, float]:
+    """Run-mean element σ11 at the final step of the matrix *ahead of* the cell in the stretch direction
+    (centroid x1 > R, x2² + x3² < R²) and of the cell-free matrix *above* it (x2 > R, x1² + x3² < R²),
+    R the cell radius of the eighth sphere in the unit box, π R³ / 6 = cell fraction; kPa."""
+    c = ds["element_centroid"].sel(case=case).values
+    region = ds["element_region"].sel(case=case).values
+    R = (6.0 * float(ds["cell_fraction"].sel(case=case)) / np.pi) ** (1.0 / 3.0)
+    matrix = region == 0
+    ahead = matrix & (c[:, 0] > R) & (c[:, 1] ** 2 + c[:, 2] ** 2 < R ** 2)
+    above = matrix & (c[:, 1] > R) & (c[:, 0] ** 2 + c[:, 2] ** 2 < R ** 2)
+    s11 = ds["element_stress_11"].sel(case=case).isel(step=-1).values[ds["has_run"].sel(case=case).values]
+    s11 = s11.mean(axis=0)
+    return float(s11[ahead].mean()), float(s11[above].mean())
+
+
+def _matrix_ahead_of_cell(ds):
+    if "element_centroid" not in ds or "element_stress_11" not in ds:
+        return _not_run("network-cell cases with element centroids")
+    rows = []
+    for ratio, d in sorted(_cell_pairs(ds).items(), reverse=True):
+        if _ratio_class(ratio) == "equal":
+            continue
+        for pressure in ("none", "incompressible"):
+            if pressure in d:
+                rows.append((ratio, pressure, *_ahead_and_above(ds, d[pressure])))
+    parts = [f"A_cell/A_matrix = {ratio:g}, {'compressible' if p == 'none' else p}: {a:.3g} vs {b:.3g} kPa"
+             for ratio, p, a, b in rows]
+    flags = [(a > b) if _ratio_class(ratio) == "stiffer cell" else (a < b) for ratio, _, a, b in rows]
+    return _verdict(parts, flags, "network-cell case with unequal stiffness",
+                    "stiffer cell: matrix ahead above the cell-free matrix above the cell; stiffer matrix: below it "
+                    "(every pressure model run)",
+                    prefix="matrix σ11 at the final step, ahead of the cell (stretch direction) vs above it: ")
+
+
 def _network_below_continuum(ds):
     net = _by_fraction(ds, "network", "composite_stress_11")
     lin = _by_fraction(ds, "linear", "composite_stress_11")
@@ -502,6 +536,9 @@ CLAIMS: list[Claim] = [
           _pressure_shortens_cell),
     Claim("pressure_traction", "3.2", "Pressure increases the magnitudes of both the tensile and the compressive "
           "stresses on the cell surface (network − pressure).", "Fig. 8", _pressure_traction_magnitudes),
+    Claim("matrix_ahead_of_cell", "3.2", "A stiffer cell raises the matrix stress ahead of it in the stretch "
+          "direction above that of the cell-free region above it; a stiffer matrix (compliant cell) relieves it.",
+          "Fig. 5", _matrix_ahead_of_cell),
     Claim("bulk_between", "4", "A moderately compressible cell (finite bulk modulus) lies between the "
           "compressible and incompressible extremes (Discussion's hypothesis).", "Discussion", _bulk_between),
 ]

@@ -146,6 +146,7 @@ def aggregate_runs(config: dict, cases: list[str], results: str | Path = "result
 
     if n_elem:
         region = np.full((len(cases), n_elem), -1, dtype=np.int8)
+        centroid = np.full((len(cases), n_elem, 3), np.nan)
         n_elements = np.zeros(len(cases), dtype=np.int64)
         fields = {k: np.full(shape_c + (n_elem,), np.nan) for k in ELEMENT_FIELDS}
         for (case, seed), ds in runs.items():
@@ -156,6 +157,8 @@ def aggregate_runs(config: dict, cases: list[str], results: str | Path = "result
             n_elements[ic] = ne
             if "element_region" in ds:
                 region[ic, :ne] = ds["element_region"].values
+            if "reference_coordinates" in ds and "connectivity" in ds:   # every seed: the same mesh
+                centroid[ic, :ne] = ds["reference_coordinates"].values[ds["connectivity"].values].mean(axis=1)
             if "gauss_stress" in ds:
                 fields["element_stress_11"][ic, iz, :, :ne] = (
                     ds["gauss_stress"].isel(i=0, j=0).mean("gauss_point").values
@@ -166,6 +169,10 @@ def aggregate_runs(config: dict, cases: list[str], results: str | Path = "result
         data["n_elements"] = ("case", n_elements, {"long_name": "elements of the case's mesh"})
         data["element_region"] = (("case", "element"), region,
                                   {"long_name": "element region (0 matrix, 1 cell, -1 padding)"})
+        if np.isfinite(centroid).any():
+            data["element_centroid"] = (("case", "element", "i"), centroid,
+                                        {"long_name": "element centroid, reference configuration (mean of its "
+                                                      "8 nodes)", "units": "1 (box edge = 1)"})
         for name, (_, long_name) in ELEMENT_FIELDS.items():
             if np.isfinite(fields[name]).any():
                 units = "kPa" if "stress" in name else "1"
