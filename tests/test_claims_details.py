@@ -210,3 +210,28 @@ def test_matrix_ahead_of_cell_compares_the_two_regions():
     assert _matrix_ahead_of_cell(_ahead_dataset(flipped)).verdict == NOT_REPRODUCED
     only_equal = {"equal": paper["equal"]}
     assert _matrix_ahead_of_cell(_ahead_dataset(only_equal)).verdict == NOT_RUN
+
+
+# ------------------------------------------------------------------ Fig. 6a: fiber stretches
+
+def test_pressure_stretches_fibers_uses_each_runs_last_snapshot():
+    from netfem.analysis.claims import _pressure_stretches_fibers
+
+    ds = _dataset(_cells({10.0: 0.0, 0.1: 0.0}))
+    names = list(ds["case"].values)
+    # (case, seed, snapshot) at 1, 5, 10 %; seed 3 of inc_10 has only two snapshots (NaN-padded): its last
+    # finite one counts. Run means at the last snapshot: comp_10 1.002, inc_10 (1.006 + 1.006 + 1.004)/3,
+    # comp_0.1 1.011, inc_0.1 1.010 (lower: not reproduced there)
+    lam = {"comp_10": [[1.0, 1.001, 1.002]] * 3,
+           "inc_10": [[1.0, 1.003, 1.006], [1.0, 1.003, 1.006], [1.0, 1.004, np.nan]],
+           "comp_0.1": [[1.0, 1.005, 1.011]] * 3,
+           "inc_0.1": [[1.0, 1.005, 1.010]] * 3}
+    arr = np.array([lam[c] for c in names])
+    ds = ds.assign(rve_mean_fiber_stretch=(("case", "seed", "snapshot"), arr))
+    v = _pressure_stretches_fibers(ds)
+    assert v.verdict == NOT_REPRODUCED
+    assert f"A_cell/A_matrix = 10: 1.0020 → {(1.006 + 1.006 + 1.004) / 3:.4f}" in v.measured
+    assert "A_cell/A_matrix = 0.1: 1.0110 → 1.0100" in v.measured
+    ds2 = ds.copy(deep=True)
+    ds2["rve_mean_fiber_stretch"].loc[dict(case="inc_0.1")] = np.array([[1.0, 1.01, 1.02]] * 3)
+    assert _pressure_stretches_fibers(ds2).verdict == REPRODUCED

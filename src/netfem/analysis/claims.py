@@ -421,6 +421,24 @@ def _compressible_cell_shape(ds):
                     prefix="compressible cell / composite dimension in directions 1, 3 at the final step: ")
 
 
+def _rve_stretch_at_final_snapshot(ds, case) -> float:
+    """Run mean of the representative cell RVE's mean fiber stretch at its last snapshot (10 % strain)."""
+    runs = ds["has_run"].sel(case=case).values
+    lam = ds["rve_mean_fiber_stretch"].sel(case=case).values[runs]       # (run, snapshot)
+    last = [row[np.isfinite(row)][-1] for row in lam if np.isfinite(row).any()]
+    return float(np.mean(last)) if last else float("nan")
+
+
+def _pressure_stretches_fibers(ds):
+    if "rve_mean_fiber_stretch" not in ds:
+        return _not_run("network-cell cases with a representative RVE")
+    rows = _pressure_groups(ds, _PRESSURE_PAIR, lambda c: _rve_stretch_at_final_snapshot(ds, c))
+    parts, flags = _ratio_parts(rows, lambda a, b: f": {a:.4f} → {b:.4f}", lambda a, b: b > a)
+    return _verdict(parts, flags, _NO_PAIR, "larger with pressure for every stiffness ratio (the same element "
+                    "and network per seed in both cases)",
+                    prefix="representative cell RVE, mean fiber stretch at the last snapshot: ")
+
+
 def _pressure_shortens_cell(ds):
     if "cell_dimension_ratio_1" not in ds:
         return _not_run("network-cell cases with cell dimensions")
@@ -536,6 +554,8 @@ CLAIMS: list[Claim] = [
           _pressure_shortens_cell),
     Claim("pressure_traction", "3.2", "Pressure increases the magnitudes of both the tensile and the compressive "
           "stresses on the cell surface (network − pressure).", "Fig. 8", _pressure_traction_magnitudes),
+    Claim("pressure_stretches_fibers", "3.2", "Larger filament stretches in the incompressible cell's "
+          "networks.", "Fig. 6a", _pressure_stretches_fibers),
     Claim("matrix_ahead_of_cell", "3.2", "A stiffer cell raises the matrix stress ahead of it in the stretch "
           "direction above that of the cell-free region above it; a stiffer matrix (compliant cell) relieves it.",
           "Fig. 5", _matrix_ahead_of_cell),

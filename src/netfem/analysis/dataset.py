@@ -190,6 +190,23 @@ def aggregate_runs(config: dict, cases: list[str], results: str | Path = "result
         data[name] = (("case", "seed", "step", "cell_quad"), arr, dict(next(
             ds[name].attrs for ds in runs.values() if name in ds)))
 
+    # the representative cell RVE (paper Fig. 6a): its mean fiber stretch at each snapshot
+    n_snap = max((ds.sizes.get("snapshot", 0) for ds in runs.values() if "rve_fiber_stretch" in ds), default=0)
+    if n_snap:
+        lam = np.full(shape_c[:2] + (n_snap,), np.nan)
+        strain = np.full(shape_c[:2] + (n_snap,), np.nan)
+        for (case, seed), ds in runs.items():
+            if "rve_fiber_stretch" in ds:
+                k = ds.sizes["snapshot"]
+                lam[cases.index(case), seeds.index(seed), :k] = ds["rve_fiber_stretch"].mean("rve_fiber").values
+                strain[cases.index(case), seeds.index(seed), :k] = ds["rve_snapshot_strain"].values
+        data["rve_mean_fiber_stretch"] = (("case", "seed", "snapshot"), lam, {
+            "units": "1", "long_name": "mean fiber stretch of the representative RVE (Gauss point 0 of the network "
+                                       "element nearest the cell centre: a cell element where the cell is a network) "
+                                       "at each snapshot"})
+        data["rve_snapshot_strain"] = (("case", "seed", "snapshot"), strain, {
+            "units": "1", "long_name": "engineering strain of each representative-RVE snapshot"})
+
     coords = {"case": ("case", np.array(cases, dtype=object)), "seed": ("seed", np.array(seeds)),
               "step": ("step", np.arange(n_steps + 1))}
     coords.update(_case_coordinates(config, cases))
