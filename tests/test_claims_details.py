@@ -235,3 +235,53 @@ def test_pressure_stretches_fibers_uses_each_runs_last_snapshot():
     ds2 = ds.copy(deep=True)
     ds2["rve_mean_fiber_stretch"].loc[dict(case="inc_0.1")] = np.array([[1.0, 1.01, 1.02]] * 3)
     assert _pressure_stretches_fibers(ds2).verdict == REPRODUCED
+
+
+# ------------------------------------------------------------------ Fig. 4a, Fig. 2: network vs linear, rigid cell
+
+def _rigid(values: dict):
+    """values: case -> (matrix, cell fraction, E_secant, σ11 ahead, σ11 above); geometry as _ahead_dataset."""
+    names = list(values)
+    n = len(names)
+    centroid = np.array([[0.2, 0.2, 0.2], [0.9, 0.1, 0.1], [0.1, 0.9, 0.1]])   # cell, ahead, above
+    s11 = np.zeros((n, 3, 2, 3))
+    s11[:, :, 1, :] = np.array([[np.nan, v[3], v[4]] for v in values.values()])[:, None, :]
+    e = np.array([[v[2]] * 3 for v in values.values()])
+    return xr.Dataset(
+        {"E_secant_kPa": (("case", "seed"), e),
+         "composite_stress_11": (("case", "seed", "step"), np.stack([0 * e, e / 10], axis=-1)),
+         "element_stress_11": (("case", "seed", "step", "element"), s11),
+         "element_centroid": (("case", "element", "i"), np.broadcast_to(centroid, (n, 3, 3)).copy()),
+         "element_region": (("case", "element"), np.tile([1, 0, 0], (n, 1)).astype(np.int8)),
+         "has_run": (("case", "seed"), np.ones((n, 3), dtype=bool))},
+        coords={"case": names, "seed": [1, 2, 3], "step": [0, 1],
+                "matrix": ("case", np.array([v[0] for v in values.values()], dtype=object)),
+                "cell_model": ("case", np.array(["none" if v[1] == 0 else "rigid" for v in values.values()],
+                                                dtype=object)),
+                "cell_fraction": ("case", [v[1] for v in values.values()])})
+
+
+def test_network_stiffening_relative_to_the_0_percent_case():
+    from netfem.analysis.claims import _network_stiffening_with_fraction
+
+    base = {"lin_00": ("linear", 0.0, 10.0, 1, 1), "lin_10": ("linear", 0.1, 12.5, 1, 1),
+            "net_00": ("network", 0.0, 8.0, 1, 1), "net_10": ("network", 0.1, 20.0, 1, 1)}
+    v = _network_stiffening_with_fraction(_rigid(base))
+    # 20/8 = 2.5 against 12.5/10 = 1.25
+    assert v.verdict == REPRODUCED and "10 %: network 2.5, linear 1.25" in v.measured
+    # the network gaining 12/10 = 1.2 with the cell, less than the linear matrix's 1.25
+    weak = {**base, "net_00": ("network", 0.0, 10.0, 1, 1), "net_10": ("network", 0.1, 12.0, 1, 1)}
+    assert _network_stiffening_with_fraction(_rigid(weak)).verdict == NOT_REPRODUCED
+    assert _network_stiffening_with_fraction(_rigid({k: base[k] for k in ("lin_00", "net_10")})).verdict == NOT_RUN
+
+
+def test_network_stress_gradient_compares_ahead_over_above_ratios():
+    from netfem.analysis.claims import _network_stress_gradient
+
+    # ahead/above: network 6/1.5 = 4, linear 3/1.5 = 2
+    ok = {"lin_10": ("linear", 0.1, 1.0, 3.0, 1.5), "net_10": ("network", 0.1, 1.0, 6.0, 1.5)}
+    v = _network_stress_gradient(_rigid(ok))
+    assert v.verdict == REPRODUCED and "10 %: network 4, linear 2" in v.measured
+    # larger stresses everywhere, but the same gradient (6/3 = 2): not the claim
+    same = {**ok, "net_10": ("network", 0.1, 1.0, 6.0, 3.0)}
+    assert _network_stress_gradient(_rigid(same)).verdict == NOT_REPRODUCED

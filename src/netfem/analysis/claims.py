@@ -184,6 +184,40 @@ def _hashin_agreement(ds):
                    "deviation < 5 % at the lowest fraction and growing with fraction")
 
 
+def _network_stiffening_with_fraction(ds):
+    net = _by_fraction(ds, "network", "E_secant_kPa")
+    lin = _by_fraction(ds, "linear", "E_secant_kPa")
+    fractions = [f for f in sorted(set(net) & set(lin)) if f > 0]
+    if 0.0 not in net or 0.0 not in lin or not fractions:
+        return _not_run("network and linear cases at 0 % and another cell fraction")
+    parts = [f"{100 * f:.0f} %: network {net[f] / net[0.0]:.3g}, linear {lin[f] / lin[0.0]:.3g}" for f in fractions]
+    flags = [net[f] / net[0.0] > lin[f] / lin[0.0] for f in fractions]
+    return _verdict(parts, flags, "", "E*(f)/E*(0 %) of the network above the linear matrix's at every fraction",
+                    prefix="E* secant relative to the 0 % case: ")
+
+
+def _network_stress_gradient(ds):
+    if "element_centroid" not in ds or "element_stress_11" not in ds:
+        return _not_run("rigid-cell cases with element centroids")
+    parts, flags = [], []
+    for f in sorted(set(_by_fraction(ds, "network", "composite_stress_11")) & set(
+            _by_fraction(ds, "linear", "composite_stress_11"))):
+        cases = {m: [c for c in _cases(ds, matrix=m, cell_model="rigid")
+                     if float(ds["cell_fraction"].sel(case=c)) == f and ds["has_run"].sel(case=c).any()]
+                 for m in ("network", "linear")}
+        if not (cases["network"] and cases["linear"]):
+            continue
+        ratio = {}
+        for m, (c, *_) in cases.items():
+            ahead, above = _ahead_and_above(ds, c)
+            ratio[m] = ahead / above
+        parts.append(f"{100 * f:.0f} %: network {ratio['network']:.3g}, linear {ratio['linear']:.3g}")
+        flags.append(ratio["network"] > ratio["linear"])
+    return _verdict(parts, flags, "network and linear rigid-cell cases at the same fraction",
+                    "σ11 ahead of the cell over σ11 above it larger for the network than for the linear matrix, "
+                    "every fraction", prefix="matrix σ11 ahead of / above the rigid cell at the final step: ")
+
+
 def _network_nu_above_half(ds):
     vals = {c: _mean_final(ds, c, "composite_poisson_ratio") for c in _cases(ds, matrix="network")
             if ds["has_run"].sel(case=c).any()}
@@ -520,6 +554,11 @@ CLAIMS: list[Claim] = [
           "strongly nonlinear (stiffening).", "Fig. 3", _continuum_linear_network_nonlinear),
     Claim("hashin", "3.1", "E* of the linear matrix agrees with Hashin at low cell fraction and deviates more "
           "as it grows.", "Fig. 4a", _hashin_agreement),
+    Claim("network_stiffening", "3.1", "The network's E* rises nonlinearly with cell volume, the continuum "
+          "matrices' more gradually.", "Fig. 4a", _network_stiffening_with_fraction),
+    Claim("network_stress_gradient", "3.1", "The network matrix concentrates stress in the leading front of the "
+          "rigid cell, with much smaller stresses in the cell-free region above it, more than the continuum.",
+          "Fig. 2, §3.1", _network_stress_gradient),
     Claim("network_nu", "3.1", "The network composite's ν* exceeds the elastic limit 0.5.", "Fig. 4b",
           _network_nu_above_half),
     Claim("nu_trend", "3.1", "ν* of the linear and Neo-Hookean matrices falls with cell fraction; the network's "
