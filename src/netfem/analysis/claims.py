@@ -601,6 +601,9 @@ CLAIMS: list[Claim] = [
     Claim("bulk_between", "4", "A moderately compressible cell (finite bulk modulus) lies between the "
           "compressible and incompressible extremes (Discussion's hypothesis).", "Discussion", _bulk_between),
 ]
+# in the paper's order: Results 3.1 (rigid cell), 3.2 (network cell), then the mesh check and the Discussion
+_SECTION_ORDER = {"3.1": 0, "3.2": 1, "2.2.2": 2, "4": 3}
+CLAIMS.sort(key=lambda c: _SECTION_ORDER.get(c.section, len(_SECTION_ORDER)))
 
 
 def evaluate_claims(ds: xr.Dataset) -> list[dict]:
