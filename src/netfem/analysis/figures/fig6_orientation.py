@@ -12,6 +12,8 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 from matplotlib.collections import LineCollection
+from matplotlib.colors import TwoSlopeNorm
+from matplotlib.lines import Line2D
 
 from netfem.analysis.dataset import paper_cases
 from netfem.analysis.figures._data import cases_where, has_runs, open_run, seed_mean
@@ -47,6 +49,8 @@ def plot_rve(ds: xr.Dataset, results="results"):
     fig, axes = figure(2.0 * n_snap + 1.0, 2.1 * len(runs) + 0.3, ncols=n_snap, nrows=len(runs))
     lam = np.concatenate([r["rve_fiber_stretch"].values.ravel() for _, r in runs])
     vmin, vmax = np.nanpercentile(lam, [1, 99])
+    # diverging about λ = 1: compressed fibers blue, unloaded grey, stretched red (as the paper's Fig. 6a reads)
+    norm = TwoSlopeNorm(vcenter=1.0, vmin=min(vmin, 1.0 - 1e-6), vmax=max(vmax, 1.0 + 1e-6))
     lc = None
     for row, (pressure, run) in enumerate(runs):
         fib = run["rve_fiber_nodes"].values
@@ -59,8 +63,7 @@ def plot_rve(ds: xr.Dataset, results="results"):
             # projection on the 1-3 plane: stretch direction right, compressed direction up
             segs = np.stack([x[fib[:, 0]][:, [0, 2]], x[fib[:, 1]][:, [0, 2]]], axis=1)
             lc = LineCollection(segs, array=run["rve_fiber_stretch"].isel(snapshot=k).values, cmap="coolwarm",
-                                linewidths=0.8)
-            lc.set_clim(vmin, vmax)
+                                norm=norm, linewidths=0.8)
             ax.add_collection(lc)
             ax.set_xlim(-0.65, 0.65)
             ax.set_ylim(-0.65, 0.65)
@@ -94,11 +97,15 @@ def plot_omega(ds: xr.Dataset, results="results"):
                 per_elem = seed_mean(ds, case, comp)[:, region == 1]      # (step, cell element)
                 mean, hw = mean_ci_band(per_elem.T, axis=0)
                 ax.fill_between(strain, mean - hw, mean + hw, color=colour, alpha=0.15, lw=0)
-                ax.plot(strain, mean, color=colour, ls=ls,
-                        label=f"Ω{comp[-2:]} {PRESSURE_LABELS[pressure]}")
+                ax.plot(strain, mean, color=colour, ls=ls)
         ax.axhline(1 / 3, color="0.6", lw=0.8, ls=":")
         ax.set_title(f"A$_c$/A$_m$ = {ratio:g}")
         ax.set_xlabel("engineering strain (%)")
     axes[0][0].set_ylabel("cell-element mean Ω")
-    axes[0][-1].legend(frameon=False, fontsize=7)
+    # one legend for all panels: colour = component, line style = pressure model (those drawn anywhere)
+    shown = [p for p in ("none", "incompressible", "bulk") if any(p in pairs[r] for r in ratios)]
+    styles = {"none": "-", "incompressible": "--", "bulk": ":"}
+    handles = [Line2D([], [], color="#d62728", label="Ω11"), Line2D([], [], color="#1f77b4", label="Ω33")]
+    handles += [Line2D([], [], color="k", ls=styles[p], label=PRESSURE_LABELS[p]) for p in shown]
+    fig.legend(handles=handles, loc="outside upper center", ncols=len(handles), frameon=False, fontsize=8)
     return fig
