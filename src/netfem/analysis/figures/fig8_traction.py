@@ -3,7 +3,8 @@
 Columns: compressible cell (network stress), incompressible cell (network
 stress), incompressible cell (network stress − pressure, the total). Rows:
 stiffness ratios. Averaged over the runs (same mesh); drawn on the reference
-cell surface seen from the first octant, direction 1 to the right.
+cell surface seen from the first octant, mirrored so that the stretch direction 1
+points right (2 left, 3 up; each direction named at its pole).
 """
 
 from __future__ import annotations
@@ -43,17 +44,19 @@ def plot(ds: xr.Dataset, results="results"):
             X = run["reference_coordinates"].values
             row.append((title, X[quads], t[:quads.shape[0]]))
         panels.append(row)
-    vals = np.concatenate([p[2] for row in panels for p in row if p is not None])
-    lim = np.nanpercentile(np.abs(vals), 98) if vals.size else 1.0
     fig, axes = figure(7.0, 2.3 * len(ratios), ncols=3, nrows=len(ratios), subplot_kw={"projection": "3d"})
-    coll = None
     for r, (ratio, row) in enumerate(zip(ratios, panels)):
+        # one symmetric colour scale per row (stiffness ratio): the stiffer cell's tractions are several times
+        # the others', a shared scale leaves the equal-stiffness row nearly white
+        vals = np.concatenate([p[2] for p in row if p is not None] or [np.array([1.0])])
+        lim = float(np.nanpercentile(np.abs(vals), 98)) or 1.0
+        coll = None
         for k, panel in enumerate(row):
             ax = axes[r][k]
             # column titles and row labels also where a case has not run (an empty panel says so)
             ax.set_title(columns[k][2] if r == 0 else "", fontsize=8)
             if k == 0:
-                ax.text2D(-0.05, 0.5, f"A$_c$/A$_m$ = {ratio:g}", transform=ax.transAxes, rotation=90,
+                ax.text2D(-0.2, 0.5, f"A$_c$/A$_m$ = {ratio:g}", transform=ax.transAxes, rotation=90,
                           va="center", fontsize=8)
             if panel is None:
                 ax.axis("off")
@@ -61,14 +64,20 @@ def plot(ds: xr.Dataset, results="results"):
                           color="0.5")
                 continue
             _, polys, t = panel
-            coll = Poly3DCollection(polys, array=t, cmap="RdBu_r", edgecolor="k", linewidths=0.1)
+            # seen from the first octant with z up, a right-handed (x1, x2, x3) puts direction 1 on the left;
+            # plotting (x2, x1, x3) mirrors the picture so that the stretch direction 1 points right
+            coll = Poly3DCollection(polys[..., [1, 0, 2]], array=t, cmap="RdBu_r", edgecolor="k", linewidths=0.1)
             coll.set_clim(-lim, lim)
             ax.add_collection3d(coll)
             rmax = np.abs(polys).max()
             ax.set_xlim(0, rmax), ax.set_ylim(0, rmax), ax.set_zlim(0, rmax)
             ax.view_init(elev=25, azim=35)
             ax.set_box_aspect((1, 1, 1))
-            ax.set_xticks([]), ax.set_yticks([]), ax.set_zticks([])
-            ax.set_xlabel("1"), ax.set_ylabel("2"), ax.set_zlabel("3")
-    fig.colorbar(coll, ax=axes, shrink=0.7, label="n·σ·n (kPa), > 0 tension")
+            ax.set_axis_off()
+            # the directions named at the surface's own poles (axis-edge labels sit far from them)
+            for (px, py, pz), name in (((0, 1.12, 0), "1"), ((1.12, 0, 0), "2"), ((0, 0, 1.08), "3")):
+                ax.text(px * rmax, py * rmax, pz * rmax, name, fontsize=8, ha="center", va="center")
+        if coll is not None:
+            fig.colorbar(coll, ax=list(axes[r]), shrink=0.8, label="n·σ·n (kPa)")
+    fig.suptitle("normal traction on the cell surface at the final step (> 0: tension)", fontsize=9)
     return fig
