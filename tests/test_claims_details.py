@@ -56,7 +56,7 @@ def _dataset(cases: dict, n_quads: int = 1):
                 "cell_model": ("case", np.array(get("cell_model", "network"), dtype=object)),
                 "pressure_model": ("case", np.array(get("pressure_model", "none"), dtype=object)),
                 "stiffness_ratio": ("case", np.array(get("stiffness_ratio"), dtype=float)),
-                "mesh": ("case", np.array(["m"] * len(names), dtype=object)),
+                "mesh": ("case", np.array(get("mesh", "m"), dtype=object)),
                 "cell_fraction": ("case", np.array(get("cell_fraction", 0.1), dtype=float))})
 
 
@@ -114,6 +114,22 @@ def test_pressure_nu_significance_pattern():
         == NOT_REPRODUCED
     # a ratio missing: the pattern cannot be checked
     assert _pressure_nu_significance(_dataset(_cells({10.0: 10 * D, 1.0: 0.5 * D}))).verdict == NOT_RUN
+
+
+def test_pressure_nu_pairs_cases_of_the_same_mesh():
+    from netfem.analysis.claims import _pressure_lowers_nu
+
+    # the fine-mesh compressible refinement case (equal stiffness), listed after the coarse one: ν* 0.75,
+    # below the coarse incompressible cell's 0.845 by 9.5 d (significant, and higher *with* pressure).
+    # Paired with it, both claims would fail; the coarse pair (0.86 vs 0.855, shift 0.5 d: p = 0.57) holds.
+    cases = _cells({10.0: 10 * D, 1.0: 0.5 * D, 0.1: 10 * D})
+    cases["comp_1_fine"] = dict(pressure_model="none", stiffness_ratio=1.0, nu=_three(0.75), mesh="fine")
+    ds = _dataset(cases)
+    v = _pressure_nu_significance(ds)
+    assert v.verdict == REPRODUCED and "A_cell/A_matrix = 1: p = 0.573" in v.measured
+    assert stats.ttest_ind(_three(0.85), _three(0.85 - 0.5 * D)).pvalue == pytest.approx(0.573, abs=5e-4)
+    v = _pressure_lowers_nu(ds)
+    assert v.verdict == REPRODUCED and "A_cell/A_matrix = 1: ν* 0.860 → 0.855" in v.measured
 
 
 # ------------------------------------------------------------------ Fig. 9: cell shape
@@ -273,6 +289,10 @@ def test_network_stiffening_relative_to_the_0_percent_case():
     weak = {**base, "net_00": ("network", 0.0, 10.0, 1, 1), "net_10": ("network", 0.1, 12.0, 1, 1)}
     assert _network_stiffening_with_fraction(_rigid(weak)).verdict == NOT_REPRODUCED
     assert _network_stiffening_with_fraction(_rigid({k: base[k] for k in ("lin_00", "net_10")})).verdict == NOT_RUN
+    # the statement names both continuum matrices: a Neo-Hookean matrix gaining 30/10 = 3 > 2.5 fails it
+    nh = {**base, "nh_00": ("neohookean", 0.0, 10.0, 1, 1), "nh_10": ("neohookean", 0.1, 30.0, 1, 1)}
+    v = _network_stiffening_with_fraction(_rigid(nh))
+    assert v.verdict == NOT_REPRODUCED and "10 %: network 2.5, neohookean 3" in v.measured
 
 
 def test_network_stress_gradient_compares_ahead_over_above_ratios():
@@ -285,3 +305,7 @@ def test_network_stress_gradient_compares_ahead_over_above_ratios():
     # larger stresses everywhere, but the same gradient (6/3 = 2): not the claim
     same = {**ok, "net_10": ("network", 0.1, 1.0, 6.0, 3.0)}
     assert _network_stress_gradient(_rigid(same)).verdict == NOT_REPRODUCED
+    # a Neo-Hookean matrix with the steeper gradient (9/1.5 = 6 > 4) fails it too
+    nh = {**ok, "nh_10": ("neohookean", 0.1, 1.0, 9.0, 1.5)}
+    v = _network_stress_gradient(_rigid(nh))
+    assert v.verdict == NOT_REPRODUCED and "10 %: network 4, neohookean 6" in v.measured

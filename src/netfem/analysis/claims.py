@@ -19,7 +19,8 @@ from typing import Callable
 import numpy as np
 import xarray as xr
 
-from netfem.analysis.study_statistics import fig4_rows, fig7_rows
+from netfem.analysis.statistics import DegenerateSampleError, t_test_unpaired
+from netfem.analysis.study_statistics import LEVEL, fig4_rows, fig7_rows
 from netfem.analysis.dataset import paper_cases
 
 REPRODUCED, NOT_REPRODUCED, NOT_RUN = "reproduced", "not reproduced", "not run"
@@ -184,38 +185,54 @@ def _hashin_agreement(ds):
                    "deviation < 5 % at the lowest fraction and growing with fraction")
 
 
+_CONTINUUM = ("linear", "neohookean")
+
+
 def _network_stiffening_with_fraction(ds):
+    # the statement compares the network with both continuum matrices ("the linear elastic and Neo-Hookean
+    # matrix cases"): every continuum matrix run at 0 % and at a fraction the network ran is compared
     net = _by_fraction(ds, "network", "E_secant_kPa")
-    lin = _by_fraction(ds, "linear", "E_secant_kPa")
-    fractions = [f for f in sorted(set(net) & set(lin)) if f > 0]
-    if 0.0 not in net or 0.0 not in lin or not fractions:
-        return _not_run("network and linear cases at 0 % and another cell fraction")
-    parts = [f"{100 * f:.0f} %: network {net[f] / net[0.0]:.3g}, linear {lin[f] / lin[0.0]:.3g}" for f in fractions]
-    flags = [net[f] / net[0.0] > lin[f] / lin[0.0] for f in fractions]
-    return _verdict(parts, flags, "", "E*(f)/E*(0 %) of the network above the linear matrix's at every fraction",
-                    prefix="E* secant relative to the 0 % case: ")
+    parts, flags = [], []
+    for matrix in _CONTINUUM:
+        cont = _by_fraction(ds, matrix, "E_secant_kPa")
+        if 0.0 not in net or 0.0 not in cont:
+            continue
+        for f in [f for f in sorted(set(net) & set(cont)) if f > 0]:
+            rn, rc = net[f] / net[0.0], cont[f] / cont[0.0]
+            parts.append(f"{100 * f:.0f} %: network {rn:.3g}, {matrix} {rc:.3g}")
+            flags.append(rn > rc)
+    return _verdict(parts, flags, "network and continuum cases at 0 % and another cell fraction",
+                    "E*(f)/E*(0 %) of the network above each continuum matrix's (linear, Neo-Hookean) at every "
+                    "fraction", prefix="E* secant relative to the 0 % case: ")
 
 
 def _network_stress_gradient(ds):
     if "element_centroid" not in ds or "element_stress_11" not in ds:
         return _not_run("rigid-cell cases with element centroids")
+
+    def rigid_case(matrix, f):
+        found = [c for c in _cases(ds, matrix=matrix, cell_model="rigid")
+                 if float(ds["cell_fraction"].sel(case=c)) == f and ds["has_run"].sel(case=c).any()]
+        return found[0] if found else None
+
     parts, flags = [], []
-    for f in sorted(set(_by_fraction(ds, "network", "composite_stress_11")) & set(
-            _by_fraction(ds, "linear", "composite_stress_11"))):
-        cases = {m: [c for c in _cases(ds, matrix=m, cell_model="rigid")
-                     if float(ds["cell_fraction"].sel(case=c)) == f and ds["has_run"].sel(case=c).any()]
-                 for m in ("network", "linear")}
-        if not (cases["network"] and cases["linear"]):
+    for f in sorted(_by_fraction(ds, "network", "composite_stress_11")):
+        net = rigid_case("network", f)
+        if net is None:
             continue
-        ratio = {}
-        for m, (c, *_) in cases.items():
+        ahead, above = _ahead_and_above(ds, net)
+        r_net = ahead / above
+        for matrix in _CONTINUUM:     # "compared to the Hookean and Neo-Hookean models"
+            c = rigid_case(matrix, f)
+            if c is None:
+                continue
             ahead, above = _ahead_and_above(ds, c)
-            ratio[m] = ahead / above
-        parts.append(f"{100 * f:.0f} %: network {ratio['network']:.3g}, linear {ratio['linear']:.3g}")
-        flags.append(ratio["network"] > ratio["linear"])
-    return _verdict(parts, flags, "network and linear rigid-cell cases at the same fraction",
-                    "σ11 ahead of the cell over σ11 above it larger for the network than for the linear matrix, "
-                    "every fraction", prefix="matrix σ11 ahead of / above the rigid cell at the final step: ")
+            parts.append(f"{100 * f:.0f} %: network {r_net:.3g}, {matrix} {ahead / above:.3g}")
+            flags.append(r_net > ahead / above)
+    return _verdict(parts, flags, "network and continuum rigid-cell cases at the same fraction",
+                    "σ11 ahead of the cell over σ11 above it larger for the network than for each continuum matrix "
+                    "(linear, Neo-Hookean), every fraction",
+                    prefix="matrix σ11 ahead of / above the rigid cell at the final step: ")
 
 
 def _network_nu_above_half(ds):
@@ -262,7 +279,7 @@ def _network_nu_significance(ds):
 # ----------------------------------------------------------------------------- deformable cell
 
 def _pressure_lowers_nu(ds):
-    rows = [r for r in fig7_rows(ds) if r.get("stiffness_ratio") is not None and r.get("test", "").startswith("t-test")]
+    rows = _pressure_t_rows(ds)
     if not rows:
         return _not_run("pair of compressible and incompressible network-cell cases")
     lower = [r["mean_b"] < r["mean_a"] for r in rows]
@@ -287,6 +304,25 @@ def _cell_pairs(ds) -> dict[float, dict[str, str]]:
         if ds["mesh"].sel(case=c).item() == mesh:
             out.setdefault(float(ds["stiffness_ratio"].sel(case=c)), {})[ds["pressure_model"].sel(case=c).item()] = c
     return out
+
+
+def _pressure_t_rows(ds) -> list[dict]:
+    """Fig. 7's compressible vs incompressible ν* t-test (two-tailed, pooled, as study_statistics) for each
+    stiffness ratio of :func:`_cell_pairs`: both cases on the same deformable-cell mesh. (fig7_rows keys its
+    pairs by ratio alone, so the fine-mesh compressible refinement case replaces the coarse one there.)
+    Rows: stiffness_ratio, group_a (compressible), group_b (incompressible) and the TTestResult fields;
+    pairs with < 2 runs or degenerate samples are left out."""
+    rows = []
+    for ratio, (comp, inc) in _pressure_groups(ds, _PRESSURE_PAIR):
+        a, b = _final(ds, comp, "composite_poisson_ratio"), _final(ds, inc, "composite_poisson_ratio")
+        if a.size < 2 or b.size < 2:
+            continue
+        try:
+            r = t_test_unpaired(a, b, equal_var=True, level=LEVEL)
+        except DegenerateSampleError:
+            continue
+        rows.append({"stiffness_ratio": ratio, "group_a": comp, "group_b": inc, **r.as_dict()})
+    return rows
 
 
 def _pressure_groups(ds, models, value: Callable[[str], object] | None = None) -> list[tuple[float, list]]:
@@ -417,7 +453,7 @@ def _ratio_class(ratio: float) -> str:
 
 
 def _pressure_nu_significance(ds):
-    rows = [r for r in fig7_rows(ds) if r.get("stiffness_ratio") is not None and r.get("test", "").startswith("t-test")]
+    rows = _pressure_t_rows(ds)
     if {_ratio_class(r["stiffness_ratio"]) for r in rows} != {"stiffer cell", "equal", "stiffer matrix"}:
         return _not_run("compressible and incompressible network-cell cases at all three stiffness ratios "
                         "with ≥ 2 runs")
