@@ -293,6 +293,14 @@ def test_network_stiffening_relative_to_the_0_percent_case():
     nh = {**base, "nh_00": ("neohookean", 0.0, 10.0, 1, 1), "nh_10": ("neohookean", 0.1, 30.0, 1, 1)}
     v = _network_stiffening_with_fraction(_rigid(nh))
     assert v.verdict == NOT_REPRODUCED and "10 %: network 2.5, neohookean 3" in v.measured
+    # "nonlinear increase": with three fractions the network's E* increments must grow. 8 → 14 → 20 kPa
+    # (increments 6, 6: linear in the fraction) fails although it out-gains the linear matrix (2.5 > 1.25)
+    lin5 = {"lin_05": ("linear", 0.05, 11.0, 1, 1)}
+    straight = {**base, **lin5, "net_05": ("network", 0.05, 14.0, 1, 1)}
+    v = _network_stiffening_with_fraction(_rigid(straight))
+    assert v.verdict == NOT_REPRODUCED and "network E* increments 6, 6 kPa" in v.measured
+    convex = {**base, **lin5, "net_05": ("network", 0.05, 12.0, 1, 1)}        # increments 4, 8
+    assert _network_stiffening_with_fraction(_rigid(convex)).verdict == REPRODUCED
 
 
 def test_network_stress_gradient_compares_ahead_over_above_ratios():

@@ -19,9 +19,8 @@ from typing import Callable
 import numpy as np
 import xarray as xr
 
-from netfem.analysis.statistics import DegenerateSampleError, t_test_unpaired
-from netfem.analysis.study_statistics import LEVEL, fig4_rows, fig7_rows
-from netfem.analysis.dataset import paper_cases
+from netfem.analysis.dataset import deformable_cell_mesh, paper_cases
+from netfem.analysis.study_statistics import fig4_rows, fig7_rows
 
 REPRODUCED, NOT_REPRODUCED, NOT_RUN = "reproduced", "not reproduced", "not run"
 
@@ -201,9 +200,16 @@ def _network_stiffening_with_fraction(ds):
             rn, rc = net[f] / net[0.0], cont[f] / cont[0.0]
             parts.append(f"{100 * f:.0f} %: network {rn:.3g}, {matrix} {rc:.3g}")
             flags.append(rn > rc)
+    fractions = sorted(net)
+    if flags and len(fractions) >= 3:
+        # "nonlinear increase": the network's E* rises by more with each further fraction step (convex)
+        steps = np.diff([net[f] for f in fractions])
+        flags.append(_strictly_monotone(list(steps)))
+        parts.append("network E* increments " + ", ".join(f"{d:.3g}" for d in steps) + " kPa")
     return _verdict(parts, flags, "network and continuum cases at 0 % and another cell fraction",
                     "E*(f)/E*(0 %) of the network above each continuum matrix's (linear, Neo-Hookean) at every "
-                    "fraction", prefix="E* secant relative to the 0 % case: ")
+                    "fraction, and (with ≥ 3 fractions) the network's E* increments growing with fraction",
+                    prefix="E* secant relative to the 0 % case: ")
 
 
 def _network_stress_gradient(ds):
@@ -221,12 +227,16 @@ def _network_stress_gradient(ds):
         if net is None:
             continue
         ahead, above = _ahead_and_above(ds, net)
+        if not above > 0:     # a ratio of stresses is a gradient only for tension above the cell
+            return Verdict(NOT_REPRODUCED, f"{net}: σ11 above the cell {above:.3g} kPa ≤ 0", "")
         r_net = ahead / above
         for matrix in _CONTINUUM:     # "compared to the Hookean and Neo-Hookean models"
             c = rigid_case(matrix, f)
             if c is None:
                 continue
             ahead, above = _ahead_and_above(ds, c)
+            if not above > 0:
+                return Verdict(NOT_REPRODUCED, f"{c}: σ11 above the cell {above:.3g} kPa ≤ 0", "")
             parts.append(f"{100 * f:.0f} %: network {r_net:.3g}, {matrix} {ahead / above:.3g}")
             flags.append(r_net > ahead / above)
     return _verdict(parts, flags, "network and continuum rigid-cell cases at the same fraction",
@@ -279,7 +289,8 @@ def _network_nu_significance(ds):
 # ----------------------------------------------------------------------------- deformable cell
 
 def _pressure_lowers_nu(ds):
-    rows = _pressure_t_rows(ds)
+    rows = [r for r in fig7_rows(ds) if r.get("stiffness_ratio") is not None
+            and r.get("test", "").startswith("t-test")]
     if not rows:
         return _not_run("pair of compressible and incompressible network-cell cases")
     lower = [r["mean_b"] < r["mean_a"] for r in rows]
@@ -296,33 +307,11 @@ _NO_PAIR = "pair of compressible and incompressible network-cell cases"
 def _cell_pairs(ds) -> dict[float, dict[str, str]]:
     """{stiffness ratio: {pressure model: case}} of the network-cell cases that have runs (deformable-cell mesh)."""
     out: dict[float, dict[str, str]] = {}
-    cases = [c for c in _cases(ds, cell_model="network") if ds["has_run"].sel(case=c).any()]
-    if not cases:
-        return out
-    mesh = ds["mesh"].sel(case=cases[0]).item()
-    for c in cases:
-        if ds["mesh"].sel(case=c).item() == mesh:
+    mesh = deformable_cell_mesh(ds)
+    for c in _cases(ds, cell_model="network"):
+        if ds["has_run"].sel(case=c).any() and str(ds["mesh"].sel(case=c).item()) == mesh:
             out.setdefault(float(ds["stiffness_ratio"].sel(case=c)), {})[ds["pressure_model"].sel(case=c).item()] = c
     return out
-
-
-def _pressure_t_rows(ds) -> list[dict]:
-    """Fig. 7's compressible vs incompressible ν* t-test (two-tailed, pooled, as study_statistics) for each
-    stiffness ratio of :func:`_cell_pairs`: both cases on the same deformable-cell mesh. (fig7_rows keys its
-    pairs by ratio alone, so the fine-mesh compressible refinement case replaces the coarse one there.)
-    Rows: stiffness_ratio, group_a (compressible), group_b (incompressible) and the TTestResult fields;
-    pairs with < 2 runs or degenerate samples are left out."""
-    rows = []
-    for ratio, (comp, inc) in _pressure_groups(ds, _PRESSURE_PAIR):
-        a, b = _final(ds, comp, "composite_poisson_ratio"), _final(ds, inc, "composite_poisson_ratio")
-        if a.size < 2 or b.size < 2:
-            continue
-        try:
-            r = t_test_unpaired(a, b, equal_var=True, level=LEVEL)
-        except DegenerateSampleError:
-            continue
-        rows.append({"stiffness_ratio": ratio, "group_a": comp, "group_b": inc, **r.as_dict()})
-    return rows
 
 
 def _pressure_groups(ds, models, value: Callable[[str], object] | None = None) -> list[tuple[float, list]]:
@@ -453,7 +442,8 @@ def _ratio_class(ratio: float) -> str:
 
 
 def _pressure_nu_significance(ds):
-    rows = _pressure_t_rows(ds)
+    rows = [r for r in fig7_rows(ds) if r.get("stiffness_ratio") is not None
+            and r.get("test", "").startswith("t-test")]
     if {_ratio_class(r["stiffness_ratio"]) for r in rows} != {"stiffer cell", "equal", "stiffer matrix"}:
         return _not_run("compressible and incompressible network-cell cases at all three stiffness ratios "
                         "with ≥ 2 runs")
@@ -546,6 +536,8 @@ def _ahead_and_above(ds, case) -> tuple[float, float]:
     above = matrix & (c[:, 1] > R) & (c[:, 0] ** 2 + c[:, 2] ** 2 < R ** 2)
     s11 = ds["element_stress_11"].sel(case=case).isel(step=-1).values[ds["has_run"].sel(case=case).values]
     s11 = s11.mean(axis=0)
+    if not (ahead.any() and above.any()) or not (np.isfinite(s11[ahead]).all() and np.isfinite(s11[above]).all()):
+        raise ValueError(f"{case}: no (finite) matrix elements ahead of or above the cell")
     return float(s11[ahead].mean()), float(s11[above].mean())
 
 
@@ -650,6 +642,8 @@ def evaluate_claims(ds: xr.Dataset) -> list[dict]:
             v = claim.check(ds)
         except KeyError as err:  # a variable the claim needs is not in this study
             v = Verdict(NOT_RUN, f"missing variable {err}", "")
+        except ValueError as err:  # the cases exist but hold nothing to measure (named in the message)
+            v = Verdict(NOT_RUN, str(err), "")
         rows.append({"key": claim.key, "section": claim.section, "claim": claim.statement,
                      "paper": claim.paper, "measured": v.measured, "criterion": v.test, "verdict": v.verdict})
     return rows

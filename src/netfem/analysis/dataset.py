@@ -47,6 +47,15 @@ def paper_cases(ds: xr.Dataset) -> xr.Dataset:
     return ds if keep.all() else ds.isel(case=np.flatnonzero(keep))
 
 
+def deformable_cell_mesh(ds: xr.Dataset) -> str | None:
+    """The mesh of the network-cell study: the one most network-cell cases of ``ds`` use (the mesh-refinement
+    case is the exception on the fine mesh); None without network-cell cases. Comparisons between cases
+    (compressible vs incompressible, across stiffness ratios) are made on this mesh only."""
+    meshes = [str(ds["mesh"].sel(case=c).item()) for c in ds["case"].values
+              if ds["cell_model"].sel(case=c).item() == "network"]
+    return max(dict.fromkeys(meshes), key=meshes.count) if meshes else None
+
+
 def run_file(results: Path, case: str, seed: int) -> Path:
     return Path(results) / "runs" / case / f"seed-{seed}.nc"
 

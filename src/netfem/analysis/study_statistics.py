@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from netfem.analysis.dataset import paper_cases
+from netfem.analysis.dataset import deformable_cell_mesh, paper_cases
 from netfem.analysis.statistics import (
     DegenerateSampleError, bonferroni_pairwise, mean_ci, one_way_anova, t_test_unpaired,
 )
@@ -101,14 +101,21 @@ def fig4_rows(ds: xr.Dataset) -> list[dict]:
     return rows
 
 
+def _cell_cases(ds: xr.Dataset) -> list[str]:
+    """The network-cell cases on the deformable-cell mesh: pairs by stiffness ratio and pressure model are
+    unique there (the fine-mesh refinement case would otherwise replace its coarse twin)."""
+    mesh = deformable_cell_mesh(ds)
+    return [str(c) for c in ds["case"].values
+            if _coord(ds, "cell_model", c) == "network" and str(_coord(ds, "mesh", c)) == mesh]
+
+
 def fig7_rows(ds: xr.Dataset) -> list[dict]:
     """ν* across stiffness ratios (ANOVA + Bonferroni) and compressible vs incompressible (Fig. 7)."""
     rows = []
-    cases = [str(c) for c in ds["case"].values if _coord(ds, "cell_model", c) == "network"]
+    cases = _cell_cases(ds)
     var = "composite_poisson_ratio"
     for pressure in ("none", "incompressible", "bulk"):
-        group = {c: _runs(ds, c, var) for c in cases if _coord(ds, "pressure_model", c) == pressure
-                 and _coord(ds, "mesh", c) == _coord(ds, "mesh", cases[0])}
+        group = {c: _runs(ds, c, var) for c in cases if _coord(ds, "pressure_model", c) == pressure}
         group = {c: v for c, v in group.items() if v.size >= 2}
         if len(group) < 2:
             continue
@@ -149,7 +156,7 @@ def _cell_element_means(ds: xr.Dataset, case: str, var: str, step: int = -1) -> 
 
 def fig6b_rows(ds: xr.Dataset) -> list[dict]:
     rows = []
-    cases = [str(c) for c in ds["case"].values if _coord(ds, "cell_model", c) == "network"]
+    cases = _cell_cases(ds)
     by_ratio: dict[float, dict[str, str]] = {}
     for c in cases:
         by_ratio.setdefault(float(_coord(ds, "stiffness_ratio", c)), {})[_coord(ds, "pressure_model", c)] = c

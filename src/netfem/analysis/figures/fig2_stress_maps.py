@@ -12,7 +12,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.collections import PolyCollection
 
-from netfem.analysis.dataset import paper_cases
+from netfem.analysis.dataset import deformable_cell_mesh, paper_cases
 from netfem.analysis.figures._data import cases_where, has_runs, open_run, seed_mean, symmetry_face_polygons
 from netfem.analysis.figures.style import MATRIX_LABELS, PRESSURE_LABELS, figure
 
@@ -34,8 +34,9 @@ def _panel(ax, ds, results, case, vmin, vmax, cmap="viridis"):
     return pc
 
 
-def _grid(ds, results, columns, rows, title):
-    """columns: the column labels; rows: list of (row label, {column label: case}).
+def _grid(ds, results, columns, rows, title, scale_groups=None):
+    """columns: the column labels; rows: list of (row label, {column label: case});
+    scale_groups: one key per row, rows with the same key share a colour scale (default: one per row).
 
     A case sits in its own column (a row without it shows "not run" there), so a
     column is one model whatever ran. One colour scale per row (1st-99th
@@ -44,11 +45,16 @@ def _grid(ds, results, columns, rows, title):
     shared scale saturates them and leaves the other rows in one colour.
     """
     cols = len(columns)
+    groups = list(range(len(rows))) if scale_groups is None else list(scale_groups)
+    limits = {}
+    for g in dict.fromkeys(groups):
+        v = np.concatenate([seed_mean(ds, c, "element_stress_11")[-1] for (_, cs), gr in zip(rows, groups)
+                            if gr == g for c in cs.values()])
+        v = v[np.isfinite(v)]
+        limits[g] = tuple(np.percentile(v, [1, 99])) if v.size else (0.0, 1.0)
     fig, axes = figure(max(4.0, 1.9 * cols + 1.6), 1.9 * len(rows) + 0.3, ncols=cols, nrows=len(rows))
     for r, (row_label, cs) in enumerate(rows):
-        rowv = np.concatenate([seed_mean(ds, c, "element_stress_11")[-1] for c in cs.values()])
-        rowv = rowv[np.isfinite(rowv)]
-        vmin, vmax = np.percentile(rowv, [1, 99]) if rowv.size else (0, 1)
+        vmin, vmax = limits[groups[r]]
         pc = None
         for k, col_label in enumerate(columns):
             ax = axes[r][k]
@@ -67,7 +73,8 @@ def _grid(ds, results, columns, rows, title):
                     ax.set_xlabel("x$_1$")
             if k == 0:
                 ax.set_ylabel(f"{row_label}\nx$_2$")
-        fig.colorbar(pc, ax=list(axes[r]), shrink=0.9, label="σ$_{11}$ (kPa)")
+        # the scale clips the 1 % tails: the arrows say so
+        fig.colorbar(pc, ax=list(axes[r]), shrink=0.9, label="σ$_{11}$ (kPa)", extend="both")
     fig.suptitle(title, fontsize=9)
     return fig
 
@@ -89,7 +96,10 @@ def plot_rigid(ds: xr.Dataset, results="results"):
         return None
     fractions = sorted({float(ds["cell_fraction"].sel(case=c)) for _, cs in rows for c in cs.values()})
     columns = [f"{100 * f:.0f} % cell" for f in fractions]
-    return _grid(ds, results, columns, rows, "σ$_{11}$ at the final step on x$_3$ = 0, rigid cell removed")
+    # the two continuum rows share one scale (their fields nearly coincide); the network has its own
+    groups = ["network" if label == MATRIX_LABELS["network"] else "continuum" for label, _ in rows]
+    return _grid(ds, results, columns, rows, "σ$_{11}$ at the final step on x$_3$ = 0, rigid cell removed",
+                 scale_groups=groups)
 
 
 def plot_deformable(ds: xr.Dataset, results="results"):
@@ -99,7 +109,7 @@ def plot_deformable(ds: xr.Dataset, results="results"):
     network_cells = cases_where(ds, cell_model="network")
     if not network_cells:
         return None
-    mesh = ds["mesh"].sel(case=network_cells[0]).item()
+    mesh = deformable_cell_mesh(ds)
     ratios = sorted({float(ds["stiffness_ratio"].sel(case=c)) for c in network_cells}, reverse=True)
     rows, present = [], set()
     for ratio in ratios:
@@ -107,7 +117,7 @@ def plot_deformable(ds: xr.Dataset, results="results"):
         for pressure in ("none", "incompressible", "bulk"):
             found = [c for c in cases_where(ds, cell_model="network", pressure_model=pressure)
                      if float(ds["stiffness_ratio"].sel(case=c)) == ratio and has_runs(ds, c)
-                     and ds["mesh"].sel(case=c).item() == mesh]
+                     and str(ds["mesh"].sel(case=c).item()) == mesh]
             if found:
                 cs[PRESSURE_LABELS[pressure]] = found[0]
                 present.add(pressure)

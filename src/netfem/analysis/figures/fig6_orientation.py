@@ -15,7 +15,7 @@ from matplotlib.collections import LineCollection
 from matplotlib.colors import TwoSlopeNorm
 from matplotlib.lines import Line2D
 
-from netfem.analysis.dataset import paper_cases
+from netfem.analysis.dataset import deformable_cell_mesh, paper_cases
 from netfem.analysis.figures._data import cases_where, has_runs, open_run, seed_mean
 from netfem.analysis.figures.style import PRESSURE_LABELS, figure
 from netfem.analysis.statistics import mean_ci_band
@@ -24,12 +24,9 @@ from netfem.analysis.statistics import mean_ci_band
 def _pairs(ds):
     """{stiffness ratio: {pressure: case}} of the network-cell cases on the deformable-cell mesh."""
     out: dict[float, dict[str, str]] = {}
-    cases = [c for c in cases_where(ds, cell_model="network") if has_runs(ds, c)]
-    if not cases:
-        return out
-    mesh = ds["mesh"].sel(case=cases[0]).item()
-    for c in cases:
-        if ds["mesh"].sel(case=c).item() == mesh:
+    mesh = deformable_cell_mesh(ds)
+    for c in cases_where(ds, cell_model="network"):
+        if has_runs(ds, c) and str(ds["mesh"].sel(case=c).item()) == mesh:
             out.setdefault(float(ds["stiffness_ratio"].sel(case=c)), {})[ds["pressure_model"].sel(case=c).item()] = c
     return out
 

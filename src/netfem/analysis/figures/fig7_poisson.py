@@ -16,7 +16,8 @@ from netfem.analysis.figures.fig6_orientation import _pairs
 from netfem.analysis.figures.style import PRESSURE_LABELS, figure
 from netfem.analysis.study_statistics import fig7_rows
 
-COLOURS = {"none": "#9ecae1", "incompressible": "#3182bd", "bulk": "#c6dbef"}
+# light blue, dark blue, and green for the bulk-modulus cell (a third blue was hard to tell from the first)
+COLOURS = {"none": "#9ecae1", "incompressible": "#3182bd", "bulk": "#a1d99b"}
 
 
 def plot(ds: xr.Dataset, results="results"):
@@ -45,7 +46,7 @@ def plot(ds: xr.Dataset, results="results"):
                    label=None if pressure in labelled else PRESSURE_LABELS[pressure], edgecolor="k", lw=0.5)
             labelled.add(pressure)
             tops[ratio, pressure] = at[case] = (x, m + (hw if np.isfinite(hw) else 0))
-    y_max = max(t for _, t in tops.values())
+    y_max = max((t for _, t in tops.values() if np.isfinite(t)), default=1.0)
     step = 0.08 * y_max
     level = y_max + 0.5 * step
     for r in rows:
