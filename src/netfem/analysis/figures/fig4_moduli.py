@@ -2,8 +2,9 @@
 
 Hashin's rigid-inclusion moduli (Eqs. 6-7, converted to E*, ν*) are drawn for
 the continuum matrix (G_m, ν_m of the study). Network matrices show mean and
-95 % CI over runs; ``*`` marks a fraction whose ν* (or E*) differs from the
-0 % case of the same matrix (two-tailed t-test, p < 0.05), as in the paper.
+95 % CI over runs; ``*`` marks a fraction whose ν* (panels b and c) or E* (a)
+differs from the 0 % case of the same matrix (two-tailed t-test, p < 0.05), as in
+the paper (which marks panel c).
 ν*/ν_m divides by ν_m = 0.3 for the continuum matrices and by the 0 % mean for
 the network.
 """
@@ -54,7 +55,8 @@ def plot(ds: xr.Dataset, results="results"):
         colour = MATRIX_COLOURS.get(matrix, "k")
         for ax, var, q, scale in ((ax_e, "E_secant_kPa", "E* secant (kPa)", 1.0),
                                   (ax_nu, "composite_poisson_ratio", "nu*", 1.0),
-                                  (ax_ratio, "composite_poisson_ratio", None, 1.0 / base_nu)):
+                                  # the same test marks (c): dividing by the constant ν_m does not change it
+                                  (ax_ratio, "composite_poisson_ratio", "nu*", 1.0 / base_nu)):
             xs, ys, es = [], [], []
             for c in mc:
                 vals = _final(ds, c, var) * scale
