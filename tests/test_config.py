@@ -121,6 +121,9 @@ def _mutations():
     def macro_length_zero(c):
         c["cases"]["rigid_network_10"].update(eq5_correction=True, eq5_macro_length_um=0.0)
 
+    def eq5_without_macro_length(c):
+        c["cases"]["rigid_network_10"]["eq5_correction"] = True
+
     return [
         ("unknown top-level key", unknown_top, "sedes"),
         ("unknown case key", unknown_case_key, "cases.rigid_linear_05.matrx"),
@@ -138,6 +141,7 @@ def _mutations():
         ("missing seeds", missing_seeds, "seeds"),
         ("eq5 length without eq5", macro_length_without_eq5, "cases.rigid_network_10.eq5_macro_length_um"),
         ("eq5 length = 0", macro_length_zero, "cases.rigid_network_10.eq5_macro_length_um"),
+        ("eq5 without its length", eq5_without_macro_length, "rigid_network_10.eq5_macro_length_um"),
     ]
 
 

@@ -153,6 +153,11 @@ def check_config(config: dict) -> None:
                     raise ConfigError(f"config key '{key}.{k}': only meaningful for matrix: network")
         if "eq5_macro_length_um" in case and not case.get("eq5_correction", False):
             raise ConfigError(f"config key '{key}.eq5_macro_length_um': only meaningful with eq5_correction: true")
+        if case.get("eq5_correction", False) and "eq5_macro_length_um" not in case:
+            # the paper gives no macroscopic length; at the library default (20 um, l/L ~ 3.4) the staggered
+            # Eq. (5) force has no stable state beyond ~4 % strain (README), so a study must choose it
+            raise ConfigError(f"missing config key '{key}.eq5_macro_length_um' (required with eq5_correction: "
+                              "true: the macroscopic unit length in um, e.g. 5.0; README, Reproduction notes)")
         pressure = case.get("cell_pressure", "none")
         if pressure == "bulk" and "K_cell_kPa" not in case:
             raise ConfigError(f"missing config key '{key}.K_cell_kPa' (required for cell_pressure: bulk)")
