@@ -102,7 +102,7 @@ properties:
           enum: [none, incompressible, bulk]
         K_cell_kPa: {description: Cell bulk modulus for cell_pressure = bulk (kPa), type: number, exclusiveMinimum: 0}
         eq5_correction: {description: Apply the Eq. (5) volume-averaging correction, type: boolean}
-        eq5_macro_length_um: {description: "Physical size of the macroscopic unit length for eq5_correction, μm (default 20)", type: number, exclusiveMinimum: 0}
+        eq5_macro_length_um: {description: "Physical size of the macroscopic unit length for eq5_correction, μm (required with it; the paper gives none)", type: number, exclusiveMinimum: 0}
         B: {description: "Fiber nonlinearity B of Eq. (3) for this case (default fiber.B)", type: number, exclusiveMinimum: 0}
         fiber_volume_fraction: {description: "Fiber volume fraction φ for this case (default fiber.volume_fraction)", type: number, exclusiveMinimum: 0, maximum: 1}
         sweep: {description: "Set by the sweep expansion: the sweep this case belongs to", type: string}
