@@ -317,3 +317,13 @@ def test_network_stress_gradient_compares_ahead_over_above_ratios():
     nh = {**ok, "nh_10": ("neohookean", 0.1, 1.0, 9.0, 1.5)}
     v = _network_stress_gradient(_rigid(nh))
     assert v.verdict == NOT_REPRODUCED and "10 %: network 4, neohookean 6" in v.measured
+
+
+def test_stress_gradient_without_tension_above_the_cell_is_nothing_to_measure():
+    # σ11 above the cell −0.5 kPa: a ratio of stresses is no gradient; the claim says so (evaluate_claims
+    # reports it as not run) instead of a verdict
+    from netfem.analysis.claims import NothingToMeasure, _network_stress_gradient
+
+    ds = _rigid({"lin_10": ("linear", 0.1, 1.0, 3.0, 1.5), "net_10": ("network", 0.1, 1.0, 6.0, -0.5)})
+    with pytest.raises(NothingToMeasure, match="net_10"):
+        _network_stress_gradient(ds)

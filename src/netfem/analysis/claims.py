@@ -19,10 +19,15 @@ from typing import Callable
 import numpy as np
 import xarray as xr
 
-from netfem.analysis.dataset import deformable_cell_mesh, paper_cases
+from netfem.analysis.dataset import network_cell_pairs, paper_cases
 from netfem.analysis.study_statistics import fig4_rows, fig7_rows
 
 REPRODUCED, NOT_REPRODUCED, NOT_RUN = "reproduced", "not reproduced", "not run"
+
+
+class NothingToMeasure(ValueError):
+    """The cases a claim needs exist but hold nothing its measure applies to (the message says what):
+    the claim is reported as not run. Any other error is a bug and propagates."""
 
 
 @dataclass(frozen=True)
@@ -226,19 +231,14 @@ def _network_stress_gradient(ds):
         net = rigid_case("network", f)
         if net is None:
             continue
-        ahead, above = _ahead_and_above(ds, net)
-        if not above > 0:     # a ratio of stresses is a gradient only for tension above the cell
-            return Verdict(NOT_REPRODUCED, f"{net}: σ11 above the cell {above:.3g} kPa ≤ 0", "")
-        r_net = ahead / above
+        r_net = _ahead_over_above(ds, net)
         for matrix in _CONTINUUM:     # "compared to the Hookean and Neo-Hookean models"
             c = rigid_case(matrix, f)
             if c is None:
                 continue
-            ahead, above = _ahead_and_above(ds, c)
-            if not above > 0:
-                return Verdict(NOT_REPRODUCED, f"{c}: σ11 above the cell {above:.3g} kPa ≤ 0", "")
-            parts.append(f"{100 * f:.0f} %: network {r_net:.3g}, {matrix} {ahead / above:.3g}")
-            flags.append(r_net > ahead / above)
+            r_cont = _ahead_over_above(ds, c)
+            parts.append(f"{100 * f:.0f} %: network {r_net:.3g}, {matrix} {r_cont:.3g}")
+            flags.append(r_net > r_cont)
     return _verdict(parts, flags, "network and continuum rigid-cell cases at the same fraction",
                     "σ11 ahead of the cell over σ11 above it larger for the network than for each continuum matrix "
                     "(linear, Neo-Hookean), every fraction",
@@ -288,9 +288,13 @@ def _network_nu_significance(ds):
 
 # ----------------------------------------------------------------------------- deformable cell
 
+def _pressure_t_rows(ds) -> list[dict]:
+    """Fig. 7's compressible-vs-incompressible t-tests (one per stiffness ratio with ≥ 2 runs per case)."""
+    return [r for r in fig7_rows(ds) if r.get("stiffness_ratio") is not None and r.get("test", "").startswith("t-test")]
+
+
 def _pressure_lowers_nu(ds):
-    rows = [r for r in fig7_rows(ds) if r.get("stiffness_ratio") is not None
-            and r.get("test", "").startswith("t-test")]
+    rows = _pressure_t_rows(ds)
     if not rows:
         return _not_run("pair of compressible and incompressible network-cell cases")
     lower = [r["mean_b"] < r["mean_a"] for r in rows]
@@ -306,12 +310,7 @@ _NO_PAIR = "pair of compressible and incompressible network-cell cases"
 
 def _cell_pairs(ds) -> dict[float, dict[str, str]]:
     """{stiffness ratio: {pressure model: case}} of the network-cell cases that have runs (deformable-cell mesh)."""
-    out: dict[float, dict[str, str]] = {}
-    mesh = deformable_cell_mesh(ds)
-    for c in _cases(ds, cell_model="network"):
-        if ds["has_run"].sel(case=c).any() and str(ds["mesh"].sel(case=c).item()) == mesh:
-            out.setdefault(float(ds["stiffness_ratio"].sel(case=c)), {})[ds["pressure_model"].sel(case=c).item()] = c
-    return out
+    return network_cell_pairs(ds)
 
 
 def _pressure_groups(ds, models, value: Callable[[str], object] | None = None) -> list[tuple[float, list]]:
@@ -442,8 +441,7 @@ def _ratio_class(ratio: float) -> str:
 
 
 def _pressure_nu_significance(ds):
-    rows = [r for r in fig7_rows(ds) if r.get("stiffness_ratio") is not None
-            and r.get("test", "").startswith("t-test")]
+    rows = _pressure_t_rows(ds)
     if {_ratio_class(r["stiffness_ratio"]) for r in rows} != {"stiffer cell", "equal", "stiffer matrix"}:
         return _not_run("compressible and incompressible network-cell cases at all three stiffness ratios "
                         "with ≥ 2 runs")
@@ -537,8 +535,17 @@ def _ahead_and_above(ds, case) -> tuple[float, float]:
     s11 = ds["element_stress_11"].sel(case=case).isel(step=-1).values[ds["has_run"].sel(case=case).values]
     s11 = s11.mean(axis=0)
     if not (ahead.any() and above.any()) or not (np.isfinite(s11[ahead]).all() and np.isfinite(s11[above]).all()):
-        raise ValueError(f"{case}: no (finite) matrix elements ahead of or above the cell")
+        raise NothingToMeasure(f"{case}: no (finite) matrix elements ahead of or above the cell")
     return float(s11[ahead].mean()), float(s11[above].mean())
+
+
+def _ahead_over_above(ds, case) -> float:
+    """σ11 ahead of the cell over σ11 above it (:func:`_ahead_and_above`): a stress gradient only while the
+    matrix above the cell is in tension."""
+    ahead, above = _ahead_and_above(ds, case)
+    if not above > 0:
+        raise NothingToMeasure(f"{case}: σ11 above the cell {above:.3g} kPa ≤ 0, no ratio of stresses")
+    return ahead / above
 
 
 def _matrix_ahead_of_cell(ds):
@@ -642,7 +649,7 @@ def evaluate_claims(ds: xr.Dataset) -> list[dict]:
             v = claim.check(ds)
         except KeyError as err:  # a variable the claim needs is not in this study
             v = Verdict(NOT_RUN, f"missing variable {err}", "")
-        except ValueError as err:  # the cases exist but hold nothing to measure (named in the message)
+        except NothingToMeasure as err:
             v = Verdict(NOT_RUN, str(err), "")
         rows.append({"key": claim.key, "section": claim.section, "claim": claim.statement,
                      "paper": claim.paper, "measured": v.measured, "criterion": v.test, "verdict": v.verdict})

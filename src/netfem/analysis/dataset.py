@@ -56,6 +56,21 @@ def deformable_cell_mesh(ds: xr.Dataset) -> str | None:
     return max(dict.fromkeys(meshes), key=meshes.count) if meshes else None
 
 
+def network_cell_pairs(ds: xr.Dataset, runs_only: bool = True) -> dict[float, dict[str, str]]:
+    """{stiffness ratio: {pressure model: case}} of the network-cell cases on :func:`deformable_cell_mesh`
+    (with ``runs_only``, those with at least one run): the pairs the compressible-vs-incompressible
+    comparisons (Fig. 6-9) are made on."""
+    mesh = deformable_cell_mesh(ds)
+    out: dict[float, dict[str, str]] = {}
+    for c in ds["case"].values:
+        if ds["cell_model"].sel(case=c).item() != "network" or str(ds["mesh"].sel(case=c).item()) != mesh:
+            continue
+        if runs_only and not ds["has_run"].sel(case=c).any():
+            continue
+        out.setdefault(float(ds["stiffness_ratio"].sel(case=c)), {})[ds["pressure_model"].sel(case=c).item()] = str(c)
+    return out
+
+
 def run_file(results: Path, case: str, seed: int) -> Path:
     return Path(results) / "runs" / case / f"seed-{seed}.nc"
 

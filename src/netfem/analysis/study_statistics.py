@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from netfem.analysis.dataset import deformable_cell_mesh, paper_cases
+from netfem.analysis.dataset import deformable_cell_mesh, network_cell_pairs, paper_cases
 from netfem.analysis.statistics import (
     DegenerateSampleError, bonferroni_pairwise, mean_ci, one_way_anova, t_test_unpaired,
 )
@@ -131,10 +131,7 @@ def fig7_rows(ds: xr.Dataset) -> list[dict]:
         for r in bonferroni_pairwise(group, LEVEL):
             rows.append({"figure": "7", "quantity": "nu*", "cell_pressure": pressure,
                          "test": "Bonferroni (pooled MSE)", **r.as_dict()})
-    by_ratio: dict[float, dict[str, str]] = {}
-    for c in cases:
-        by_ratio.setdefault(float(_coord(ds, "stiffness_ratio", c)), {})[_coord(ds, "pressure_model", c)] = c
-    for ratio, d in sorted(by_ratio.items()):
+    for ratio, d in sorted(network_cell_pairs(ds, runs_only=False).items()):
         if "none" in d and "incompressible" in d:
             label = {"figure": "7", "quantity": "nu*", "stiffness_ratio": ratio,
                      "group_a": d["none"], "group_b": d["incompressible"]}
@@ -156,11 +153,7 @@ def _cell_element_means(ds: xr.Dataset, case: str, var: str, step: int = -1) -> 
 
 def fig6b_rows(ds: xr.Dataset) -> list[dict]:
     rows = []
-    cases = _cell_cases(ds)
-    by_ratio: dict[float, dict[str, str]] = {}
-    for c in cases:
-        by_ratio.setdefault(float(_coord(ds, "stiffness_ratio", c)), {})[_coord(ds, "pressure_model", c)] = c
-    for ratio, d in sorted(by_ratio.items()):
+    for ratio, d in sorted(network_cell_pairs(ds, runs_only=False).items()):
         if "none" not in d or "incompressible" not in d:
             continue
         for var, q in (("element_omega_11", "<Omega11>"), ("element_omega_33", "<Omega33>")):

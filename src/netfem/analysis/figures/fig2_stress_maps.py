@@ -12,7 +12,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.collections import PolyCollection
 
-from netfem.analysis.dataset import deformable_cell_mesh, paper_cases
+from netfem.analysis.dataset import network_cell_pairs, paper_cases
 from netfem.analysis.figures._data import cases_where, has_runs, open_run, seed_mean, symmetry_face_polygons
 from netfem.analysis.figures.style import MATRIX_LABELS, PRESSURE_LABELS, figure
 
@@ -79,8 +79,8 @@ def _grid(ds, results, columns, rows, title, scale_groups=None):
     return fig
 
 
-def _fraction_label(ds, case):
-    return f"{100 * float(ds['cell_fraction'].sel(case=case)):.0f} % cell"
+def _fraction_label(fraction: float) -> str:
+    return f"{100 * fraction:.0f} % cell"
 
 
 def plot_rigid(ds: xr.Dataset, results="results"):
@@ -91,11 +91,11 @@ def plot_rigid(ds: xr.Dataset, results="results"):
     for matrix in ("linear", "neohookean", "network"):
         cs = [c for c in cases_where(ds, matrix=matrix, cell_model="rigid") if has_runs(ds, c)]
         if cs:
-            rows.append((MATRIX_LABELS[matrix], {_fraction_label(ds, c): c for c in cs}))
+            rows.append((MATRIX_LABELS[matrix], {_fraction_label(float(ds["cell_fraction"].sel(case=c))): c for c in cs}))
     if not rows:
         return None
     fractions = sorted({float(ds["cell_fraction"].sel(case=c)) for _, cs in rows for c in cs.values()})
-    columns = [f"{100 * f:.0f} % cell" for f in fractions]
+    columns = [_fraction_label(f) for f in fractions]
     # the two continuum rows share one scale (their fields nearly coincide); the network has its own
     groups = ["network" if label == MATRIX_LABELS["network"] else "continuum" for label, _ in rows]
     return _grid(ds, results, columns, rows, "σ$_{11}$ at the final step on x$_3$ = 0, rigid cell removed",
@@ -106,23 +106,12 @@ def plot_deformable(ds: xr.Dataset, results="results"):
     ds = paper_cases(ds)
     if "element_stress_11" not in ds:
         return None
-    network_cells = cases_where(ds, cell_model="network")
-    if not network_cells:
-        return None
-    mesh = deformable_cell_mesh(ds)
-    ratios = sorted({float(ds["stiffness_ratio"].sel(case=c)) for c in network_cells}, reverse=True)
+    pairs = network_cell_pairs(ds)
     rows, present = [], set()
-    for ratio in ratios:
-        cs = {}
-        for pressure in ("none", "incompressible", "bulk"):
-            found = [c for c in cases_where(ds, cell_model="network", pressure_model=pressure)
-                     if float(ds["stiffness_ratio"].sel(case=c)) == ratio and has_runs(ds, c)
-                     and str(ds["mesh"].sel(case=c).item()) == mesh]
-            if found:
-                cs[PRESSURE_LABELS[pressure]] = found[0]
-                present.add(pressure)
-        if cs:
-            rows.append((f"A$_c$/A$_m$ = {ratio:g}", cs))
+    for ratio in sorted(pairs, reverse=True):
+        cs = {PRESSURE_LABELS[p]: pairs[ratio][p] for p in ("none", "incompressible", "bulk") if p in pairs[ratio]}
+        present.update(pairs[ratio])
+        rows.append((f"A$_c$/A$_m$ = {ratio:g}", cs))
     if not rows:
         return None
     columns = [PRESSURE_LABELS[p] for p in ("none", "incompressible", "bulk") if p in present]

@@ -15,20 +15,15 @@ from matplotlib.collections import LineCollection
 from matplotlib.colors import TwoSlopeNorm
 from matplotlib.lines import Line2D
 
-from netfem.analysis.dataset import deformable_cell_mesh, paper_cases
-from netfem.analysis.figures._data import cases_where, has_runs, open_run, seed_mean
+from netfem.analysis.dataset import network_cell_pairs, paper_cases
+from netfem.analysis.figures._data import open_run, seed_mean
 from netfem.analysis.figures.style import PRESSURE_LABELS, figure
 from netfem.analysis.statistics import mean_ci_band
 
 
 def _pairs(ds):
-    """{stiffness ratio: {pressure: case}} of the network-cell cases on the deformable-cell mesh."""
-    out: dict[float, dict[str, str]] = {}
-    mesh = deformable_cell_mesh(ds)
-    for c in cases_where(ds, cell_model="network"):
-        if has_runs(ds, c) and str(ds["mesh"].sel(case=c).item()) == mesh:
-            out.setdefault(float(ds["stiffness_ratio"].sel(case=c)), {})[ds["pressure_model"].sel(case=c).item()] = c
-    return out
+    """{stiffness ratio: {pressure: case}} of the network-cell cases with runs on the deformable-cell mesh."""
+    return network_cell_pairs(ds)
 
 
 def plot_rve(ds: xr.Dataset, results="results"):
