@@ -55,8 +55,9 @@ uncorrected 3.999 kPa / 0.825): ℓ = 5 μm (ℓ/L ≈ 0.85): 5-9 passes per ste
 passes, 3.904 kPa, ν* 0.928; ℓ = 20 μm (ℓ/L ≈ 3.4): the fixed point contracts at 1.25-2.5 %
 (15 passes), stops contracting at 3.75 % and then diverges until an element inverts. The force
 grows with the deformation it causes about ℓ/L times faster than the equilibrium resists it: at
-the default ℓ the correction has no stable self-consistent state beyond a few percent: a run
-stops with a :class:`~netfem.fem.solver.ConvergenceError` (the passes grow, or an element inverts).
+ℓ = 20 μm (the library default; a study config must set ℓ) the correction has no stable
+self-consistent state beyond a few percent: a run stops with a
+:class:`~netfem.fem.solver.ConvergenceError` (the passes grow, or an element inverts).
 """
 
 from __future__ import annotations
