@@ -89,6 +89,13 @@ def test_block_ldl_against_dense(shift):
     x = b.copy()
     ldl_solve(n, pat.colptr, pat.rowidx, Lx, D, x)
     assert np.abs(K @ x.reshape(3 * n, 4) - b.reshape(3 * n, 4)).max() < 1e-9 * np.abs(b).max() * np.linalg.cond(K)
+    # One right-hand side takes its own code path (the Newton step); it performs the same operations
+    # in the same order as the general solve, so each column must agree bit for bit, and solve K x = b.
+    for c in range(b.shape[2]):
+        x1 = b[:, :, c:c + 1].copy()
+        ldl_solve(n, pat.colptr, pat.rowidx, Lx, D, x1)
+        assert np.array_equal(x1[:, :, 0], x[:, :, c])
+        assert np.abs(K @ x1.ravel() - b[:, :, c].ravel()).max() < 1e-9 * np.abs(b).max() * np.linalg.cond(K)
     # v = L^{-T} e_(j,a) has vᵀ K v = D[j, a].
     v = np.zeros((n, 3, 1))
     ldl_backsolve_unit(n, pat.colptr, pat.rowidx, Lx, 17, 2, v)

@@ -150,6 +150,9 @@ def ldl_factor(n, colptr, rowidx, rowptr, rowk, rowq, Lx, D, pos, stop_at_nonpos
 def ldl_solve(n, colptr, rowidx, Lx, D, b):
     """Solve L D Lᵀ x = b in place; ``b`` is (n, 3, nrhs) (or more rows; first n used)."""
     nr = b.shape[2]
+    if nr == 1:
+        _ldl_solve_one(n, colptr, rowidx, Lx, D, b)
+        return
     # Forward: L y = b.
     for j in range(n):
         c0 = colptr[j]
@@ -190,6 +193,46 @@ def ldl_solve(n, colptr, rowidx, Lx, D, b):
         for c in range(nr):
             b[j, 1, c] -= l21 * b[j, 2, c]
             b[j, 0, c] -= l10 * b[j, 1, c] + l20 * b[j, 2, c]
+
+
+@numba.njit(cache=True)
+def _ldl_solve_one(n, colptr, rowidx, Lx, D, b):
+    """``ldl_solve`` for one right-hand side (the Newton step, every RVE iteration): the same
+    operations in the same order — so bit for bit the same result — without the inner loop over
+    right-hand sides and with the column's three values kept in registers (~2x faster)."""
+    for j in range(n):
+        c0 = colptr[j]
+        y0 = b[j, 0, 0]
+        y1 = b[j, 1, 0] - Lx[c0, 1, 0] * y0
+        y2 = b[j, 2, 0] - (Lx[c0, 2, 0] * y0 + Lx[c0, 2, 1] * y1)
+        b[j, 1, 0] = y1
+        b[j, 2, 0] = y2
+        for q in range(c0 + 1, colptr[j + 1]):
+            i = rowidx[q]
+            b[i, 0, 0] -= Lx[q, 0, 0] * y0 + Lx[q, 0, 1] * y1 + Lx[q, 0, 2] * y2
+            b[i, 1, 0] -= Lx[q, 1, 0] * y0 + Lx[q, 1, 1] * y1 + Lx[q, 1, 2] * y2
+            b[i, 2, 0] -= Lx[q, 2, 0] * y0 + Lx[q, 2, 1] * y1 + Lx[q, 2, 2] * y2
+    for j in range(n):
+        for a in range(3):
+            b[j, a, 0] *= 1.0 / D[j, a]
+    for j in range(n - 1, -1, -1):
+        c0 = colptr[j]
+        z0 = b[j, 0, 0]
+        z1 = b[j, 1, 0]
+        z2 = b[j, 2, 0]
+        for q in range(c0 + 1, colptr[j + 1]):
+            i = rowidx[q]
+            x0 = b[i, 0, 0]
+            x1 = b[i, 1, 0]
+            x2 = b[i, 2, 0]
+            z0 -= Lx[q, 0, 0] * x0 + Lx[q, 1, 0] * x1 + Lx[q, 2, 0] * x2
+            z1 -= Lx[q, 0, 1] * x0 + Lx[q, 1, 1] * x1 + Lx[q, 2, 1] * x2
+            z2 -= Lx[q, 0, 2] * x0 + Lx[q, 1, 2] * x1 + Lx[q, 2, 2] * x2
+        z1 -= Lx[c0, 2, 1] * z2
+        z0 -= Lx[c0, 1, 0] * z1 + Lx[c0, 2, 0] * z2
+        b[j, 0, 0] = z0
+        b[j, 1, 0] = z1
+        b[j, 2, 0] = z2
 
 
 @numba.njit(cache=True)
