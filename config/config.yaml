@@ -22,6 +22,7 @@ fiber:                 # Eqs. (3)-(4) and the RVE's physical scale (DESIGN §3)
 network:
   pool_size: 100
   seed_density: 21.0   # Voronoi seeds per unit volume, ~350 fibers per network
+  short_fiber_tol: 0.001  # fibers shorter than this (RVE edge 1) are collapsed (FACTS.md); README, Cost
 
 # Mesh resolutions: n divisions along block edges, m radially inside the cell,
 # k radially in the matrix (FACTS.md; coarse ≈ paper's 608 elements).

@@ -58,6 +58,36 @@ def test_defaults_are_filled_from_the_schema():
     assert cfg["fiber"]["A_nN"] == 340.0 and cfg["fiber"]["B"] == 2.5
 
 
+def test_network_generation_defaults_are_the_generators():
+    # The config's network defaults must be the generator's own (a pool made by `netfem pool`
+    # without options equals the study's), and the short-fiber tolerance reaches the pool rule.
+    from netfem.network.voronoi import DEFAULT_SEED_DENSITY, DEFAULT_SHORT_FIBER_TOL
+
+    cfg = paper_config()
+    del cfg["network"]
+    validate_config(cfg)
+    assert cfg["network"]["short_fiber_tol"] == DEFAULT_SHORT_FIBER_TOL
+    assert cfg["network"]["seed_density"] == DEFAULT_SEED_DENSITY
+
+
+def test_pool_rule_passes_the_short_fiber_tolerance(tmp_path):
+    """Through Snakemake (dry run): the configured tolerance reaches `netfem pool`."""
+    shutil.copy(REPO / "Snakefile", tmp_path / "Snakefile")
+    shutil.copytree(REPO / "workflow", tmp_path / "workflow", symlinks=True)
+    (tmp_path / "src").symlink_to(REPO / "src")
+    cfg = paper_config()
+    cfg["network"]["short_fiber_tol"] = 0.01
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(cfg))
+    snakemake = Path(sys.executable).with_name("snakemake")
+    proc = subprocess.run(
+        # (the target first: Snakemake 9's --configfile takes every word after it)
+        [str(snakemake), "results/networks/pool-1.nc", "-n", "-p", "-j1", "--configfile", "c.yaml"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "--short-fiber-tol 0.01 " in proc.stdout + proc.stderr
+
+
 def test_case_spec_and_seeds():
     cfg = load_config(REPO / "config" / "config.yaml")
     spec = case_spec(cfg, "cell_stiffer_cell_incompressible")
@@ -124,6 +154,9 @@ def _mutations():
     def eq5_without_macro_length(c):
         c["cases"]["rigid_network_10"]["eq5_correction"] = True
 
+    def short_fiber_tol_too_big(c):
+        c["network"]["short_fiber_tol"] = 0.2
+
     return [
         ("unknown top-level key", unknown_top, "sedes"),
         ("unknown case key", unknown_case_key, "cases.rigid_linear_05.matrx"),
@@ -142,6 +175,7 @@ def _mutations():
         ("eq5 length without eq5", macro_length_without_eq5, "cases.rigid_network_10.eq5_macro_length_um"),
         ("eq5 length = 0", macro_length_zero, "cases.rigid_network_10.eq5_macro_length_um"),
         ("eq5 without its length", eq5_without_macro_length, "rigid_network_10.eq5_macro_length_um"),
+        ("short-fiber tolerance >= 0.1", short_fiber_tol_too_big, "network.short_fiber_tol"),
     ]
 
 

@@ -5,6 +5,7 @@ rule network_pool:
     params:
         size=config["network"]["pool_size"],
         density=config["network"]["seed_density"],
+        short=config["network"]["short_fiber_tol"],
     log:
         f"{RESULTS}/logs/network_pool/pool-{{seed}}.log",
     benchmark:
@@ -17,7 +18,7 @@ rule network_pool:
         "../envs/netfem.yaml"
     shell:
         "netfem pool --seed {wildcards.seed} --size {params.size}"
-        " --seed-density {params.density} --out {output} > {log} 2>&1"
+        " --seed-density {params.density} --short-fiber-tol {params.short} --out {output} > {log} 2>&1"
 
 
 rule pool_stats:
