@@ -58,9 +58,17 @@ def test_defaults_are_filled_from_the_schema():
     assert cfg["fiber"]["A_nN"] == 340.0 and cfg["fiber"]["B"] == 2.5
 
 
+def _copy_workflow(tmp_path):
+    """Snakefile and workflow/ into ``tmp_path`` (runs there write nothing into the repository)."""
+    shutil.copy(REPO / "Snakefile", tmp_path / "Snakefile")
+    shutil.copytree(REPO / "workflow", tmp_path / "workflow", symlinks=True)
+    # the schema symlink points into src/; keep the relative target valid
+    (tmp_path / "src").symlink_to(REPO / "src")
+
+
 def test_network_generation_defaults_are_the_generators():
     # The config's network defaults must be the generator's own (a pool made by `netfem pool`
-    # without options equals the study's), and the short-fiber tolerance reaches the pool rule.
+    # without options equals the study's).
     from netfem.network.voronoi import DEFAULT_SEED_DENSITY, DEFAULT_SHORT_FIBER_TOL
 
     cfg = paper_config()
@@ -72,9 +80,7 @@ def test_network_generation_defaults_are_the_generators():
 
 def test_pool_rule_passes_the_short_fiber_tolerance(tmp_path):
     """Through Snakemake (dry run): the configured tolerance reaches `netfem pool`."""
-    shutil.copy(REPO / "Snakefile", tmp_path / "Snakefile")
-    shutil.copytree(REPO / "workflow", tmp_path / "workflow", symlinks=True)
-    (tmp_path / "src").symlink_to(REPO / "src")
+    _copy_workflow(tmp_path)
     cfg = paper_config()
     cfg["network"]["short_fiber_tol"] = 0.01
     (tmp_path / "c.yaml").write_text(yaml.safe_dump(cfg))
@@ -196,10 +202,7 @@ def test_unknown_case_is_rejected_by_name():
 
 def test_snakemake_rejects_bad_config_before_any_job(tmp_path):
     """Through Snakemake: the dry run fails, names the key, and creates no output."""
-    shutil.copy(REPO / "Snakefile", tmp_path / "Snakefile")
-    shutil.copytree(REPO / "workflow", tmp_path / "workflow", symlinks=True)
-    # the schema symlink points into src/; keep the relative target valid
-    (tmp_path / "src").symlink_to(REPO / "src")
+    _copy_workflow(tmp_path)
     cfg = paper_config()
     cfg["loading"]["final_stretch"] = -0.5
     (tmp_path / "bad.yaml").write_text(yaml.safe_dump(cfg))

@@ -56,7 +56,7 @@ properties:
     properties:
       pool_size: {description: Networks per pool, type: integer, minimum: 1, default: 100}
       seed_density: {description: Voronoi seeds per unit volume of the seeding box, type: number, exclusiveMinimum: 0, default: 21.0}
-      short_fiber_tol: {description: 'Fibers shorter than this (RVE edge = 1) are collapsed into one crosslink (README, Cost: 0.01 halves the FE² cost and changes the networks)', type: number, minimum: 0, exclusiveMaximum: 0.1, default: 0.001}
+      short_fiber_tol: {description: 'Fibers shorter than this (RVE edge = 1) are collapsed into one crosslink (README, Cost: 0.01 makes network runs 0.56-0.73x as costly and changes the networks)', type: number, minimum: 0, exclusiveMaximum: 0.1, default: 0.001}
   resolutions:
     description: Named mesh resolutions (block divisions n, radial cell m, radial matrix k).
     type: object
