@@ -29,6 +29,7 @@ report: "workflow/report/workflow.rst"
 include: "workflow/rules/common.smk"
 include: "workflow/rules/mesh.smk"
 include: "workflow/rules/networks.smk"
+include: "workflow/rules/calibration.smk"
 include: "workflow/rules/runs.smk"
 include: "workflow/rules/analysis.smk"
 

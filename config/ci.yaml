@@ -8,6 +8,8 @@ seeds: [1, 3]
 loading:
   final_stretch: 1.10
   n_steps: 4
+fiber:                 # the same calibration as the paper's study, on the reduced runs
+  calibration: {target_tangent_modulus_kPa: 10.0, at_strain: 0.10}
 network:
   pool_size: 6
   seed_density: 12.0   # ~200 fibers per network instead of ~350: RVE solves ~2x cheaper

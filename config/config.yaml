@@ -13,11 +13,15 @@ continuum:             # Eqs. (8)-(9)
   G_m_kPa: 4.2
   nu_m: 0.3
 
-fiber:                 # Eqs. (3)-(4) and the RVE's physical scale (DESIGN §3)
+fiber:                 # Eqs. (3)-(4) and the RVE's physical scale (README, Reproduction notes)
   A_nN: 340.0
   B: 2.5
   radius_nm: 100.0
-  volume_fraction: 0.04
+  volume_fraction: 0.04  # the reference φ of the calibration runs; the study's φ is derived from the target
+  calibration:           # Discussion: 2 mg/mL acellular gels have a tangent modulus on the order of 10 kPa
+    target_tangent_modulus_kPa: 10.0
+    at_strain: 0.10
+    case: rigid_network_00
 
 network:
   pool_size: 100
@@ -70,3 +74,12 @@ cases:
   # staggered force does not settle beyond a few percent strain (netfem.study.eq5), at 5 um it does, at
   # ~3x the cost of a run (5-9 passes per step). Uncomment to add its effect to claims.md:
   # cell_equal_compressible_eq5: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 340.0, cell_pressure: none, eq5_correction: true, eq5_macro_length_um: 5.0}
+
+# Beyond the paper: the Discussion's hypothesis answered quantitatively. The equal-stiffness cell with
+# p = -K_c (V/V0 - 1) over K_c = 0.01 ... 100 times the calibrated acellular network's tangent modulus
+# (10 kPa), with cell_equal_bulk (K_c = 1 kPa) in between; cell_equal_compressible (K_c = 0) and
+# cell_equal_incompressible (K_c -> infinity) are the limits.
+sweeps:
+  cell_bulk_modulus:
+    base: cell_equal_bulk
+    vary: {K_cell_kPa: [0.1, 10.0, 100.0, 1000.0]}

@@ -28,7 +28,8 @@ def ci():
 def test_rve_count_is_the_models(ci, case):
     """run_cost's Gauss points = the RVEs the built FE² model holds (rigid cell: matrix elements only)."""
     cfg, mesh, pool, prepared = ci
-    spec = case_spec(cfg, case)
+    # (the RVE count does not depend on the scale: any φ for a calibrated case)
+    spec = case_spec(cfg, case).with_fiber_scale({"fiber_volume_fraction": 0.04, "fiber_radius_nm": 100.0})
     model = build_network_model(spec, mesh, prepared, seed=1, pool=pool)
     n_rve = sum(m.n_points for m in model.materials)
     n_gp, fibers, steps = resources.run_cost(cfg, case)

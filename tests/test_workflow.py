@@ -97,6 +97,32 @@ def test_reduced_workflow_produces_every_output(ci_workdir):
         section = text.split("## Beyond the paper: the Eq. (5) volume-averaging correction", 1)[1]
         for case in eq5_cases:
             assert sum(line.startswith(f"| {case} | ") for line in section.splitlines()) == 1
+    # the fiber-scale calibration reached every calibrated network run and the study dataset
+    calibration = cfg["fiber"].get("calibration")
+    if calibration is not None:
+        import json
+
+        from netfem.study.calibration import read_fiber_scale, tangent_modulus_at
+        from netfem.study.cases import case_spec
+
+        record = read_fiber_scale(results / "calibration" / "fiber_scale.json")
+        phi = record["fiber_volume_fraction"]
+        with xr.open_dataset(results / "study.nc") as study:
+            for case in cases:
+                if not case_spec(cfg, case).calibrated:
+                    continue
+                assert float(study["fiber_volume_fraction"].sel(case=case)) == phi, case
+                for seed in case_seeds(cfg, case):
+                    with xr.open_dataset(results / "runs" / case / f"seed-{seed}.nc") as run:
+                        assert json.loads(run.attrs["case_spec"])["fiber_volume_fraction"] == phi, (case, seed)
+                        assert np.isfinite(float(run["rve_edge_mean_um"]))
+            # by construction the calibrated acellular case's mean tangent modulus is the target (stress ∝ φ for
+            # an all-network case; the reference runs are the same equilibria at the reference φ)
+            ref = calibration["case"]
+            moduli = [tangent_modulus_at(study["engineering_strain"].sel(case=ref, seed=s).values,
+                                         study["composite_stress_11"].sel(case=ref, seed=s).values,
+                                         calibration["at_strain"]) for s in cfg["seeds"]]
+            assert np.mean(moduli) == pytest.approx(calibration["target_tangent_modulus_kPa"], rel=1e-6)
     # nothing half-written: no temporary files left behind by the atomic writers
     assert not [p for p in results.rglob(".*") if p.is_file()]
 

@@ -7,7 +7,8 @@ import sys
 from pathlib import Path
 
 from netfem.study import resources
-from netfem.study.cases import case_seeds, case_spec, mesh_spec, meshes_needed, requested_cases
+from netfem.study.cases import (calibration_case, case_seeds, case_spec, mesh_spec, meshes_needed,
+                                reference_spec, requested_cases)
 
 # Rules call the `netfem` of the interpreter that runs Snakemake (the venv's).
 os.environ["PATH"] = os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", "")
@@ -19,6 +20,12 @@ CONFIG_JSON = shlex.quote(json.dumps(config, sort_keys=True))
 RUNS = [
     f"{RESULTS}/runs/{case}/seed-{seed}.nc" for case in CASES for seed in case_seeds(config, case)
 ]
+# The fiber-scale calibration (netfem.study.calibration): reference runs of CALIBRATION_CASE at the
+# reference φ, one per seed, give the φ that every calibrated network run reads from FIBER_SCALE.
+CALIBRATION_CASE = calibration_case(config)
+FIBER_SCALE = f"{RESULTS}/calibration/fiber_scale.json"
+CALIBRATION_RUNS = ([f"{RESULTS}/calibration/runs/{CALIBRATION_CASE}/seed-{seed}.nc" for seed in config["seeds"]]
+                    if CALIBRATION_CASE else [])
 
 
 def figures_for(cases):
@@ -53,6 +60,7 @@ def all_targets():
         + [f"{RESULTS}/study.nc", f"{RESULTS}/statistics/tests.csv", f"{RESULTS}/claims.md"]
         + [f"{RESULTS}/figures/{name}.png" for name in FIGURES]
         + [f"{RESULTS}/figures/network_pools.png"]
+        + ([FIBER_SCALE] if CALIBRATION_CASE else [])
         + expand(f"{RESULTS}/meshes/{{mesh}}.msh", mesh=sorted(config["meshes"]))
         + expand(f"{RESULTS}/networks/pool-{{seed}}.nc", seed=config["seeds"])
     )
@@ -82,6 +90,8 @@ def run_inputs(w):
         inputs["mesh"] = f"{RESULTS}/meshes/{spec.mesh}.msh"
     if spec.is_network:
         inputs["pool"] = f"{RESULTS}/networks/pool-{w.seed}.nc"
+    if spec.calibrated:
+        inputs["fiber_scale"] = FIBER_SCALE
     return inputs
 
 
@@ -89,4 +99,6 @@ def run_options(w, input):
     opts = [f"--mesh-file {input.mesh}"] if "mesh" in input.keys() else []
     if "pool" in input.keys():
         opts.append(f"--pool {input.pool}")
+    if "fiber_scale" in input.keys():
+        opts.append(f"--fiber-scale {input.fiber_scale}")
     return " ".join(opts)

@@ -31,6 +31,9 @@ def register(subparsers) -> None:
                                        "results/meshes/{mesh}.msh")
     p.add_argument("--pool", help="network pool (.nc) of the seed, for network cases (default with --config: "
                                   "results/networks/pool-{seed}.nc; the continuum cases ignore it)")
+    p.add_argument("--fiber-scale", help="fiber-scale calibration (.json of `netfem calibrate`) for network cases "
+                                         "of a calibrated study (default with --config: "
+                                         "results/calibration/fiber_scale.json)")
     p.add_argument("--out", help="output .nc (default results/runs/{case}/seed-{seed}.nc)")
     p.add_argument("--results", default=None, help="results directory for the defaults (default: the config's results_dir, or results)")
     p.add_argument("--no-paraview", action="store_true", help="do not write the .xdmf time series")
@@ -69,8 +72,11 @@ def main(args) -> int:
         pool_file = args.pool
         if pool_file is None and spec.is_network and args.config is not None:
             pool_file = results / "networks" / f"pool-{args.seed}.nc"
+        fiber_scale = args.fiber_scale
+        if fiber_scale is None and spec.calibrated and args.config is not None:
+            fiber_scale = results / "calibration" / "fiber_scale.json"
         written = run_to_files(spec, args.seed, out, mesh_file=mesh_file, paraview=not args.no_paraview,
-                               pool_file=pool_file, resume=not args.restart)
+                               pool_file=pool_file, resume=not args.restart, fiber_scale=fiber_scale)
     except ConvergenceError as err:
         log.error("%s", err)
         return 1

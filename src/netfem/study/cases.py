@@ -9,7 +9,7 @@ case.
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 from netfem.study.config import ConfigError
 
@@ -56,7 +56,7 @@ class CaseSpec:
     A_cell_nN: float
     B: float
     fiber_radius_nm: float
-    fiber_volume_fraction: float
+    fiber_volume_fraction: float | None  # None: the study's calibrated φ, resolved at run time
     cell_pressure: str = "none"  # "none" | "incompressible" | "bulk"
     K_cell_kPa: float | None = None
     eq5_correction: bool = False
@@ -76,6 +76,22 @@ class CaseSpec:
     @property
     def runnable(self) -> bool:
         return (self.matrix, self.cell) in RUNNABLE
+
+    @property
+    def calibrated(self) -> bool:
+        """The case takes the study's calibrated fiber volume fraction (netfem.study.calibration)."""
+        return self.is_network and self.fiber_volume_fraction is None
+
+    def with_fiber_scale(self, record: dict) -> "CaseSpec":
+        """This spec with φ from a calibration record (``read_fiber_scale``); a spec that is not
+        calibrated is returned unchanged. Raises ValueError when the record's fiber radius differs
+        from the spec's (φ is only meaningful at the radius it was derived for)."""
+        if not self.calibrated:
+            return self
+        if float(record["fiber_radius_nm"]) != self.fiber_radius_nm:
+            raise ValueError(f"case '{self.name}': the calibration was made at r_f = {record['fiber_radius_nm']} nm, "
+                             f"the case has {self.fiber_radius_nm} nm; rerun the calibration")
+        return replace(self, fiber_volume_fraction=float(record["fiber_volume_fraction"]))
 
     def stretches(self):
         """Applied stretch λ1 at steps 0..n_steps (step 0 undeformed), equal increments."""
@@ -131,7 +147,7 @@ def case_spec(config: dict, name: str) -> CaseSpec:
         A_cell_nN=float(c.get("A_cell_nN", fiber["A_nN"])),
         B=float(c.get("B", fiber["B"])),
         fiber_radius_nm=float(fiber["radius_nm"]),
-        fiber_volume_fraction=float(c.get("fiber_volume_fraction", fiber["volume_fraction"])),
+        fiber_volume_fraction=_volume_fraction(config, c),
         cell_pressure=c.get("cell_pressure", "none"),
         K_cell_kPa=c.get("K_cell_kPa"),
         eq5_correction=bool(c.get("eq5_correction", False)),
@@ -139,6 +155,30 @@ def case_spec(config: dict, name: str) -> CaseSpec:
         threads=int(config["run"]["threads"]),
         sweep=c.get("sweep", ""),
     )
+
+
+def _volume_fraction(config: dict, case: dict) -> float | None:
+    """φ of a case: its own, else None for a network case of a calibrated study (resolved at run time from
+    the calibration file), else ``fiber.volume_fraction``."""
+    if "fiber_volume_fraction" in case:
+        return float(case["fiber_volume_fraction"])
+    if case["matrix"] == "network" and config["fiber"].get("calibration") is not None:
+        return None
+    return float(config["fiber"]["volume_fraction"])
+
+
+def calibration_case(config: dict) -> str | None:
+    """Name of the case the fiber-scale calibration runs (None: the study is not calibrated)."""
+    calibration = config["fiber"].get("calibration")
+    return None if calibration is None else calibration["case"]
+
+
+def reference_spec(config: dict) -> CaseSpec:
+    """The calibration case at the reference φ (``fiber.volume_fraction``): the spec of its calibration runs."""
+    name = calibration_case(config)
+    if name is None:
+        raise ConfigError("the study has no fiber.calibration")
+    return replace(case_spec(config, name), fiber_volume_fraction=float(config["fiber"]["volume_fraction"]))
 
 
 def case_seeds(config: dict, name: str) -> list[int]:

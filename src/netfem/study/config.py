@@ -166,6 +166,41 @@ def check_config(config: dict) -> None:
     for i, name in enumerate(config.get("request", [])):
         if name not in config["cases"]:
             raise ConfigError(f"config key 'request[{i}]': unknown case '{name}'")
+    calibration = config.get("fiber", {}).get("calibration")
+    if calibration is not None:
+        check_calibration(config, calibration)
+
+
+def check_calibration(config: dict, calibration: dict) -> None:
+    """The fiber-scale calibration (``fiber.calibration``): a finite positive target, a strain that
+    ends a load step, an acellular network case that takes the study's φ."""
+    import math
+
+    key = "fiber.calibration"
+    target = calibration["target_tangent_modulus_kPa"]
+    if not (math.isfinite(target) and target > 0):
+        raise ConfigError(f"config key '{key}.target_tangent_modulus_kPa': must be a positive finite modulus "
+                          f"in kPa, got {target!r}")
+    at = calibration["at_strain"]
+    final = float(config["loading"]["final_stretch"]) - 1.0
+    n_steps = int(config["loading"]["n_steps"])
+    if not math.isfinite(at) or not (0 < at <= final * (1 + 1e-12)):
+        raise ConfigError(f"config key '{key}.at_strain': {at!r} is outside the loading path (0, {final:g}]")
+    k = at / final * n_steps
+    if abs(k - round(k)) > 1e-6:
+        raise ConfigError(f"config key '{key}.at_strain': {at:g} is not the strain of a load step "
+                          f"(steps of {final / n_steps:g} up to {final:g}): the tangent needs the step ending there")
+    case = calibration["case"]
+    if case not in config["cases"]:
+        raise ConfigError(f"config key '{key}.case': unknown case '{case}' (known: "
+                          f"{', '.join(sorted(config['cases']))})")
+    c = config["cases"][case]
+    if c["matrix"] != "network" or c["cell"] != "none":
+        raise ConfigError(f"config key '{key}.case': '{case}' must be an acellular network case "
+                          f"(matrix: network, cell: none), it has matrix {c['matrix']}, cell {c['cell']}")
+    if "fiber_volume_fraction" in c:
+        raise ConfigError(f"config key 'cases.{case}.fiber_volume_fraction': the calibration case takes the "
+                          "study's calibrated φ; remove the key or calibrate with another case")
 
 
 def load_config(path: str | Path) -> dict:

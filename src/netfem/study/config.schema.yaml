@@ -48,7 +48,21 @@ properties:
       A_nN: {description: Fiber stiffness A of Eq. (3) (nN), type: number, exclusiveMinimum: 0, default: 340.0}
       B: {description: Fiber nonlinearity B of Eq. (3), type: number, exclusiveMinimum: 0, default: 2.5}
       radius_nm: {description: Fiber radius r_f (nm) for the RVE's physical scale, type: number, exclusiveMinimum: 0, default: 100.0}
-      volume_fraction: {description: Fiber volume fraction φ for the RVE's physical scale, type: number, exclusiveMinimum: 0, maximum: 1, default: 0.04}
+      volume_fraction: {description: "Fiber volume fraction φ for the RVE's physical scale; with `calibration`, the reference φ at which the calibration runs are made", type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.04}
+      calibration:
+        description: >
+          Derive the study's fiber volume fraction from a target the paper gives: the acellular
+          network composite (`case`) is run at the reference `volume_fraction` for every seed, and
+          φ = volume_fraction · target / (mean over the seeds of its tangent modulus at `at_strain`)
+          is used by every network case that does not set its own fiber_volume_fraction
+          (netfem.study.calibration). Absent: φ = volume_fraction as given.
+        type: object
+        additionalProperties: false
+        required: [target_tangent_modulus_kPa, at_strain]
+        properties:
+          target_tangent_modulus_kPa: {description: "Tangent modulus (kPa) the acellular network composite has at at_strain (paper, Discussion: ~10 kPa for 2 mg/mL gels)", type: number, exclusiveMinimum: 0}
+          at_strain: {description: "Engineering strain of the target: the strain of a load step, in (0, final_stretch - 1]", type: number, exclusiveMinimum: 0}
+          case: {description: "The acellular network case the calibration runs (matrix network, cell none)", type: string, default: rigid_network_00}
   network:
     type: object
     additionalProperties: false

@@ -64,7 +64,7 @@ from netfem.fem.materials.network import COUNTERS, NetworkMaterial
 from netfem.fem.solver import NewtonOptions
 from netfem.mesh.model import CELL, MATRIX, HexMesh
 from netfem.network.pool import NetworkPool
-from netfem.rve import RVEParams, prepare_networks
+from netfem.rve import RVEParams, prepare_networks, rve_edge_nm
 from netfem.rve.prepare import PreparedNetworks
 from netfem.provenance import source_revision
 from netfem.study import checkpoint as ckpt
@@ -96,6 +96,9 @@ def assign_networks(n_elements: int, pool_size: int, seed: int) -> np.ndarray:
 
 def rve_params(spec: CaseSpec, A_nN: float) -> RVEParams:
     """RVE parameters of a section with fiber constant ``A_nN`` (the rest from the spec)."""
+    if spec.fiber_volume_fraction is None:
+        raise ValueError(f"case '{spec.name}': the fiber volume fraction is the study's calibrated one; resolve it "
+                         "first (CaseSpec.with_fiber_scale, or netfem run --fiber-scale)")
     return RVEParams(A_nN=float(A_nN), B=spec.B, fiber_radius_nm=spec.fiber_radius_nm,
                      fiber_volume_fraction=spec.fiber_volume_fraction)
 
@@ -469,7 +472,11 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
         "eq5_correction": (f"staggered body force from the RVE boundary crossings (netfem.study.eq5), macroscopic "
                            f"unit length {spec.eq5_macro_length_um:g} um" if spec.eq5_correction else "off"),
     }
+    # the physical RVE edge L = sqrt(l_tot pi r_f^2 / phi) of the seed's networks (mean over the pool)
+    edge_um = rve_edge_nm(model.materials[0].prepared.total_length, spec.fiber_radius_nm,
+                          spec.fiber_volume_fraction) / 1e3
     scalars = {"E_tangent_kPa": E_t, "E_secant_kPa": E_s, "cell_volume_fraction": cell_frac,
+               "rve_edge_mean_um": float(np.mean(edge_um)),
                "run_time_s": elapsed_before + time.perf_counter() - t0}
     return run_dataset(spec, seed, per_step, scalars, fields, attrs, extra=extra)
 

@@ -78,6 +78,7 @@ VARIABLES = {
     "E_tangent_kPa": ("kPa", "composite tangent modulus at the final step (last two steps)"),
     "E_secant_kPa": ("kPa", "composite secant modulus at the final step: sigma_11 / strain"),
     "cell_volume_fraction": ("1", "cell volume fraction measured on the mesh"),
+    "rve_edge_mean_um": ("um", "physical RVE edge L = sqrt(l_tot pi r_f^2 / phi), mean over the seed's pool"),
     "run_time_s": ("s", "wall time of the whole run"),
     "displacement": ("1", "nodal displacement (unit length)"),
     "gauss_stress": ("kPa", "Cauchy stress at the Gauss points (NaN: no material, rigid cell)"),

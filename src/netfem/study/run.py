@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import json
 import logging
 import time
 from dataclasses import asdict
@@ -188,6 +189,9 @@ def run_case(spec: CaseSpec, seed: int, mesh: HexMesh | None = None, options: Ne
     ``checkpoint`` path (resume, :mod:`netfem.study.checkpoint`).
     """
     check_runnable(spec)
+    if spec.calibrated:
+        raise ValueError(f"case '{spec.name}' takes the study's calibrated fiber volume fraction: give the "
+                         "calibration file (netfem run --fiber-scale results/calibration/fiber_scale.json)")
     if spec.is_network:
         if mesh is None:
             raise ValueError(f"case '{spec.name}' needs mesh '{spec.mesh}' (pass --mesh-file)")
@@ -222,15 +226,29 @@ def load_mesh(path: str | Path) -> HexMesh:
 def run_to_files(spec: CaseSpec, seed: int, out: str | Path, mesh: HexMesh | None = None,
                  mesh_file: str | Path | None = None, paraview: bool = True,
                  options: NewtonOptions | None = None, pool=None, pool_file: str | Path | None = None,
-                 resume: bool = True) -> list[Path]:
+                 resume: bool = True, fiber_scale: str | Path | None = None) -> list[Path]:
     """Run a case and write ``out`` (.nc) plus, for meshed runs, ``out`` with suffix .xdmf.
 
     Network cases read their pool from ``pool_file`` (or take ``pool``) and keep a
     checkpoint ``{out}.checkpoint.npz`` while they run: a killed run given the same
     arguments resumes from its last converged step (``resume=False``: start over).
     The checkpoint is removed once the output is written.
+
+    ``fiber_scale``: the calibration file (``netfem calibrate``) that gives φ to a calibrated spec
+    (``spec.fiber_volume_fraction`` None); the run file records φ in its spec and the file's record.
     """
     check_runnable(spec)
+    calibration = None
+    if spec.calibrated:
+        if fiber_scale is None:
+            raise ValueError(f"case '{spec.name}' takes the study's calibrated fiber volume fraction: give "
+                             "--fiber-scale (the calibrate rule's results/calibration/fiber_scale.json)")
+        from netfem.study.calibration import read_fiber_scale
+
+        calibration = read_fiber_scale(fiber_scale)
+        spec = spec.with_fiber_scale(calibration)
+        log.info("case %s: calibrated fiber volume fraction %.6g (%s)", spec.name, spec.fiber_volume_fraction,
+                 fiber_scale)
     if mesh is None and needs_mesh(spec):
         if mesh_file is None:
             raise ValueError(f"case '{spec.name}' needs mesh '{spec.mesh}': give --mesh-file")
@@ -253,6 +271,9 @@ def run_to_files(spec: CaseSpec, seed: int, out: str | Path, mesh: HexMesh | Non
         ds.attrs["mesh_file"] = str(mesh_file)
     if pool_file is not None:
         ds.attrs["pool_file"] = str(pool_file)
+    if calibration is not None:
+        ds.attrs["fiber_scale_file"] = str(fiber_scale)
+        ds.attrs["fiber_scale_calibration"] = json.dumps(calibration, sort_keys=True)
     written = write_run(ds, out, paraview=paraview)
     if checkpoint is not None:
         remove_checkpoint(checkpoint)

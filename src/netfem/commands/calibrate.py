@@ -1,0 +1,60 @@
+"""``netfem calibrate``: the study's fiber volume fraction from the acellular reference runs.
+
+    netfem calibrate --runs results/calibration/runs/rigid_network_00/seed-*.nc \\
+        --target-kPa 10 --at-strain 0.10 [--pools results/networks/pool-*.nc] \\
+        --out results/calibration/fiber_scale.json
+
+φ = φ_ref · target / (mean over the runs' seeds of the tangent modulus at the strain); the JSON
+records φ, the reference moduli per seed and where the target comes from (netfem.study.calibration).
+"""
+
+from __future__ import annotations
+
+import logging
+
+log = logging.getLogger("netfem.calibrate")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("calibrate", help="derive the fiber volume fraction from acellular reference runs",
+                              description=__doc__.split("\n\n")[0])
+    p.add_argument("--runs", nargs="+", required=True, help="reference run files (.nc), one per seed")
+    p.add_argument("--target-kPa", type=float, required=True,
+                   help="tangent modulus (kPa) of the acellular composite at --at-strain")
+    p.add_argument("--at-strain", type=float, required=True, help="engineering strain of the target (a load step's)")
+    p.add_argument("--pools", nargs="*", default=(), help="the seeds' network pools, to report the RVE edge L")
+    p.add_argument("--out", required=True, help="output .json")
+    p.set_defaults(func=main)
+
+
+def main(args) -> int:
+    from pathlib import Path
+
+    import xarray as xr
+
+    from netfem.study.calibration import calibrate, write_fiber_scale
+
+    runs = []
+    for path in args.runs:
+        if not Path(path).is_file():
+            raise FileNotFoundError(f"reference run file not found: {path}")
+        try:
+            runs.append(xr.load_dataset(path))
+        except (OSError, ValueError) as err:
+            raise ValueError(f"{path}: cannot read the reference run ({err}); delete it and rerun it") from err
+    lengths = {}
+    if args.pools:
+        from netfem.network.pool import read_pool
+
+        for path in args.pools:
+            lengths[str(path)] = [net.total_length for net in read_pool(path)]
+    record = calibrate(runs, args.target_kPa, args.at_strain, total_lengths=lengths or None)
+    record["reference_runs"] = [str(p) for p in args.runs]
+    write_fiber_scale(record, args.out)
+    log.info("fiber volume fraction %.6g (reference %.6g; %s tangent modulus at %.3g: %.4g ± %.2g kPa over %d "
+             "seeds, target %.4g kPa)%s → %s", record["fiber_volume_fraction"], record["reference_volume_fraction"],
+             record["reference_case"], record["at_strain"], record["reference_tangent_modulus_mean_kPa"],
+             record["reference_tangent_modulus_sd_kPa"], len(runs), record["target_tangent_modulus_kPa"],
+             f"; RVE edge {record['rve_edge_reference_um']:.3g} → {record['rve_edge_um']:.3g} µm" if lengths else "",
+             args.out)
+    return 0
