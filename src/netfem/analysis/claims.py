@@ -9,6 +9,11 @@ number from the study dataset and returns a verdict. Verdicts:
 
 Criteria are fixed here, stated with each claim, and never tuned to the
 outcome: a finding that is not reproduced is reported as such.
+
+A claim sees the paper's cases (``paper_cases``); one with ``full_study`` sees
+the whole study, sweep cases included (the bulk-modulus sweep beyond the
+paper). The measures on the cell surface's regions (Fig. 8) and the bulk-modulus
+series are in :mod:`netfem.analysis.claims_cell`.
 """
 
 from __future__ import annotations
@@ -19,7 +24,10 @@ from typing import Callable
 import numpy as np
 import xarray as xr
 
+from netfem.analysis.claims_cell import (bulk_modulus_series, common_seeds, final_mean, region_means,
+                                        region_n1_squared, transverse_traction)
 from netfem.analysis.dataset import network_cell_pairs, paper_cases
+from netfem.analysis.statistics import DegenerateSampleError, one_way_anova
 from netfem.analysis.study_statistics import fig4_rows, fig7_rows
 
 REPRODUCED, NOT_REPRODUCED, NOT_RUN = "reproduced", "not reproduced", "not run"
@@ -44,6 +52,7 @@ class Claim:
     statement: str
     paper: str            # the paper's evidence
     check: Callable[[xr.Dataset], Verdict]
+    full_study: bool = False  # the check sees the whole study (sweep cases too), not only the paper's cases
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -217,29 +226,80 @@ def _network_stiffening_with_fraction(ds):
                     prefix="E* secant relative to the 0 % case: ")
 
 
-def _network_stress_gradient(ds):
+def _rigid_case(ds, matrix, f) -> str | None:
+    """The first rigid-cell case of ``matrix`` at cell fraction ``f`` with a run (None: none)."""
+    found = [c for c in _cases(ds, matrix=matrix, cell_model="rigid")
+             if float(ds["cell_fraction"].sel(case=c)) == f and ds["has_run"].sel(case=c).any()]
+    return found[0] if found else None
+
+
+def _network_against_continuum(ds, measure: Callable[[str], object], fmt: Callable[..., str],
+                               holds: Callable[..., bool]) -> tuple[list[str], list[bool]]:
+    """For every cell fraction with a rigid-cell network case and each continuum matrix (linear,
+    Neo-Hookean) run at that fraction: the part '<f> %: ' + fmt(matrix, measure(network case),
+    measure(continuum case)) and the flag holds(measure(network case), measure(continuum case))."""
+    parts, flags = [], []
+    for f in sorted(_by_fraction(ds, "network", "composite_stress_11")):
+        net = _rigid_case(ds, "network", f)
+        if net is None:
+            continue
+        m_net = measure(net)
+        for matrix in _CONTINUUM:     # "compared to the Hookean and Neo-Hookean models"
+            c = _rigid_case(ds, matrix, f)
+            if c is None:
+                continue
+            m_cont = measure(c)
+            parts.append(f"{100 * f:.0f} %: " + fmt(matrix, m_net, m_cont))
+            flags.append(holds(m_net, m_cont))
+    return parts, flags
+
+
+_NO_RIGID_PAIR = "network and continuum rigid-cell cases at the same fraction"
+
+
+def _leading_edge_network_largest(ds):
+    # §3.1: "Stress concentrated in the matrix at the leading edge of tension in front of the cell [...]. The
+    # largest stresses around this leading edge were observed for the network material cases." The largest
+    # stresses read both as the region's level and as its peak (Fig. 2's colour maps): both must be the network's.
     if "element_centroid" not in ds or "element_stress_11" not in ds:
         return _not_run("rigid-cell cases with element centroids")
 
-    def rigid_case(matrix, f):
-        found = [c for c in _cases(ds, matrix=matrix, cell_model="rigid")
-                 if float(ds["cell_fraction"].sel(case=c)) == f and ds["has_run"].sel(case=c).any()]
-        return found[0] if found else None
+    def measure(case):
+        ahead, _ = _ahead_above_elements(ds, case)
+        return float(ahead.mean()), float(ahead.max())
 
-    parts, flags = [], []
-    for f in sorted(_by_fraction(ds, "network", "composite_stress_11")):
-        net = rigid_case("network", f)
-        if net is None:
-            continue
-        r_net = _ahead_over_above(ds, net)
-        for matrix in _CONTINUUM:     # "compared to the Hookean and Neo-Hookean models"
-            c = rigid_case(matrix, f)
-            if c is None:
-                continue
-            r_cont = _ahead_over_above(ds, c)
-            parts.append(f"{100 * f:.0f} %: network {r_net:.3g}, {matrix} {r_cont:.3g}")
-            flags.append(r_net > r_cont)
-    return _verdict(parts, flags, "network and continuum rigid-cell cases at the same fraction",
+    parts, flags = _network_against_continuum(
+        ds, measure,
+        lambda matrix, n, c: f"network {n[0]:.3g} (peak {n[1]:.3g}) vs {matrix} {c[0]:.3g} (peak {c[1]:.3g}) kPa",
+        lambda n, c: n[0] > c[0] and n[1] > c[1])
+    return _verdict(parts, flags, _NO_RIGID_PAIR,
+                    "matrix σ11 ahead of the cell in direction 1 (x1 > R, x2² + x3² < R²), both its element mean "
+                    "and its largest element value, higher for the network than for each continuum matrix "
+                    "(linear, Neo-Hookean), every fraction",
+                    prefix="matrix σ11 ahead of the rigid cell at the final step (mean, peak over its elements): ")
+
+
+def _above_cell_network_lowest(ds):
+    # §3.1: "in the matrix-only regions above the cell, the network material exhibited lower stresses than
+    # the linear elastic and Neo-Hookean matrix cases" — absolute stresses, not the ahead/above ratio
+    if "element_centroid" not in ds or "element_stress_11" not in ds:
+        return _not_run("rigid-cell cases with element centroids")
+    parts, flags = _network_against_continuum(
+        ds, lambda case: _ahead_and_above(ds, case)[1],
+        lambda matrix, n, c: f"network {n:.3g} vs {matrix} {c:.3g} kPa", lambda n, c: n < c)
+    return _verdict(parts, flags, _NO_RIGID_PAIR,
+                    "element-mean matrix σ11 above the cell (x2 > R, x1² + x3² < R²) lower for the network than "
+                    "for each continuum matrix (linear, Neo-Hookean), every fraction",
+                    prefix="matrix σ11 above the rigid cell at the final step: ")
+
+
+def _network_stress_gradient(ds):
+    if "element_centroid" not in ds or "element_stress_11" not in ds:
+        return _not_run("rigid-cell cases with element centroids")
+    parts, flags = _network_against_continuum(
+        ds, lambda case: _ahead_over_above(ds, case),
+        lambda matrix, n, c: f"network {n:.3g}, {matrix} {c:.3g}", lambda n, c: n > c)
+    return _verdict(parts, flags, _NO_RIGID_PAIR,
                     "σ11 ahead of the cell over σ11 above it larger for the network than for each continuum matrix "
                     "(linear, Neo-Hookean), every fraction",
                     prefix="matrix σ11 ahead of / above the rigid cell at the final step: ")
@@ -522,10 +582,10 @@ def _pressure_traction_magnitudes(ds):
                     "incompressible (network − p): ")
 
 
-def _ahead_and_above(ds, case) -> tuple[float, float]:
-    """Run-mean element σ11 at the final step of the matrix *ahead of* the cell in the stretch direction
-    (centroid x1 > R, x2² + x3² < R²) and of the cell-free matrix *above* it (x2 > R, x1² + x3² < R²),
-    R the cell radius of the eighth sphere in the unit box, π R³ / 6 = cell fraction; kPa."""
+def _ahead_above_elements(ds, case) -> tuple[np.ndarray, np.ndarray]:
+    """Run-mean element σ11 at the final step (kPa) of the matrix elements *ahead of* the cell in the
+    stretch direction (centroid x1 > R, x2² + x3² < R²) and of the cell-free matrix *above* it (x2 > R,
+    x1² + x3² < R²), R the cell radius of the eighth sphere in the unit box, π R³ / 6 = cell fraction."""
     c = ds["element_centroid"].sel(case=case).values
     region = ds["element_region"].sel(case=case).values
     R = (6.0 * float(ds["cell_fraction"].sel(case=case)) / np.pi) ** (1.0 / 3.0)
@@ -536,7 +596,13 @@ def _ahead_and_above(ds, case) -> tuple[float, float]:
     s11 = s11.mean(axis=0)
     if not (ahead.any() and above.any()) or not (np.isfinite(s11[ahead]).all() and np.isfinite(s11[above]).all()):
         raise NothingToMeasure(f"{case}: no (finite) matrix elements ahead of or above the cell")
-    return float(s11[ahead].mean()), float(s11[above].mean())
+    return s11[ahead], s11[above]
+
+
+def _ahead_and_above(ds, case) -> tuple[float, float]:
+    """Element means of :func:`_ahead_above_elements`: matrix σ11 ahead of and above the cell, kPa."""
+    ahead, above = _ahead_above_elements(ds, case)
+    return float(ahead.mean()), float(above.mean())
 
 
 def _ahead_over_above(ds, case) -> float:
@@ -567,6 +633,207 @@ def _matrix_ahead_of_cell(ds):
                     prefix="matrix σ11 at the final step, ahead of the cell (stretch direction) vs above it: ")
 
 
+def _pressure_raises_matrix_ahead(ds):
+    # §3.2: "In all cases, incorporation of hydrostatic pressure [...] increased the stresses borne by the
+    # filament networks in the cell, countered by similar qualitative increases in matrix stresses directly
+    # ahead of the cell in the stretch direction": all three stiffness ratios, or no verdict
+    if "element_centroid" not in ds or "element_stress_11" not in ds:
+        return _not_run("network-cell cases with element centroids")
+    rows = _pressure_groups(ds, _PRESSURE_PAIR, lambda c: _ahead_and_above(ds, c)[0])
+    if {_ratio_class(ratio) for ratio, _ in rows} != {"stiffer cell", "equal", "stiffer matrix"}:
+        return _not_run("compressible and incompressible network-cell cases at all three stiffness ratios")
+    parts, flags = _ratio_parts(rows, lambda a, b: f": {a:.3g} → {b:.3g} kPa", lambda a, b: b > a)
+    return _verdict(parts, flags, _NO_PAIR, "element-mean matrix σ11 ahead of the cell (x1 > R, x2² + x3² < R²) "
+                    "higher with pressure, for each of the three stiffness ratios",
+                    prefix="matrix σ11 ahead of the cell at the final step, compressible → incompressible: ")
+
+
+# ----------------------------------------------------------------------------- cell surface (Fig. 8)
+# Regions A (facing direction 1), B, C (facing 2, 3) from each quad's reference outward normal and
+# area-weighted region means: netfem.analysis.claims_cell.
+
+_REGIONS_TEXT = ("regions by the reference outward normal n of each cell-surface quad: A where |n1|, B where "
+                 "|n2|, C where |n3| is the largest component; area-weighted means")
+
+
+def _compressible_regions(ds) -> list[tuple[float, str, dict[str, float]]]:
+    """[(stiffness ratio, case, {region: mean})]: region means of the compressible cells' network n·σ·n (kPa)."""
+    rows = []
+    for ratio, (case,) in _pressure_groups(ds, ("none",)):
+        m = region_means(ds, case)
+        if not all(np.isfinite(v) for v in m.values()):
+            raise NothingToMeasure(f"{case}: a cell-surface region without tractions")
+        rows.append((ratio, case, m))
+    return rows
+
+
+def _traction_regions(ds):
+    # §3.2: "the cell networks developed large tensile stresses in region facing the 1-direction [...] (region
+    # A), contrasted with smaller stresses in the regions facing the transverse directions (regions B and C)"
+    if "cell_quad_normal" not in ds or "cell_traction_network" not in ds:
+        return _not_run("network-cell cases with cell-surface tractions and quad geometry")
+    rows = [(ratio, (m["A"], m["B"], m["C"])) for ratio, _, m in _compressible_regions(ds)]
+    parts, flags = _ratio_parts(rows, lambda a, b, c: f": A {a:.3g}, B {b:.3g}, C {c:.3g} kPa",
+                                lambda a, b, c: a > 0 and abs(b) < a and abs(c) < a)
+    return _verdict(parts, flags, "compressible network-cell cases",
+                    f"region A tensile (> 0) and larger than |B| and |C|, every stiffness ratio ({_REGIONS_TEXT})",
+                    prefix="compressible cell, network n·σ·n on the cell surface at the final step, region means: ")
+
+
+_STRESS_FREE = 0.10   # "about stress-free": a transverse traction below 10 % of region A's mean
+
+
+def _traction_lateral_regions(ds):
+    # §3.2: "Since the transverse surfaces were stress free, the cell regions B and C were expected to be stress
+    # free regardless of the relative stiffness [...]. In the 10× stiffer cell and 10× stiffer matrix cases,
+    # however, these regions exhibited nonzero tensile stresses [...] a net positive traction even in these
+    # transverse regions" — so with equal stiffness they are (about) stress free. "Stress free" is the uniaxial
+    # state's: B and C are judged by their transverse traction, the region mean beyond the uniaxial share
+    # (claims_cell module docstring: for a uniaxial stress the raw B/A is already 0.19-0.21 on these meshes).
+    if "cell_quad_normal" not in ds or "cell_traction_network" not in ds:
+        return _not_run("network-cell cases with cell-surface tractions and quad geometry")
+    parts, flags = [], []
+    for ratio, case, m in _compressible_regions(ds):
+        tr = transverse_traction(m, region_n1_squared(ds, case))
+        band = _STRESS_FREE * m["A"]
+        if _ratio_class(ratio) == "equal":
+            flags.append(m["A"] > 0 and abs(tr["B"]) < band and abs(tr["C"]) < band)
+        else:      # net tensile: beyond the stress-free band
+            flags.append(m["A"] > 0 and tr["B"] > band and tr["C"] > band)
+        parts.append(f"A_cell/A_matrix = {ratio:g}: A {m['A']:.3g}, B {m['B']:.3g} (transverse {tr['B']:.3g}), "
+                     f"C {m['C']:.3g} (transverse {tr['C']:.3g}) kPa")
+    return _verdict(parts, flags, "compressible network-cell cases",
+                    f"transverse traction of B and C (region mean − A ⟨n1²⟩_region / ⟨n1²⟩_A: beyond the share of a "
+                    f"uniaxial stress, whose transverse surfaces are stress free): equal stiffness within ±"
+                    f"{100 * _STRESS_FREE:.0f} % of A (about stress-free); stiffer cell and stiffer matrix above "
+                    f"+{100 * _STRESS_FREE:.0f} % of A (net tensile); A > 0 ({_REGIONS_TEXT})",
+                    prefix="compressible cell, network n·σ·n on the cell surface at the final step, region means: ")
+
+
+def _pressure_lateral_compression(ds):
+    # §3.2: "addition of pressure had the effect of increasing the magnitudes of both the tensile and compressive
+    # stresses on the cell, with regions B and C now more evidently under compression, especially in the 10×
+    # stiffer matrix case"
+    if "cell_quad_normal" not in ds or "cell_traction_pressure" not in ds:
+        return _not_run("network-cell cases with cell-surface tractions and quad geometry")
+    rows = []
+    for ratio, (comp, inc) in _pressure_groups(ds, _PRESSURE_PAIR):
+        c, i = region_means(ds, comp), region_means(ds, inc, with_pressure=True)
+        if not all(np.isfinite(v) for v in (*c.values(), *i.values())):
+            raise NothingToMeasure(f"{comp}, {inc}: a cell-surface region without tractions")
+        rows.append((ratio, (c["B"], c["C"], i["B"], i["C"])))
+    parts, flags = _ratio_parts(rows, lambda cb, cc, ib, ic: f": B {cb:.3g} → {ib:.3g}, C {cc:.3g} → {ic:.3g} kPa",
+                                lambda cb, cc, ib, ic: ib < min(cb, 0.0) and ic < min(cc, 0.0))
+    lateral = {ratio: (ib + ic) / 2 for ratio, (_, _, ib, ic) in rows}
+    soft = [r for r in lateral if _ratio_class(r) == "stiffer matrix"]
+    if soft and len(lateral) >= 2:     # "especially in the 10× stiffer matrix case"
+        flags.append(lateral[soft[0]] == min(lateral.values()))
+        parts.append(f"most compressive (B + C)/2 with pressure: A_cell/A_matrix = {min(lateral, key=lateral.get):g}")
+    return _verdict(parts, flags, _NO_PAIR,
+                    "incompressible cell (network − p): B and C means negative and below the compressible cell's "
+                    "(network), every stiffness ratio; the stiffer matrix's (B + C)/2 the most negative "
+                    f"({_REGIONS_TEXT})",
+                    prefix="region means of n·σ·n at the final step, compressible (network) → incompressible "
+                    "(network − p): ")
+
+
+# ----------------------------------------------------------------------------- cell shape (Fig. 9)
+
+def _cell_sigma22_sign(ds):
+    # §3.2 on Fig. 9(c), (g): "For the stiff cell (Fig. 9(c)), the matrix pushed in on the cell, whereas for the
+    # stiff matrix, σ22 was positive for the cell, indicating that the cell was being pulled out by the matrix."
+    # The abstract says instead that "the ECM network exerted negligible compression on the cell, even when the
+    # stiffness of fibers in the network was increased relative to the cell" (the negligible-compression row);
+    # this row follows §3.2: the sign of σ22, not its size.
+    if "element_stress_22" not in ds or "element_region" not in ds:
+        return _not_run("network-cell cases with element σ22")
+    rows = [(ratio, [_cell_mean(ds, case, "element_stress_22")]) for ratio, (case,) in _pressure_groups(ds, ("none",))
+            if _ratio_class(ratio) != "equal"]
+    parts = [f"A_cell/A_matrix = {ratio:g}: {s22:.3g} kPa" for ratio, (s22,) in rows]
+    flags = [(s22 < 0) if _ratio_class(ratio) == "stiffer cell" else (s22 > 0) for ratio, (s22,) in rows]
+    return _verdict(parts, flags, "compressible network-cell case with unequal stiffness",
+                    "cell-element mean σ22 < 0 for the stiffer cell ('the matrix pushed in on the cell') and > 0 "
+                    "for the stiffer matrix ('the cell was being pulled out'); follows §3.2, not the abstract's "
+                    "'negligible compression on the cell'",
+                    prefix="compressible cell, cell-element mean σ22 at the final step: ")
+
+
+# ----------------------------------------------------------------------------- Discussion
+
+def _network_nu_similar_across_fractions(ds):
+    # Discussion: "The multiscale model predicted similar composite Poisson's ratios regardless of the volume
+    # fraction of rigid cell." The paper's own test for "similar" is a non-significant difference (§3.2:
+    # "Similar to the rigid cell cases, no significant differences in ν* were observed"): a one-way ANOVA over
+    # the fractions that hold a rigid cell (the cell-free 0 % case is no "volume fraction of rigid cell", and
+    # §3.1 reports 15 % significantly above it, p = 0.047, without calling the ratios dissimilar).
+    groups: dict[float, np.ndarray] = {}
+    for c in _cases(ds, matrix="network", cell_model="rigid"):
+        v = _final(ds, c, "composite_poisson_ratio")
+        if v.size >= 2:
+            groups.setdefault(float(ds["cell_fraction"].sel(case=c)), v)
+    if len(groups) < 2:
+        return _not_run("network rigid-cell cases at two or more fractions with ≥ 2 runs each")
+    groups = dict(sorted(groups.items()))
+    try:
+        a = one_way_anova({f"{100 * f:.0f} %": v for f, v in groups.items()})
+    except DegenerateSampleError as err:
+        raise NothingToMeasure(f"network ν* across rigid-cell fractions: {err}") from None
+    return Verdict(_ok(a.p_value >= 0.05),
+                   f"network ν* at the final step: {_fmt_series({f: float(v.mean()) for f, v in groups.items()})}; "
+                   f"F = {a.F:.3g} (df {a.df_between}, {a.df_within}), p = {a.p_value:.3g}",
+                   "one-way ANOVA of the network's ν* across the rigid-cell fractions (0 % excluded) not "
+                   "significant (p ≥ 0.05)")
+
+
+def _monotone_between(values: list[float]) -> bool:
+    """No step of ``values`` against the direction from its first to its last value (ties allowed), so every
+    value lies between the two ends; False with a NaN."""
+    v = np.asarray(values, dtype=float)
+    if not np.isfinite(v).all():
+        return False
+    d = np.diff(v)
+    direction = np.sign(v[-1] - v[0])
+    return bool(np.all(d == 0)) if direction == 0 else bool(np.all(direction * d >= 0))
+
+
+_BULK_QUANTITIES = (("ν*", "composite_poisson_ratio", "", ".4g"), ("σ11", "composite_stress_11", " kPa", ".4g"),
+                    ("V/V0", "cell_volume_ratio", "", ".5g"), ("p", "cell_pressure", " kPa", ".4g"))
+
+
+def _bulk_modulus_sweep(ds):
+    # Beyond the paper, the Discussion's hypothesis answered along K_c: "a cell is likely to be 'moderately'
+    # compressible [...] we hypothesize that our results would lie between our extreme cases of the
+    # compressible and incompressible cells" (p = −K_c (V/V0 − 1), Eq. 10's bulk-modulus form). Needs the
+    # full study: the K_c cases are generated by a sweep, which paper_cases drops.
+    series = bulk_modulus_series(ds)
+    if series is None or len(series.bulk) < 2 or any(v not in ds for _, v, _, _ in _BULK_QUANTITIES):
+        return _not_run("equal-stiffness compressible and incompressible network cells with bulk-modulus cells "
+                        "at two or more K_c")
+    seeds = common_seeds(ds, series.cases)
+    if not seeds.any():
+        raise NothingToMeasure("no seed ran every case of the bulk-modulus series " + ", ".join(series.cases))
+    parts, flags, monotone = [], [], []
+    for label, var, unit, fmt in _BULK_QUANTITIES:
+        v = [final_mean(ds, c, var, seeds) for c in series.cases]
+        if var == "cell_pressure" and not np.isfinite(v[0]):
+            v[0] = 0.0     # the compressible cell has no pressure (Eq. 10 not applied)
+        ok = _monotone_between(v)
+        flags.append(ok)
+        if ok:
+            monotone.append(label)
+        inner = ", ".join(format(x, fmt) for x in v[1:-1])
+        parts.append(f"{label}: {format(v[0], fmt)} | {inner} | {format(v[-1], fmt)}{unit}"
+                     f" ({'monotone' if ok else 'not monotone'})")
+    ks = ", ".join(f"{k:g}" for k, _ in series.bulk)
+    prefix = (f"K_c = {ks} kPa (seeds {', '.join(str(s) for s in ds['seed'].values[seeds])}), compressible | "
+              "K_c ascending | incompressible at the final step: ")
+    parts.append("monotone: " + (", ".join(monotone) or "none"))
+    return Verdict(_ok(all(flags)), prefix + "; ".join(parts),
+                   "each of ν*, σ11, V/V0 and p, means over the seeds every case ran, never steps against the "
+                   "direction from the compressible to the incompressible value as K_c grows (so every K_c lies "
+                   "between the limits); all four monotone")
+
+
 def _network_below_continuum(ds):
     net = _by_fraction(ds, "network", "composite_stress_11")
     lin = _by_fraction(ds, "linear", "composite_stress_11")
@@ -580,73 +847,109 @@ def _network_below_continuum(ds):
                    "network below the linear matrix at 0-10 %, above it at 15 %")
 
 
+# in the paper's order: Results 3.1 (rigid cell), 3.2 (network cell), then the mesh check (§2.2.2) and the
+# Discussion; within a section, in the order of the paper's text
 CLAIMS: list[Claim] = [
+    # ---- §3.1, Fig. 2
     Claim("stress_rises", "3.1", "Higher composite stresses with increasing rigid-cell volume, for every matrix.",
           "Fig. 2-3", _stress_rises_with_fraction),
-    Claim("continuum_coincide", "3.1", "Linear-elastic and Neo-Hookean stress-strain curves largely coincide.",
-          "Fig. 3", _continuum_curves_coincide),
+    Claim("leading_edge_network", "3.1", "The largest stresses around the leading edge of the rigid cell (ahead of "
+          "it in direction 1) are the network matrix's.", "Fig. 2, §3.1", _leading_edge_network_largest),
+    Claim("above_cell_network", "3.1", "In the matrix-only region above the rigid cell the network matrix carries "
+          "lower stresses than the linear-elastic and Neo-Hookean matrices.", "Fig. 2, §3.1",
+          _above_cell_network_lowest),
+    Claim("network_stress_gradient", "3.1", "The network matrix concentrates stress in the leading front of the "
+          "rigid cell, with much smaller stresses in the cell-free region above it, more than the continuum.",
+          "Fig. 2, §3.1", _network_stress_gradient),
+    # ---- §3.1, Fig. 3
     Claim("nonlinearity", "3.1", "Continuum composites respond nearly linearly; the network composite is "
           "strongly nonlinear (stiffening).", "Fig. 3", _continuum_linear_network_nonlinear),
+    Claim("continuum_coincide", "3.1", "Linear-elastic and Neo-Hookean stress-strain curves largely coincide.",
+          "Fig. 3", _continuum_curves_coincide),
+    Claim("network_vs_continuum", "3.1", "The network composite's stress is below the continuum matrices' at 0, 5 "
+          "and 10 % cell and overtakes them at 15 %.", "Fig. 3", _network_below_continuum),
+    # ---- §3.1, Fig. 4
     Claim("hashin", "3.1", "E* of the linear matrix agrees with Hashin at low cell fraction and deviates more "
           "as it grows.", "Fig. 4a", _hashin_agreement),
     Claim("network_stiffening", "3.1", "The network's E* rises nonlinearly with cell volume, the continuum "
           "matrices' more gradually.", "Fig. 4a", _network_stiffening_with_fraction),
-    Claim("network_stress_gradient", "3.1", "The network matrix concentrates stress in the leading front of the "
-          "rigid cell, with much smaller stresses in the cell-free region above it, more than the continuum.",
-          "Fig. 2, §3.1", _network_stress_gradient),
     Claim("network_nu", "3.1", "The network composite's ν* exceeds the elastic limit 0.5.", "Fig. 4b",
           _network_nu_above_half),
     Claim("nu_trend", "3.1", "ν* of the linear and Neo-Hookean matrices falls with cell fraction; the network's "
           "does not.", "Fig. 4c", _nu_trend),
+    Claim("network_nu_significance", "3.1", "The network's ν* is higher at every cell fraction than without "
+          "cells, significantly only at 15 % (p = 0.047).", "Fig. 4c", _network_nu_significance),
+    # ---- §3.2, Fig. 5-7
+    Claim("matrix_ahead_of_cell", "3.2", "A stiffer cell raises the matrix stress ahead of it in the stretch "
+          "direction above that of the cell-free region above it; a stiffer matrix (compliant cell) relieves it.",
+          "Fig. 5", _matrix_ahead_of_cell),
+    Claim("pressure_cell_stress", "3.2", "Pressure raises the stresses borne by the cell filament network.",
+          "Fig. 5, 8", _pressure_raises_cell_stress),
+    Claim("pressure_matrix_ahead", "3.2", "In all cases pressure also raises the matrix stresses directly ahead of "
+          "the cell in the stretch direction.", "Fig. 5, §3.2", _pressure_raises_matrix_ahead),
+    Claim("pressure_stretches_fibers", "3.2", "Larger filament stretches in the incompressible cell's "
+          "networks.", "Fig. 6a", _pressure_stretches_fibers),
     Claim("omega_pressure", "3.2", "Pressure lowers ⟨Ω11⟩ of the cell networks (less rotation into the stretch).",
           "Fig. 6b", _omega_pressure),
     Claim("pressure_nu", "3.2", "Pressure (incompressible cell) lowers the composite ν*.", "Fig. 7",
           _pressure_lowers_nu),
-    Claim("network_vs_continuum", "3.1", "The network composite's stress is below the continuum matrices' at 0, 5 "
-          "and 10 % cell and overtakes them at 15 %.", "Fig. 3", _network_below_continuum),
-    Claim("pressure_cell_stress", "3.2", "Pressure raises the stresses borne by the cell filament network.",
-          "Fig. 5, 8", _pressure_raises_cell_stress),
-    Claim("negligible_compression", "3.2", "The ECM exerts negligible compression on the (compressible) cell.",
-          "Fig. 8", _negligible_compression),
-    Claim("pressure_widens_cell", "3.2", "Pressure increases the cell's dimension in the 3-direction in all cases.",
-          "Fig. 9", _pressure_widens_cell),
+    Claim("pressure_nu_significance", "3.2", "Pressure lowers ν* significantly for the stiffer cell and the "
+          "stiffer matrix, not for equal stiffness.", "Fig. 7", _pressure_nu_significance),
     Claim("nu_anova_compressible", "3.2", "No significant ν* differences across stiffness ratios for the "
           "compressible cell.", "Fig. 7", _anova_compressible),
     Claim("nu_stiff_cell", "3.2", "Incompressible cell: the 10× stiffer cell's ν* is significantly higher than "
           "the stiffer matrix's (p = 0.0036) and the equal case's (p = 0.0285).", "Fig. 7", _stiff_cell_nu_incompressible),
-    Claim("refinement", "2.2.2", "Refining the deformable-cell mesh (608 → 1812 elements) changes the "
-          "stress-strain response by < 3 %.", "§2.2.2", _refinement),
-    Claim("network_nu_significance", "3.1", "The network's ν* is higher at every cell fraction than without "
-          "cells, significantly only at 15 % (p = 0.047).", "Fig. 4c", _network_nu_significance),
-    Claim("pressure_nu_significance", "3.2", "Pressure lowers ν* significantly for the stiffer cell and the "
-          "stiffer matrix, not for equal stiffness.", "Fig. 7", _pressure_nu_significance),
+    # ---- §3.2, Fig. 8
+    Claim("traction_regions", "3.2", "Compressible cell: large tensile traction on the surface region facing the "
+          "stretch direction (A), smaller on the regions facing the transverse directions (B, C).", "Fig. 8",
+          _traction_regions),
+    Claim("traction_lateral", "3.2", "Compressible cell: regions B and C about stress-free for equal stiffness, "
+          "net tensile for the 10× stiffer cell and the 10× stiffer matrix.", "Fig. 8, §3.2",
+          _traction_lateral_regions),
+    Claim("negligible_compression", "3.2", "The ECM exerts negligible compression on the (compressible) cell.",
+          "Fig. 8", _negligible_compression),
+    Claim("pressure_traction", "3.2", "Pressure increases the magnitudes of both the tensile and the compressive "
+          "stresses on the cell surface (network − pressure).", "Fig. 8", _pressure_traction_magnitudes),
+    Claim("pressure_lateral_compression", "3.2", "With pressure, regions B and C are more evidently under "
+          "compression (network − pressure), especially for the 10× stiffer matrix.", "Fig. 8, §3.2",
+          _pressure_lateral_compression),
+    # ---- §3.2, Fig. 9
     Claim("compressible_cell_shape", "3.2", "Compressible cell: equal stiffness keeps the cell's proportions; "
           "the 10× stiffer matrix's cell elongates in 1 without a similar contraction in 3; the 10× stiffer cell "
           "resists deformation in both directions.", "Fig. 9a", _compressible_cell_shape),
+    Claim("cell_sigma22", "3.2", "Compressible cell: the matrix pushes in on the 10× stiffer cell (σ22 of the cell "
+          "negative) and pulls out the cell of the 10× stiffer matrix (σ22 positive).", "Fig. 9c, 9g, §3.2",
+          _cell_sigma22_sign),
+    Claim("pressure_widens_cell", "3.2", "Pressure increases the cell's dimension in the 3-direction in all cases.",
+          "Fig. 9", _pressure_widens_cell),
     Claim("pressure_shortens_cell", "3.2", "Pressure does not elongate the cell in the 1-direction: its "
           "dimension falls for the 10× stiffer cell and (slightly) the 10× stiffer matrix.", "Fig. 9",
           _pressure_shortens_cell),
-    Claim("pressure_traction", "3.2", "Pressure increases the magnitudes of both the tensile and the compressive "
-          "stresses on the cell surface (network − pressure).", "Fig. 8", _pressure_traction_magnitudes),
-    Claim("pressure_stretches_fibers", "3.2", "Larger filament stretches in the incompressible cell's "
-          "networks.", "Fig. 6a", _pressure_stretches_fibers),
-    Claim("matrix_ahead_of_cell", "3.2", "A stiffer cell raises the matrix stress ahead of it in the stretch "
-          "direction above that of the cell-free region above it; a stiffer matrix (compliant cell) relieves it.",
-          "Fig. 5", _matrix_ahead_of_cell),
+    # ---- §2.2.2
+    Claim("refinement", "2.2.2", "Refining the deformable-cell mesh (608 → 1812 elements) changes the "
+          "stress-strain response by < 3 %.", "§2.2.2", _refinement),
+    # ---- Discussion
+    Claim("network_nu_fraction", "4", "The network composite's ν* is similar whatever the rigid-cell fraction "
+          "(\"similar composite Poisson's ratios regardless of the volume fraction of rigid cell\").",
+          "Discussion, Fig. 4b", _network_nu_similar_across_fractions),
     Claim("bulk_between", "4", "A moderately compressible cell (finite bulk modulus) lies between the "
           "compressible and incompressible extremes (Discussion's hypothesis).", "Discussion", _bulk_between),
+    Claim("bulk_modulus_sweep", "4", "Beyond the paper: as the equal-stiffness cell's bulk modulus K_c grows, ν*, "
+          "σ11, V/V0 and p at the final step move monotonically from the compressible to the incompressible "
+          "limit.", "Discussion (K_c sweep)", _bulk_modulus_sweep, full_study=True),
 ]
-# in the paper's order: Results 3.1 (rigid cell), 3.2 (network cell), then the mesh check and the Discussion
 _SECTION_ORDER = {"3.1": 0, "3.2": 1, "2.2.2": 2, "4": 3}
 CLAIMS.sort(key=lambda c: _SECTION_ORDER.get(c.section, len(_SECTION_ORDER)))
 
 
 def evaluate_claims(ds: xr.Dataset) -> list[dict]:
-    ds = paper_cases(ds)
+    """Every claim's row on the study ``ds``: a claim sees the paper's cases (:func:`paper_cases`), one with
+    ``full_study`` the whole study (the K_c sweep's cases)."""
+    paper = paper_cases(ds)
     rows = []
     for claim in CLAIMS:
         try:
-            v = claim.check(ds)
+            v = claim.check(ds if claim.full_study else paper)
         except KeyError as err:  # a variable the claim needs is not in this study
             v = Verdict(NOT_RUN, f"missing variable {err}", "")
         except NothingToMeasure as err:

@@ -9,9 +9,11 @@ element : int     element index, padded with NaN to the largest mesh of the stud
 
 Run-level curves (``composite_stress_11``, ...) become ``(case, seed, step)``;
 run-level scalars (``E_secant_kPa``, ...) ``(case, seed)``; element fields
-(element-mean Cauchy σ11, orientation tensor components) ``(case, seed, step,
-element)``; cell-surface tractions ``(case, seed, step, cell_quad)``. Per-Gauss-point tensors stay in the run files (they would make the
-study file gigabytes); ``run_file(case, seed)`` names them.
+(element-mean Cauchy σ11 and σ22, orientation tensor components) ``(case, seed, step,
+element)``; cell-surface tractions ``(case, seed, step, cell_quad)``, with the quads' reference
+outward unit normals ``(case, cell_quad, i)`` and areas ``(case, cell_quad)``. Per-Gauss-point
+tensors stay in the run files (they would make the study file gigabytes); ``run_file(case, seed)``
+names them.
 """
 
 from __future__ import annotations
@@ -31,6 +33,8 @@ log = logging.getLogger(__name__)
 #: Element-level fields copied into the study dataset: name in the study → how to get it from a run.
 ELEMENT_FIELDS = {
     "element_stress_11": ("gauss_stress", "mean of the Gauss points' Cauchy σ11 per element"),
+    "element_stress_22": ("gauss_stress", "mean of the Gauss points' Cauchy σ22 per element (§3.2, Fig. 9: "
+                                          "the sign of the cell's σ22)"),
     "element_omega_11": ("element_omega", "orientation tensor Ω11 per element (Eq. 11)"),
     "element_omega_33": ("element_omega", "orientation tensor Ω33 per element (Eq. 11)"),
 }
@@ -103,9 +107,10 @@ def _case_coordinates(config: dict, cases: list[str]) -> dict[str, tuple]:
                       {"long_name": "fiber stiffness A of the cell networks, Eq. (3)", "units": "nN"}),
         "B": ("case", np.array([s.B if s.is_network else np.nan for s in specs]),
               {"long_name": "fiber nonlinearity B, Eq. (3)", "units": "1"}),
-        "fiber_volume_fraction": ("case", np.array([s.fiber_volume_fraction if s.is_network else np.nan
-                                                    for s in specs]),
-                                  {"long_name": "fiber volume fraction of the RVE scaling", "units": "1"}),
+        "fiber_volume_fraction": ("case", np.array([s.fiber_volume_fraction if s.is_network and s.fiber_volume_fraction
+                                                    is not None else np.nan for s in specs], dtype=np.float64),
+                                  {"long_name": "fiber volume fraction of the RVE scaling (calibrated: from the "
+                                                "runs, netfem.study.calibration)", "units": "1"}),
         "K_cell_kPa": ("case", np.array([s.K_cell_kPa if s.K_cell_kPa is not None else np.nan for s in specs]),
                        {"long_name": "cell bulk modulus (cell_pressure = bulk)", "units": "kPa"}),
         "eq5_correction": ("case", np.array([s.eq5_correction for s in specs], dtype=bool),
@@ -117,6 +122,56 @@ def _case_coordinates(config: dict, cases: list[str]) -> dict[str, tuple]:
         "sweep": ("case", np.array([s.sweep for s in specs], dtype=object),
                   {"long_name": "parameter sweep that generated the case ('' = a case of the paper)"}),
     }
+
+
+def cell_quad_geometry(reference_coordinates: np.ndarray, quads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Reference outward unit normals (n_quads, 3) and areas (n_quads,) of the cell-surface quads.
+
+    With d1 = X2 − X0 and d2 = X3 − X1 the quad's diagonals, ½ d1 × d2 is its vector area (exact for a
+    bilinear quad): its direction is the normal at the quad centre — the normal the run's tractions
+    n·σ·n use, here in the reference configuration — out of the cell by the node order of
+    ``cell_surface_quads``; its length is the area (exact for a planar quad)."""
+    p = np.asarray(reference_coordinates, dtype=np.float64)[np.asarray(quads, dtype=np.int64)]
+    a = 0.5 * np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1])
+    area = np.linalg.norm(a, axis=1)
+    return a / area[:, None], area
+
+
+def _cell_quad_geometry(runs: dict, cases: list[str], n_quad: int) -> dict[str, tuple]:
+    """``cell_quad_normal(case, cell_quad, i)`` and ``cell_quad_area(case, cell_quad)`` of the cases whose
+    runs hold ``cell_surface_quads`` (every seed of a case: the same mesh), NaN-padded to ``n_quad``
+    like the tractions; {} when no run has a cell surface (paper Fig. 8 regions)."""
+    normal = np.full((len(cases), n_quad, 3), np.nan)
+    area = np.full((len(cases), n_quad), np.nan)
+    for (case, _), ds in runs.items():
+        if "cell_surface_quads" in ds and "reference_coordinates" in ds:
+            n, a = cell_quad_geometry(ds["reference_coordinates"].values, ds["cell_surface_quads"].values)
+            normal[cases.index(case), :len(a)], area[cases.index(case), :len(a)] = n, a
+    if not np.isfinite(area).any():
+        return {}
+    return {"cell_quad_normal": (("case", "cell_quad", "i"), normal, {
+                "units": "1", "long_name": "outward unit normal of each cell-surface quad at its centre, "
+                                          "reference configuration (NaN: padding)"}),
+            "cell_quad_area": (("case", "cell_quad"), area, {
+                "units": "1 (box edge = 1)", "long_name": "area of each cell-surface quad, reference "
+                                                           "configuration (NaN: padding)"})}
+
+
+def _run_volume_fractions(runs: dict, cases: list[str], from_config: np.ndarray) -> np.ndarray:
+    """(case,) φ each case's runs used: from the runs' resolved specs (a calibrated study's φ is known only
+    to its runs), else the config's. Raises ValueError when the seeds of one case disagree."""
+    phi = np.array(from_config, dtype=np.float64)
+    for (case, seed), ds in runs.items():
+        value = json.loads(ds.attrs.get("case_spec", "{}")).get("fiber_volume_fraction")
+        if value is None:
+            continue
+        i = cases.index(case)
+        if np.isnan(phi[i]):
+            phi[i] = value
+        elif phi[i] != value:
+            raise ValueError(f"case '{case}', seed {seed}: fiber volume fraction {value} differs from {phi[i]} "
+                             "(another seed or the config): the runs are not of one calibration")
+    return phi
 
 
 def aggregate_runs(config: dict, cases: list[str], results: str | Path = "results") -> xr.Dataset:
@@ -187,6 +242,9 @@ def aggregate_runs(config: dict, cases: list[str], results: str | Path = "result
                 fields["element_stress_11"][ic, iz, :, :ne] = (
                     ds["gauss_stress"].isel(i=0, j=0).mean("gauss_point").values
                 )
+                fields["element_stress_22"][ic, iz, :, :ne] = (
+                    ds["gauss_stress"].isel(i=1, j=1).mean("gauss_point").values
+                )
             if "element_omega" in ds:
                 fields["element_omega_11"][ic, iz, :, :ne] = ds["element_omega"].isel(i=0, j=0).values
                 fields["element_omega_33"][ic, iz, :, :ne] = ds["element_omega"].isel(i=2, j=2).values
@@ -214,6 +272,8 @@ def aggregate_runs(config: dict, cases: list[str], results: str | Path = "result
         data[name] = (("case", "seed", "step", "cell_quad"), arr, dict(next(
             ds[name].attrs for ds in runs.values() if name in ds)))
 
+    data.update(_cell_quad_geometry(runs, cases, n_quad))
+
     # the representative cell RVE (paper Fig. 6a): its mean fiber stretch at each snapshot
     n_snap = max((ds.sizes.get("snapshot", 0) for ds in runs.values() if "rve_fiber_stretch" in ds), default=0)
     if n_snap:
@@ -234,6 +294,8 @@ def aggregate_runs(config: dict, cases: list[str], results: str | Path = "result
     coords = {"case": ("case", np.array(cases, dtype=object)), "seed": ("seed", np.array(seeds)),
               "step": ("step", np.arange(n_steps + 1))}
     coords.update(_case_coordinates(config, cases))
+    coords["fiber_volume_fraction"] = ("case", _run_volume_fractions(runs, cases, coords["fiber_volume_fraction"][1]),
+                                       coords["fiber_volume_fraction"][2])
     if n_elem:
         coords["element"] = ("element", np.arange(n_elem))
     if n_quad:
