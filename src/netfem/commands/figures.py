@@ -24,6 +24,7 @@ FIGURES = {
     "fig8_traction": "fig8_traction:plot",
     "fig9_cell_shape": "fig9_cell_shape:plot",
     "fig_bulk_cells": "fig_bulk_and_refinement:plot_bulk",
+    "fig_bulk_modulus_sweep": "fig_bulk_modulus_sweep:plot",
     "fig_mesh_refinement": "fig_bulk_and_refinement:plot_refinement",
     "fig_sweeps": "fig_sweeps:plot",
 }

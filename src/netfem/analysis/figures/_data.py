@@ -29,13 +29,19 @@ def seeds_of(ds: xr.Dataset, case: str) -> list[int]:
     return [int(s) for s, ok in zip(ds["seed"].values, ds["has_run"].sel(case=case).values) if ok]
 
 
-def final_mean_ci(ds: xr.Dataset, case: str, var: str) -> tuple[float, float, int]:
+def final_values(ds: xr.Dataset, case: str, var: str) -> np.ndarray:
+    """``var`` of ``case`` at the final step (if it has steps), one finite value per run (seed)."""
     ok = ds["has_run"].sel(case=case).values
     v = ds[var].sel(case=case)
     if "step" in v.dims:
         v = v.isel(step=-1)
     vals = v.values[ok]
-    vals = vals[np.isfinite(vals)]
+    return vals[np.isfinite(vals)]
+
+
+def final_mean_ci(ds: xr.Dataset, case: str, var: str) -> tuple[float, float, int]:
+    """Mean over the runs of ``var`` at the final step, its 95 % CI half-width (0 for one run), n."""
+    vals = final_values(ds, case, var)
     if vals.size >= 2:
         ci = mean_ci(vals)
         return ci.mean, ci.half_width, ci.n
@@ -81,3 +87,28 @@ def symmetry_face_polygons(run: xr.Dataset, axis: int = 2, deformed_step: int | 
                 polys.append(X[nodes][:, keep])
                 elems.append(e)
     return np.array(polys), np.array(elems, dtype=np.int64)
+
+
+#: Fig. 8's regions of the cell surface, by the direction a quad faces (paper §3.2: A faces the
+#: stretch direction 1; B and C, under the Poisson effect, the transverse directions 2 and 3)
+REGION_NAMES = ("A", "B", "C")
+
+
+def quad_normals(corners: np.ndarray, centre=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """Unit normals (k, 3) of quads given by their corners (k, 4, 3), pointing away from ``centre``
+    (the cell centre: outward of the cell), from the cross product of the diagonals."""
+    corners = np.asarray(corners, dtype=float)
+    n = np.cross(corners[:, 2] - corners[:, 0], corners[:, 3] - corners[:, 1])
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    outward = np.einsum("ki,ki->k", n, corners.mean(axis=1) - np.asarray(centre, dtype=float))
+    return n * np.where(outward < 0, -1.0, 1.0)[:, None]
+
+
+def cell_surface_regions(corners: np.ndarray) -> np.ndarray:
+    """Region index per cell-surface quad (0 = A, 1 = B, 2 = C): the axis its reference outward unit
+    normal n (at the quad centre) is closest to — A where |n1| is the largest component (facing the
+    stretch direction 1), B where |n2| is, C where |n3| is; ties go to the earlier region. The rule
+    the claims use for these regions; on the study's meshes the three regions are the three
+    transfinite patches of the cell surface, a third of it each."""
+    n = np.abs(quad_normals(corners))
+    return np.argmax(n, axis=1)

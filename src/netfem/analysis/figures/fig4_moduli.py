@@ -1,12 +1,17 @@
-"""Fig. 4: E*, ν* and ν*/ν_m at the final step vs rigid-cell fraction, beside Hashin.
+"""Fig. 4: E*, ν* and ν*/ν*(0 %) at the final step vs rigid-cell fraction, beside Hashin.
 
 Hashin's rigid-inclusion moduli (Eqs. 6-7, converted to E*, ν*) are drawn for
 the continuum matrix (G_m, ν_m of the study). Network matrices show mean and
 95 % CI over runs; ``*`` marks a fraction whose ν* (panels b and c) or E* (a)
 differs from the 0 % case of the same matrix (two-tailed t-test, p < 0.05), as in
 the paper (which marks panel c).
-ν*/ν_m divides by ν_m = 0.3 for the continuum matrices and by the 0 % mean for
-the network.
+
+Panel (c) is the paper's ν*/ν_m with one normalisation for every curve: each
+matrix's ν* divided by the ν* of its own 0 % case at the same (final) step — the
+mean over the runs of that case for the network (each run's ν* divided by it, so
+the band is the 95 % CI of the numerator only), the one deterministic run for the
+continuum matrices. Hashin's curve is divided by its own 0 % value, ν_m. Every
+curve therefore starts at 1 at 0 %; a matrix without a 0 % case is left out of (c).
 """
 
 from __future__ import annotations
@@ -50,13 +55,15 @@ def plot(ds: xr.Dataset, results="results"):
         mc = sorted((c for c in cases if ds["matrix"].sel(case=c).item() == matrix),
                     key=lambda c: float(ds["cell_fraction"].sel(case=c)))
         base = [c for c in mc if ds["cell_model"].sel(case=c).item() == "none"]
-        base_nu = mean_ci(_final(ds, base[0], "composite_poisson_ratio")).mean if (
-            base and matrix == "network" and _final(ds, base[0], "composite_poisson_ratio").size >= 2) else nu_m
+        base_vals = _final(ds, base[0], "composite_poisson_ratio") if base else np.array([])
+        base_nu = float(np.mean(base_vals)) if base_vals.size else np.nan
         colour = MATRIX_COLOURS.get(matrix, "k")
         for ax, var, q, scale in ((ax_e, "E_secant_kPa", "E* secant (kPa)", 1.0),
                                   (ax_nu, "composite_poisson_ratio", "nu*", 1.0),
-                                  # the same test marks (c): dividing by the constant ν_m does not change it
+                                  # the same test marks (c): dividing by a constant does not change it
                                   (ax_ratio, "composite_poisson_ratio", "nu*", 1.0 / base_nu)):
+            if not np.isfinite(scale):
+                continue
             xs, ys, es = [], [], []
             for c in mc:
                 vals = _final(ds, c, var) * scale
@@ -80,11 +87,11 @@ def plot(ds: xr.Dataset, results="results"):
     E_h, nu_h = np.asarray(hashin.E), np.asarray(hashin.nu)
     ax_e.plot(100 * c, E_h, "k--", lw=1, label="Hashin (rigid)")
     ax_nu.plot(100 * c, nu_h, "k--", lw=1)
-    ax_ratio.plot(100 * c, nu_h / nu_m, "k--", lw=1)
+    ax_ratio.plot(100 * c, nu_h / nu_h[0], "k--", lw=1)   # nu_h[0] = ν_m
 
     ax_e.set_ylabel("E* (kPa)")
     ax_nu.set_ylabel("ν*")
-    ax_ratio.set_ylabel("ν* / ν$_m$")
+    ax_ratio.set_ylabel("ν* / ν*(0 %), same matrix")
     ax_nu.axhline(0.5, color="0.6", lw=0.8, ls=":")
     for ax, letter in zip(axes[0], "abc"):
         ax.set_xlabel("cell volume fraction (%)")

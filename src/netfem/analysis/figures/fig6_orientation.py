@@ -38,7 +38,7 @@ def plot_rve(ds: xr.Dataset, results="results"):
     if not runs:
         return None
     n_snap = max(r.sizes["snapshot"] for _, r in runs)
-    fig, axes = figure(2.0 * n_snap + 1.0, 2.1 * len(runs) + 0.3, ncols=n_snap, nrows=len(runs))
+    fig, axes = figure(2.0 * n_snap + 1.2, 2.0 * len(runs) + 0.5, ncols=n_snap, nrows=len(runs))
     lam = np.concatenate([r["rve_fiber_stretch"].values.ravel() for _, r in runs])
     vmin, vmax = np.nanpercentile(lam, [1, 99])
     # diverging about λ = 1: compressed fibers blue, unloaded grey, stretched red (as the paper's Fig. 6a reads)
@@ -52,22 +52,35 @@ def plot_rve(ds: xr.Dataset, results="results"):
                 ax.axis("off")
                 continue
             x = run["rve_node_position"].isel(snapshot=k).values
+            lam_k = run["rve_fiber_stretch"].isel(snapshot=k).values
+            # the most stretched or compressed fibers drawn last, over the ~unloaded ones they cross
+            order = np.argsort(np.abs(np.nan_to_num(lam_k - 1.0)))
             # projection on the 1-3 plane: stretch direction right, compressed direction up
-            segs = np.stack([x[fib[:, 0]][:, [0, 2]], x[fib[:, 1]][:, [0, 2]]], axis=1)
-            lc = LineCollection(segs, array=run["rve_fiber_stretch"].isel(snapshot=k).values, cmap="coolwarm",
-                                norm=norm, linewidths=0.8)
+            segs = np.stack([x[fib[order, 0]][:, [0, 2]], x[fib[order, 1]][:, [0, 2]]], axis=1)
+            lc = LineCollection(segs, array=lam_k[order], cmap="coolwarm", norm=norm, linewidths=0.9,
+                                capstyle="round")
             ax.add_collection(lc)
-            ax.set_xlim(-0.65, 0.65)
-            ax.set_ylim(-0.65, 0.65)
+            # the deformed RVE's outline (its boundary crosslinks lie on the faces)
+            (x0, z0), (x1, z1) = x[:, [0, 2]].min(axis=0), x[:, [0, 2]].max(axis=0)
+            ax.plot([x0, x1, x1, x0, x0], [z0, z0, z1, z1, z0], color="0.55", lw=0.6, ls=(0, (3, 2)))
+            ax.set_xlim(-0.62, 0.62)
+            ax.set_ylim(-0.62, 0.62)
             ax.set_aspect("equal")
             ax.set_xticks([])
             ax.set_yticks([])
             for side in ax.spines.values():
                 side.set_visible(False)
             strain = float(run["rve_snapshot_strain"].isel(snapshot=k))
-            ax.set_title(f"{PRESSURE_LABELS[pressure]}, {100 * strain:.0f} %", fontsize=8)
-    fig.colorbar(lc, ax=axes, shrink=0.8, label="fiber stretch λ$_f$")
-    fig.suptitle(f"representative cell RVE (A$_c$/A$_m$ = {ratio:g}), projected on the 1-3 plane", fontsize=9)
+            ax.set_title(f"{100 * strain:.3g} % strain", fontsize=8)
+            if row == len(runs) - 1:
+                ax.set_xlabel("x$_1$ (stretch) →", fontsize=8)
+            if k == 0:
+                ax.set_ylabel(f"{PRESSURE_LABELS[pressure]} cell\n\nx$_3$ →", fontsize=8)
+    cbar = fig.colorbar(lc, ax=axes, shrink=0.7, label="fiber stretch λ$_f$ (current / rest length)",
+                        extend="both")
+    cbar.ax.axhline(1.0, color="k", lw=0.6)
+    fig.suptitle(f"representative cell RVE (A$_c$/A$_m$ = {ratio:g}), fibers projected on the 1-3 plane",
+                 fontsize=9)
     return fig
 
 

@@ -58,6 +58,9 @@ def plot(ds: xr.Dataset, results="results"):
                 ax.errorbar(x, stats[:, 0], yerr=stats[:, 1], marker="o", ms=4, capsize=2, label=text)
                 ax.set_xlabel(xkey)
                 ax.set_ylabel(ylabel)
+                # values spanning decades (e.g. the cell bulk modulus): a log axis
+                if x.size and np.all(x > 0) and x.max() / x.min() >= 100:
+                    ax.set_xscale("log")
         axes[row][0].set_title(f"sweep '{name}' (base {sweep['base']})", loc="left")
         if others:
             axes[row][1].legend(frameon=False)
