@@ -102,7 +102,7 @@ def test_case_spec_and_seeds():
     assert len(spec.stretches()) == 21
     assert case_seeds(cfg, "rigid_linear_05") == [1]        # continuum: deterministic
     assert case_seeds(cfg, "rigid_network_05") == [1, 2, 3]
-    assert type(spec).from_json(spec.to_json()) == spec
+    assert type(spec).from_json(spec.to_json()) == spec.canonical()  # what the case reads, the rest defaults
     assert all(case_spec(cfg, c).runnable for c in requested_cases(cfg))
 
 
@@ -251,3 +251,27 @@ def test_bad_sweep_is_rejected_naming_the_key(sweep, key):
     with pytest.raises(ConfigError) as err:
         validate_config(cfg)
     assert key in str(err.value)
+
+
+def test_a_case_spec_is_what_the_case_reads():
+    """The spec (Snakemake's params, so the rerun trigger) of a network case holds no continuum constant and
+    no thread count; a continuum case's no fiber constant; a number the case reads is in it."""
+    import json
+
+    cfg = load_config(REPO / "config" / "config.yaml")
+    base = {c: json.loads(case_spec(cfg, c).to_json()) for c in ("rigid_network_10", "cell_equal_bulk",
+                                                                    "cell_equal_compressible", "rigid_linear_10")}
+    other = copy.deepcopy(paper_config())
+    other["continuum"]["G_m_kPa"] = 5.0
+    other["run"] = {"threads": 2}
+    other["fiber"]["B"] = 3.0
+    other = validate_config(other)
+    for case in ("rigid_network_10", "cell_equal_compressible"):
+        spec = json.loads(case_spec(other, case).to_json())
+        assert "G_m_kPa" not in spec and "threads" not in spec and "K_cell_kPa" not in spec
+        assert spec["B"] == 3.0 and base[case]["B"] == 2.5  # B is read: the spec changes
+    assert "A_cell_nN" not in base["rigid_network_10"] and "cell_pressure" not in base["rigid_network_10"]
+    assert base["cell_equal_bulk"]["K_cell_kPa"] == 1.0
+    assert json.loads(case_spec(other, "rigid_linear_10").to_json())["G_m_kPa"] == 5.0  # and B is not read
+    assert "A_matrix_nN" not in base["rigid_linear_10"] and "B" not in base["rigid_linear_10"]
+    assert json.loads(case_spec(other, "rigid_linear_10").to_json()) != base["rigid_linear_10"]

@@ -39,7 +39,7 @@ def test_meshed_run_writes_the_documented_dataset_and_paraview_series(tmp_path):
     assert ds.displacement.dims == ("step", "node", "i")
     np.testing.assert_allclose(ds.applied_stretch.values, [1.0, 1.025, 1.05, 1.075, 1.1])
     assert np.isnan(ds.composite_poisson_ratio.values[0])  # documented: undefined at zero strain
-    assert CaseSpec.from_json(ds.attrs["case_spec"]) == spec
+    assert CaseSpec.from_json(ds.attrs["case_spec"]) == spec.canonical()
     assert ds.attrs["seed"] == 1 and ds.attrs["mesh_name"] == "tiny" and ds.attrs["netfem_version"]
     # Cauchy σ11 = x1-face force / current face area (documented definition)
     np.testing.assert_allclose(ds.composite_stress_11, ds.reaction_force_1 / ds.x1_face_area, rtol=1e-14)

@@ -211,4 +211,4 @@ def test_the_macro_length_is_part_of_the_spec_only_with_the_correction():
     assert "eq5_macro_length_um" not in dataclasses.replace(sp, eq5_correction=False).to_json()
     from netfem.study.cases import CaseSpec
 
-    assert CaseSpec.from_json(sp.to_json()) == sp
+    assert CaseSpec.from_json(sp.to_json()) == sp.canonical()

@@ -139,6 +139,50 @@ def test_rerun_is_a_no_op(ci_workdir):
     assert "Nothing to be done" in proc.stdout + proc.stderr
 
 
+def _dry_run_jobs(work: Path, config: dict) -> list[str]:
+    """Outputs of the run_case jobs a dry run with ``config`` would run (Snakemake's params trigger included)."""
+    import yaml
+
+    (work / "changed.yaml").write_text(yaml.safe_dump(config))
+    snakemake = Path(sys.executable).with_name("snakemake")
+    proc = subprocess.run([str(snakemake), "-n", "-j1", "--configfile", "changed.yaml"],
+                          cwd=work, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    lines = (proc.stdout + proc.stderr).splitlines()
+    outputs = []
+    for i, line in enumerate(lines):
+        if line.strip() == "rule run_case:":
+            outputs += [x.split("output: ", 1)[1] for x in lines[i + 1:i + 3] if x.strip().startswith("output: ")]
+    return outputs
+
+
+@pytest.mark.workflow
+def test_a_run_reruns_only_when_a_number_it_reads_changes(ci_workdir):
+    """Changing the continuum modulus reruns the continuum cases only, changing the thread count reruns
+    nothing, changing the fiber nonlinearity B reruns the network cases only (a dry run after the study)."""
+    import copy
+
+    import yaml
+
+    base = yaml.safe_load((ci_workdir / "config" / "ci.yaml").read_text())
+    cfg = load_config(REPO / "config" / "ci.yaml")
+    network = {c for c in requested_cases(cfg) if cfg["cases"][c]["matrix"] == "network"}
+    continuum = set(requested_cases(cfg)) - network
+
+    def cases_of(outputs):
+        return {Path(p).parent.name for p in outputs}
+
+    threads = copy.deepcopy(base)
+    threads["run"] = {"threads": 2}
+    assert _dry_run_jobs(ci_workdir, threads) == []
+    modulus = copy.deepcopy(base)
+    modulus.setdefault("continuum", {})["G_m_kPa"] = 5.0
+    assert cases_of(_dry_run_jobs(ci_workdir, modulus)) == continuum
+    nonlinearity = copy.deepcopy(base)
+    nonlinearity.setdefault("fiber", {})["B"] = 3.0
+    assert cases_of(_dry_run_jobs(ci_workdir, nonlinearity)) == network
+
+
 @pytest.mark.workflow
 def test_report_collects_figures_and_tables(ci_workdir):
     """`snakemake --report` builds one self-contained HTML file from the captions in workflow/report."""

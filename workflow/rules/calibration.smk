@@ -23,7 +23,8 @@ rule calibration_run:
     conda:
         "../envs/netfem.yaml"
     shell:
-        "netfem run --spec {params.spec} --seed {wildcards.seed} --mesh-file {input.mesh} --pool {input.pool}"
+        "netfem run --spec {params.spec} --seed {wildcards.seed} --threads {threads} --mesh-file {input.mesh}"
+        " --pool {input.pool}"
         " --no-paraview --out {output} > {log} 2>&1"
 
 

@@ -46,6 +46,11 @@ def figures_for(cases):
     same = lambda a, b: (a.A_cell_nN, a.A_matrix_nN, a.cell_pressure) == (b.A_cell_nN, b.A_matrix_nN, b.cell_pressure)
     if any(same(a, b) and a.mesh != b.mesh for a in cells for b in cells):
         names.append("fig_mesh_refinement")
+    # the K_c sweep of the equal-stiffness cell (beyond the paper): sweep cases count, two moduli at least
+    equal_bulk = {s.K_cell_kPa for s in specs if s.cell == "network" and s.cell_pressure == "bulk"
+                  and s.A_cell_nN == s.A_matrix_nN and not s.eq5_correction}
+    if len(equal_bulk) >= 2 and any(s.A_cell_nN == s.A_matrix_nN for s in cells):
+        names.append("fig_bulk_modulus_sweep")
     if any(s.sweep for s in specs):
         names.append("fig_sweeps")
     return names

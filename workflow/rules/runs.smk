@@ -19,5 +19,5 @@ rule run_case:
     conda:
         "../envs/netfem.yaml"
     shell:
-        "netfem run --spec {params.spec} --seed {wildcards.seed} {params.options}"
+        "netfem run --spec {params.spec} --seed {wildcards.seed} --threads {threads} {params.options}"
         " --out {output} > {log} 2>&1"

@@ -11,6 +11,7 @@ Two ways to name the case:
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 from pathlib import Path
 
@@ -37,6 +38,8 @@ def register(subparsers) -> None:
     p.add_argument("--out", help="output .nc (default results/runs/{case}/seed-{seed}.nc)")
     p.add_argument("--results", default=None, help="results directory for the defaults (default: the config's results_dir, or results)")
     p.add_argument("--no-paraview", action="store_true", help="do not write the .xdmf time series")
+    p.add_argument("--threads", type=int, default=None,
+                   help="numba threads of a network run (default: the config's run.threads, or 1); changes no number")
     p.add_argument("--restart", action="store_true",
                    help="network cases: ignore a checkpoint {out}.checkpoint.npz and start over (by default "
                         "a killed run resumes from its last converged step when the checkpoint matches)")
@@ -57,6 +60,10 @@ def main(args) -> int:
             raise ValueError("--config needs --case NAME")
         config = load_config(args.config)
         spec = case_spec(config, args.case)
+    if args.threads is not None:
+        if args.threads < 1:
+            raise ValueError(f"--threads must be >= 1, got {args.threads}")
+        spec = dataclasses.replace(spec, threads=args.threads)
     check_runnable(spec)
     # defaults beside the study's other outputs: the config's results_dir (results/ci for the reduced study)
     results = Path(args.results or (config["results_dir"] if args.spec is None else "results"))

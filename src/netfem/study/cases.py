@@ -50,18 +50,19 @@ class CaseSpec:
     mesh: str | None             # mesh name; None: continuum constitutive law only
     final_stretch: float
     n_steps: int
-    G_m_kPa: float
-    nu_m: float
-    A_matrix_nN: float
-    A_cell_nN: float
-    B: float
-    fiber_radius_nm: float
-    fiber_volume_fraction: float | None  # None: the study's calibrated φ, resolved at run time
+    # Material constants: each model reads only its own (``reads``); the others may be None.
+    G_m_kPa: float | None = None
+    nu_m: float | None = None
+    A_matrix_nN: float | None = None
+    A_cell_nN: float | None = None
+    B: float | None = None
+    fiber_radius_nm: float | None = None
+    fiber_volume_fraction: float | None = None  # network case: None = the study's calibrated φ, resolved at run time
     cell_pressure: str = "none"  # "none" | "incompressible" | "bulk"
     K_cell_kPa: float | None = None
     eq5_correction: bool = False
     eq5_macro_length_um: float = EQ5_MACRO_LENGTH_UM  # ℓ: the macroscopic unit length, μm
-    threads: int = 1
+    threads: int = 1             # how the run is computed, not what: never part of its identity
     sweep: str = ""              # the sweep that generated this case ("" for a case of `cases`)
 
     @property
@@ -99,14 +100,33 @@ class CaseSpec:
 
         return 1.0 + (self.final_stretch - 1.0) * np.arange(self.n_steps + 1) / self.n_steps
 
+    def reads(self) -> tuple[str, ...]:
+        """The fields this case's model reads: its identity. A continuum matrix reads G_m and ν_m (Eqs. 8-9);
+        a network reads A, B, r_f, φ and the Eq. (5) switch (with its length where it is on), a network cell
+        also A_cell and its pressure model (with K_c for ``bulk``). The thread count is never read for a
+        number (each RVE is solved by one thread, start to end)."""
+        keys = ["name", "matrix", "cell", "mesh", "final_stretch", "n_steps", "sweep"]
+        if not self.is_network:
+            return tuple(keys + ["G_m_kPa", "nu_m"])
+        keys += ["A_matrix_nN", "B", "fiber_radius_nm", "fiber_volume_fraction", "eq5_correction"]
+        if self.eq5_correction:
+            keys.append("eq5_macro_length_um")
+        if self.cell == "network":
+            keys += ["A_cell_nN", "cell_pressure"] + (["K_cell_kPa"] if self.cell_pressure == "bulk" else [])
+        return tuple(keys)
+
+    def canonical(self) -> "CaseSpec":
+        """This spec with every field it does not read at its default: ``from_json(to_json())``."""
+        defaults = CaseSpec(name=self.name, matrix=self.matrix, cell=self.cell, mesh=self.mesh,
+                            final_stretch=self.final_stretch, n_steps=self.n_steps)
+        return replace(defaults, **{k: getattr(self, k) for k in self.reads()})
+
     def to_json(self) -> str:
-        """Canonical JSON (the workflow's ``--spec``). ``eq5_macro_length_um`` only where the Eq. (5)
-        correction is on: a parameter that cannot change a run is not part of its identity (and so
-        adding it left the specs, and Snakemake's params, of every other run unchanged)."""
+        """Canonical JSON of what the case reads (the workflow's ``--spec``, so Snakemake reruns a case
+        exactly when a number it uses changes: a parameter it does not read, or the thread count, leaves
+        its spec unchanged)."""
         data = asdict(self)
-        if not self.eq5_correction:
-            data.pop("eq5_macro_length_um")
-        return json.dumps(data, sort_keys=True)
+        return json.dumps({k: data[k] for k in self.reads()}, sort_keys=True)
 
     @classmethod
     def from_json(cls, text: str) -> "CaseSpec":

@@ -35,7 +35,12 @@ log = logging.getLogger("netfem.run")
 
 
 def check_runnable(spec: CaseSpec) -> None:
-    """Raise ValueError naming the case if its model is not implemented in this version."""
+    """Raise ValueError naming the case if its model is not implemented in this version, or if a number
+    its model reads is missing."""
+    missing = [k for k in spec.reads() if k not in ("mesh", "fiber_volume_fraction") and getattr(spec, k) is None]
+    if missing:
+        raise ValueError(f"case '{spec.name}': the spec lacks {', '.join(missing)} (read by its "
+                         f"{spec.matrix} matrix{' and network cell' if spec.cell == 'network' else ''})")
     if spec.matrix == "network":
         if spec.cell not in ("none", "rigid", "network"):
             raise ValueError(f"case '{spec.name}': unknown cell model '{spec.cell}'")
