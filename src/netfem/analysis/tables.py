@@ -9,8 +9,9 @@ result by merging it into a dict, e.g.
   (``repr(float)`` round-trips exactly) for machines.
 * Markdown (``markdown_table``) is for people: each ``mean*`` with its
   ``half_width*`` becomes "m ± hw", ``diff`` with ``ci_low``/``ci_high``
-  becomes "d [lo, hi]", ``p_value`` carries a "*" when significant, and
-  bookkeeping columns are hidden.
+  becomes "d [lo, hi]", ``effect_size`` with ``effect_ci_low``/``_high``
+  likewise (beside ``effect_measure``, which names it), ``p_value`` carries a
+  "*" when significant, and bookkeeping columns are hidden.
 
 Files are written through ``netfem.io.atomic_path``.
 """
@@ -31,7 +32,11 @@ __all__ = ["rows_as_dicts", "write_table_csv", "markdown_table", "write_table_ma
 _HIDDEN = frozenset({
     "lo", "hi", "sd", "se", "level", "equal_var", "significant", "n_comparisons",
     "ms_between", "ss_between", "ss_within", "k", "n_total",
+    "paired", "sd_diff", "n_pairs", "n_blocks",
+    "ms_treatment", "ms_block", "ms_error", "ss_treatment", "ss_block", "ss_error",
 })
+_DIFF = ("diff", "ci_low", "ci_high")
+_EFFECT = ("effect_measure", "effect_size", "effect_ci_low", "effect_ci_high")
 _MEAN_SUFFIXES = ("", "_a", "_b")
 
 
@@ -101,6 +106,16 @@ def _num(v: Any, digits: int) -> str:
     return str(v).replace("|", "\\|")
 
 
+def _with_ci(r: Mapping[str, Any], key: str, partners: Sequence[str], digits: int, fmt: str) -> str:
+    """``r[key]`` merged with its interval columns by ``fmt``; the value alone where the row has no
+    interval (an untestable comparison), "" where it has no value."""
+    if r.get(key) is None:
+        return ""
+    if any(r.get(p) is None for p in partners):
+        return _num(r[key], digits)
+    return fmt.format(_num(r[key], digits), *(_num(r[p], digits) for p in partners))
+
+
 def _is_sig(r: Mapping[str, Any], alpha: float) -> bool:
     if "significant" in r and r["significant"] is not None:
         return bool(r["significant"])
@@ -121,7 +136,8 @@ def markdown_table(
     ``columns`` selects raw keys (default: all but bookkeeping ones); among the
     selected keys ``mean{s}`` + ``half_width{s}`` (s in "", "_a", "_b") merge
     into "mean{s} ± CI", ``diff`` + ``ci_low`` + ``ci_high`` into
-    "diff [CI]", and ``p_value`` gets " *" when the row is significant (its
+    "diff [CI]", ``effect_size`` + ``effect_ci_low`` + ``effect_ci_high`` into
+    "effect [CI]", and ``p_value`` gets " *" when the row is significant (its
     ``significant`` flag, else p < 1 − its ``level``, else p < ``alpha``).
     Numbers show ``digits`` significant digits (p-values 3); NaN shows "n/a".
     """
@@ -131,15 +147,17 @@ def markdown_table(
     if columns is not None:
         keys = list(columns)
     else:
-        # labels first, then means, the difference, and the test (stable order within each)
+        # labels first, then means, the difference, the effect size, and the test (stable order within each)
         def rank(c: str) -> int:
+            if c in _DIFF:
+                return 2
+            if c in _EFFECT:
+                return 3
             if all(isinstance(r.get(c), str) for r in rows if r.get(c) is not None):
                 return 0
             if c.startswith(("mean", "half_width")):
                 return 1
-            if c in ("diff", "ci_low", "ci_high"):
-                return 2
-            return 3
+            return 4
         keys = sorted((c for c in _columns(rows) if c not in _HIDDEN), key=rank)
     all_keys = set(_columns(rows))
     level = next((r["level"] for r in rows if r.get("level") is not None), None)
@@ -155,17 +173,16 @@ def markdown_table(
         if suffix is not None and f"half_width{suffix}" in all_keys:
             hw = f"half_width{suffix}"
             consumed.update({k, hw})
-            display.append((
-                f"{k} ± {ci_name}",
-                lambda r, k=k, hw=hw: "" if r.get(k) is None else f"{_num(r.get(k), digits)} ± {_num(r.get(hw), digits)}",
-            ))
+            display.append((f"{k} ± {ci_name}", lambda r, k=k, hw=hw: _with_ci(r, k, (hw,), digits, "{} ± {}")))
         elif k == "diff" and {"ci_low", "ci_high"} <= all_keys:
             consumed.update({"diff", "ci_low", "ci_high"})
-            display.append((
-                f"diff [{ci_name}]",
-                lambda r: "" if r.get("diff") is None else
-                f"{_num(r['diff'], digits)} [{_num(r.get('ci_low'), digits)}, {_num(r.get('ci_high'), digits)}]",
-            ))
+            display.append((f"diff [{ci_name}]",
+                            lambda r: _with_ci(r, "diff", ("ci_low", "ci_high"), digits, "{} [{}, {}]")))
+        elif k == "effect_size" and {"effect_ci_low", "effect_ci_high"} <= all_keys:
+            consumed.update({"effect_size", "effect_ci_low", "effect_ci_high"})
+            display.append((f"effect [{ci_name}]",
+                            lambda r: _with_ci(r, "effect_size", ("effect_ci_low", "effect_ci_high"), 3,
+                                               "{} [{}, {}]")))
         elif k == "p_value":
             consumed.add(k)
             display.append((
@@ -176,6 +193,9 @@ def markdown_table(
         elif k == "p_unadjusted":
             consumed.add(k)
             display.append(("p (unadjusted)", lambda r: _num(r.get("p_unadjusted"), 3)))
+        elif k == "p_sphericity":
+            consumed.add(k)
+            display.append(("p (sphericity assumed)", lambda r: _num(r.get("p_sphericity"), 3)))
         else:
             consumed.add(k)
             display.append((k, lambda r, k=k: _num(r.get(k), digits)))

@@ -35,11 +35,15 @@ def run(args) -> int:
     write_table_csv(tests or [{"test": "none", "reason": "no comparison possible with these cases"}],
                     out / "tests.csv")
     parts = ["# Statistics of the study\n",
-             "Means ± 95 % confidence intervals (t distribution); tests two-tailed.\n",
+             "Means ± 95 % confidence intervals (t distribution); tests two-tailed. Each comparison is "
+             "tested twice: the row with role \"verdict\" respects the design (the cases of one seed draw "
+             "their networks from the same pool, so their runs are paired and form a block), the paper's "
+             "test beside it does not. Effect sizes (Cohen's d, d_z, η², partial η²) with 95 % CIs.\n",
              "## Summary at the final step\n", markdown_table(summary)]
     for name, rows in tables.items():
         parts += [f"\n## {TITLES[name]}\n", markdown_table(rows)]
-    parts.append("\n\\* p < 0.05; pairwise p after an ANOVA are Bonferroni-adjusted (pooled MSE).\n")
+    parts.append("\n\\* p < 0.05; pairwise p after an ANOVA are Bonferroni-adjusted (the paper's: pooled MSE; "
+                 "the verdict's: paired t-tests by seed).\n")
     with atomic_path(out / "statistics.md") as tmp:
         tmp.write_text("\n".join(parts), encoding="utf-8")
     log.info("wrote %s (summary.csv, tests.csv, statistics.md): %d tests", out, len(tests))
