@@ -5,16 +5,15 @@ from __future__ import annotations
 import json
 import logging
 
-from netfem.analysis.dataset import aggregate_runs
-from netfem.io import write_dataset_atomic
-from netfem.study.cases import requested_cases
-from netfem.study.config import load_config, validate_config
+# heavy modules (xarray, scipy, numba) are imported inside the commands: `netfem --help` stays light
 
 log = logging.getLogger("netfem.aggregate")
 
 
 def load_study_config(args) -> dict:
     """The validated config from ``--config FILE`` or ``--config-json TEXT`` (as Snakemake passes it)."""
+    from netfem.study.config import load_config, validate_config
+
     if args.config_json is not None:
         try:
             return validate_config(json.loads(args.config_json))
@@ -38,6 +37,10 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from netfem.analysis.dataset import aggregate_runs
+    from netfem.io import write_dataset_atomic
+    from netfem.study.cases import requested_cases
+
     config = load_study_config(args)
     cases = requested_cases(config)
     ds = aggregate_runs(config, cases, args.results)

@@ -5,9 +5,7 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-from netfem.analysis.claims import claims_markdown, eq5_effect_rows, eq5_markdown, evaluate_claims
 from netfem.commands._util import add_study_argument, load_study
-from netfem.io import atomic_path
 
 log = logging.getLogger("netfem.claims")
 
@@ -20,6 +18,9 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from netfem.analysis.claims import claims_markdown, eq5_effect_rows, eq5_markdown, evaluate_claims
+    from netfem.io import atomic_path
+
     ds = load_study(args.study)
     rows = evaluate_claims(ds)
     eq5 = eq5_effect_rows(ds)

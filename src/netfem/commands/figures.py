@@ -6,7 +6,6 @@ import importlib
 import logging
 from pathlib import Path
 
-from netfem.analysis.figures.style import save_figure
 from netfem.commands._util import add_study_argument, load_study
 
 log = logging.getLogger("netfem.figures")
@@ -40,6 +39,8 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from netfem.analysis.figures.style import save_figure
+
     names = args.only or list(FIGURES)
     ds = load_study(args.study)
     for name in names:

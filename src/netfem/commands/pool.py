@@ -6,7 +6,7 @@ import logging
 import time
 
 from netfem.commands._util import print_json
-from netfem.network.voronoi import DEFAULT_BOX_HALF, DEFAULT_SEED_DENSITY, DEFAULT_SHORT_FIBER_TOL
+from netfem.network.defaults import DEFAULT_BOX_HALF, DEFAULT_SEED_DENSITY, DEFAULT_SHORT_FIBER_TOL
 
 log = logging.getLogger("netfem.pool")
 

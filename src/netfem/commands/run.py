@@ -15,7 +15,6 @@ import dataclasses
 import logging
 from pathlib import Path
 
-from netfem.fem.solver import ConvergenceError
 
 log = logging.getLogger("netfem.run")
 
@@ -47,6 +46,7 @@ def register(subparsers) -> None:
 
 
 def main(args) -> int:
+    from netfem.fem.solver import ConvergenceError
     from netfem.study.cases import CaseSpec, case_spec
     from netfem.study.config import load_config
     from netfem.study.run import check_runnable, run_to_files

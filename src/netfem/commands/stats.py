@@ -5,10 +5,7 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-from netfem.analysis.study_statistics import study_tables
-from netfem.analysis.tables import markdown_table, write_table_csv
 from netfem.commands._util import add_study_argument, load_study
-from netfem.io import atomic_path
 
 log = logging.getLogger("netfem.stats")
 
@@ -20,13 +17,17 @@ TITLES = {
 
 
 def register(sub) -> None:
-    p = sub.add_parser("stats", help="statistics of the study (t-tests, ANOVA, Bonferroni, 95% CIs)")
+    p = sub.add_parser("stats", help="statistics of the study (t-tests, ANOVA, Bonferroni, 95 %% CIs)")
     add_study_argument(p)
     p.add_argument("--out-dir", default="results/statistics", help="directory for CSV and Markdown tables")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
+    from netfem.analysis.study_statistics import study_tables
+    from netfem.analysis.tables import markdown_table, write_table_csv
+    from netfem.io import atomic_path
+
     tables = study_tables(load_study(args.study))
     out = Path(args.out_dir)
     summary = tables.pop("summary")

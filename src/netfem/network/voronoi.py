@@ -57,11 +57,10 @@ from scipy.spatial import Voronoi, cKDTree
 from netfem.network._graph import load_bearing_fibers, union_find_labels
 from netfem.network.model import HALF, INTERIOR, Network
 
-#: Seeds per unit volume; with box_half = 1 this is 168 seeds, giving about 350 fibers
-#: per network (FACTS.md: 351 ± 35; measured for this generator in benchmarks/network_generation.py).
-DEFAULT_SEED_DENSITY = 21.0
-DEFAULT_BOX_HALF = 1.0
-DEFAULT_SHORT_FIBER_TOL = 1e-3
+# Seeds per unit volume: with box_half = 1 this is 168 seeds, giving about 350 fibers per network
+# (351 ± 35, measured for this generator in benchmarks/network_generation.py). The defaults live in a
+# leaf module so that the command line reads them without importing scipy.
+from netfem.network.defaults import DEFAULT_BOX_HALF, DEFAULT_SEED_DENSITY, DEFAULT_SHORT_FIBER_TOL  # noqa: E402
 DUPLICATE_TOL = 1e-10
 _GUARD_FACTOR = 8.0
 
