@@ -9,6 +9,12 @@ Typical use (FE² coupling)::
     sigma_kPa, C_kPa = res.sigma_kPa, res.dsigma_dF_kPa
     accepted.copy_from(trial)                          # step converged
     trial.copy_from(accepted)                          # step rejected: roll back
+
+One RVE under uniaxial stress (σ22 = σ33 = 0; ``examples/one_rve.py``)::
+
+    prepared = prepare_networks(generate_pool(1, 4))   # netfem.network
+    u = solve_uniaxial(prepared, [0], stretch=1.10, steps=20)
+    u.sigma_kPa[-1, 0, 0, 0], u.poisson[-1, 0]         # σ11 in kPa, (ν12, ν13) at the final step
 """
 
 from netfem.rve.batch import STATUS_NAMES, RVEBatchResult, RVESolveError, solve_rve_batch

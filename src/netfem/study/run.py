@@ -195,13 +195,18 @@ def run_case(spec: CaseSpec, seed: int, mesh: HexMesh | None = None, options: Ne
     """
     check_runnable(spec)
     if spec.calibrated:
-        raise ValueError(f"case '{spec.name}' takes the study's calibrated fiber volume fraction: give the "
-                         "calibration file (netfem run --fiber-scale results/calibration/fiber_scale.json)")
+        raise ValueError(f"case '{spec.name}' takes the study's calibrated fiber volume fraction "
+                         "(fiber_volume_fraction=None): give the spec its φ, spec.with_fiber_scale(read_fiber_scale("
+                         "path)) (netfem.study.calibration) or fiber_volume_fraction=..., or call run_to_files with "
+                         "fiber_scale=path (netfem run: --fiber-scale results/calibration/fiber_scale.json)")
     if spec.is_network:
         if mesh is None:
-            raise ValueError(f"case '{spec.name}' needs mesh '{spec.mesh}' (pass --mesh-file)")
+            raise ValueError(f"case '{spec.name}' needs mesh '{spec.mesh}': pass mesh= (a HexMesh: "
+                             "netfem.study.run.load_mesh(path) or netfem.mesh.sphere_in_box.build_cell_mesh; "
+                             "netfem run: --mesh-file)")
         if pool is None:
-            raise ValueError(f"case '{spec.name}' is a network case: it needs the seed's pool (pass --pool)")
+            raise ValueError(f"case '{spec.name}' is a network case: it needs the seed's pool: pass pool= (a "
+                             "NetworkPool: netfem.network.read_pool(path) or generate_pool; netfem run: --pool)")
         if mesh.name != spec.mesh:
             log.warning("case %s: running on mesh '%s' instead of '%s'", spec.name, mesh.name, spec.mesh)
         from netfem.study.multiscale import run_network
@@ -209,7 +214,9 @@ def run_case(spec: CaseSpec, seed: int, mesh: HexMesh | None = None, options: Ne
         return run_network(spec, seed, mesh, pool, options=options, checkpoint=checkpoint)
     if mesh is None:
         if needs_mesh(spec):
-            raise ValueError(f"case '{spec.name}' needs mesh '{spec.mesh}' (pass --mesh-file)")
+            raise ValueError(f"case '{spec.name}' needs mesh '{spec.mesh}': pass mesh= (a HexMesh: "
+                             "netfem.study.run.load_mesh(path) or netfem.mesh.sphere_in_box.build_cell_mesh; "
+                             "netfem run: --mesh-file)")
         return run_constitutive(spec, seed)
     if spec.mesh is not None and mesh.name != spec.mesh:
         log.warning("case %s: running on mesh '%s' instead of '%s'", spec.name, mesh.name, spec.mesh)
@@ -246,8 +253,9 @@ def run_to_files(spec: CaseSpec, seed: int, out: str | Path, mesh: HexMesh | Non
     calibration = None
     if spec.calibrated:
         if fiber_scale is None:
-            raise ValueError(f"case '{spec.name}' takes the study's calibrated fiber volume fraction: give "
-                             "--fiber-scale (the calibrate rule's results/calibration/fiber_scale.json)")
+            raise ValueError(f"case '{spec.name}' takes the study's calibrated fiber volume fraction: pass "
+                             "fiber_scale= (the calibration file of netfem calibrate, the calibrate rule's "
+                             "results/calibration/fiber_scale.json; netfem run: --fiber-scale)")
         from netfem.study.calibration import read_fiber_scale
 
         calibration = read_fiber_scale(fiber_scale)
@@ -256,13 +264,15 @@ def run_to_files(spec: CaseSpec, seed: int, out: str | Path, mesh: HexMesh | Non
                  fiber_scale)
     if mesh is None and needs_mesh(spec):
         if mesh_file is None:
-            raise ValueError(f"case '{spec.name}' needs mesh '{spec.mesh}': give --mesh-file")
+            raise ValueError(f"case '{spec.name}' needs mesh '{spec.mesh}': pass mesh= (a HexMesh) or "
+                             "mesh_file= (a gmsh .msh; netfem run: --mesh-file)")
         mesh = load_mesh(mesh_file)
     checkpoint = None
     if spec.is_network:
         if pool is None:
             if pool_file is None:
-                raise ValueError(f"case '{spec.name}' is a network case: give --pool (the seed's network pool)")
+                raise ValueError(f"case '{spec.name}' is a network case: it needs the seed's network pool: pass "
+                                 "pool= (a NetworkPool) or pool_file= (a pool .nc of netfem pool; netfem run: --pool)")
             from netfem.network.pool import read_pool
 
             pool = read_pool(pool_file)
