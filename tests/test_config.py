@@ -59,8 +59,7 @@ def test_defaults_are_filled_from_the_schema():
 
 
 def _copy_workflow(tmp_path):
-    """Snakefile and workflow/ into ``tmp_path`` (runs there write nothing into the repository)."""
-    shutil.copy(REPO / "Snakefile", tmp_path / "Snakefile")
+    """workflow/ (with its Snakefile) into ``tmp_path`` (runs there write nothing into the repository)."""
     shutil.copytree(REPO / "workflow", tmp_path / "workflow", symlinks=True)
     # the schema symlink points into src/; keep the relative target valid
     (tmp_path / "src").symlink_to(REPO / "src")
@@ -275,3 +274,52 @@ def test_a_case_spec_is_what_the_case_reads():
     assert json.loads(case_spec(other, "rigid_linear_10").to_json())["G_m_kPa"] == 5.0  # and B is not read
     assert "A_matrix_nN" not in base["rigid_linear_10"] and "B" not in base["rigid_linear_10"]
     assert json.loads(case_spec(other, "rigid_linear_10").to_json()) != base["rigid_linear_10"]
+
+
+def test_every_schema_problem_is_listed_at_once():
+    cfg = paper_config()
+    cfg["loading"]["n_steps"] = 0
+    cfg["continuum"]["nu_m"] = 0.7
+    cfg["cases"]["rigid_linear_05"]["matrix"] = "steel"
+    cfg["colour"] = "red"
+    with pytest.raises(ConfigError) as err:
+        validate_config(cfg)
+    text = str(err.value)
+    assert text.startswith("4 problems in the configuration")
+    for key in ("loading.n_steps", "continuum.nu_m", "cases.rigid_linear_05.matrix", "unknown config key 'colour'"):
+        assert key in text, key
+
+
+def test_command_line_strings_become_numbers_only_where_the_schema_wants_numbers():
+    from netfem.study.config import coerce_command_line_strings
+
+    cfg = paper_config()
+    cfg["seeds"] = ["1", "2"]                      # Snakemake --config 'seeds=[1,2]'
+    cfg["loading"] = {"n_steps": "10", "final_stretch": "1.05"}
+    cfg["results_dir"] = "123"                      # a string where the schema wants a string: kept
+    cfg["cases"]["rigid_linear_05"]["matrix"] = "7"  # not a number field: still an error
+    coerce_command_line_strings(cfg)
+    assert cfg["seeds"] == [1, 2] and cfg["loading"] == {"n_steps": 10, "final_stretch": 1.05}
+    assert cfg["results_dir"] == "123"
+    with pytest.raises(ConfigError, match=r"cases\.rigid_linear_05\.matrix"):
+        validate_config(cfg)
+    cfg["loading"]["n_steps"] = "ten"                # not a number: reported as a type error
+    cfg["cases"]["rigid_linear_05"]["matrix"] = "linear"
+    with pytest.raises(ConfigError, match=r"loading\.n_steps"):
+        validate_config(coerce_command_line_strings(cfg))
+
+
+def test_config_overrides_apply_to_the_default_config(tmp_path):
+    """`snakemake --config key=value` without --configfile: the paper's config with the override on top."""
+    _copy_workflow(tmp_path)
+    (tmp_path / "config").mkdir()
+    shutil.copy(REPO / "config" / "config.yaml", tmp_path / "config" / "config.yaml")
+    snakemake = Path(sys.executable).with_name("snakemake")
+    proc = subprocess.run([str(snakemake), "results/runs/rigid_linear_10/seed-1.nc", "-n", "-p", "-j1",
+                           "--config", "loading={n_steps: 10}"], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert '"n_steps": 10' in proc.stdout + proc.stderr
+    bad = subprocess.run([str(snakemake), "-n", "-j1", "--config", "loading={n_steps: 0}"], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode != 0 and "loading.n_steps" in bad.stdout + bad.stderr

@@ -22,7 +22,6 @@ REPO = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="module")
 def ci_workdir(tmp_path_factory):
     work = tmp_path_factory.mktemp("ci-study")
-    shutil.copy(REPO / "Snakefile", work / "Snakefile")
     shutil.copytree(REPO / "workflow", work / "workflow", symlinks=True)
     shutil.copytree(REPO / "config", work / "config")
     (work / "src").symlink_to(REPO / "src")  # target of the schema symlink

@@ -15,8 +15,6 @@ rule aggregate:
     resources:
         mem_mb=lambda w: 2000,
         runtime=10,
-    conda:
-        "../envs/netfem.yaml"
     shell:
         "netfem aggregate --config-json {params.config} --results {params.results}"
         " --out {output} > {log} 2>&1"
@@ -41,8 +39,6 @@ rule statistics:
     resources:
         mem_mb=lambda w: 1000,
         runtime=5,
-    conda:
-        "../envs/netfem.yaml"
     shell:
         "netfem stats --study {input} --out-dir {params.out_dir} > {log} 2>&1"
 
@@ -68,8 +64,6 @@ rule figures:
     resources:
         mem_mb=lambda w: 2000,
         runtime=10,
-    conda:
-        "../envs/netfem.yaml"
     shell:
         "netfem figures --study {input.study} --results {params.results} --only {params.names}"
         " --out-dir {params.out_dir} > {log} 2>&1"
@@ -89,7 +83,5 @@ rule claims:
     resources:
         mem_mb=lambda w: 1000,
         runtime=5,
-    conda:
-        "../envs/netfem.yaml"
     shell:
         "netfem claims --study {input} --out {output} > {log} 2>&1"

@@ -6,6 +6,7 @@ rule calibration_run:
     input:
         mesh=lambda w: f"{RESULTS}/meshes/{reference_spec(config).mesh}.msh",
         pool=f"{RESULTS}/networks/pool-{{seed}}.nc",
+        numba_cache=NUMBA_CACHE,
     output:
         f"{RESULTS}/calibration/runs/{{case}}/seed-{{seed}}.nc",
     wildcard_constraints:
@@ -20,8 +21,6 @@ rule calibration_run:
     resources:
         mem_mb=run_mem_mb,
         runtime=run_runtime_min,
-    conda:
-        "../envs/netfem.yaml"
     shell:
         "netfem run --spec {params.spec} --seed {wildcards.seed} --threads {threads} --mesh-file {input.mesh}"
         " --pool {input.pool}"
@@ -46,8 +45,6 @@ rule calibrate:
     resources:
         mem_mb=lambda w: 1000,
         runtime=5,
-    conda:
-        "../envs/netfem.yaml"
     shell:
         "netfem calibrate --runs {input.runs} --pools {input.pools} --target-kPa {params.target}"
         " --at-strain {params.at_strain} --out {output} > {log} 2>&1"

@@ -88,9 +88,14 @@ def run_threads(w):
     return resources.run_threads(config, w.case)
 
 
+# Every run waits for the kernels to be compiled once (rule numba_cache); ancient(): a later warm-up never
+# makes a finished run look out of date.
+NUMBA_CACHE = ancient(f"{RESULTS}/logs/numba_cache.json")
+
+
 def run_inputs(w):
     spec = case_spec(config, w.case)
-    inputs = {}
+    inputs = {"numba_cache": NUMBA_CACHE}
     if spec.mesh is not None:
         inputs["mesh"] = f"{RESULTS}/meshes/{spec.mesh}.msh"
     if spec.is_network:

@@ -18,8 +18,6 @@ rule mesh:
     resources:
         mem_mb=lambda w: 500 + mesh_elements(w.mesh) // 10,
         runtime=5,
-    conda:
-        "../envs/netfem.yaml"
     shell:
         "netfem mesh --name {wildcards.mesh} --cell-fraction {params.fraction}"
         " --n {params.n} --m {params.m} --k {params.k}"

@@ -14,8 +14,6 @@ rule network_pool:
     resources:
         mem_mb=lambda w: 500 + config["network"]["pool_size"],
         runtime=lambda w: 5 + config["network"]["pool_size"] // 20,
-    conda:
-        "../envs/netfem.yaml"
     shell:
         "netfem pool --seed {wildcards.seed} --size {params.size}"
         " --seed-density {params.density} --short-fiber-tol {params.short} --out {output} > {log} 2>&1"
@@ -37,7 +35,5 @@ rule pool_stats:
     resources:
         mem_mb=lambda w: 1000,
         runtime=5,
-    conda:
-        "../envs/netfem.yaml"
     shell:
         "netfem pool-stats {input} --out {output.png} --json {output.json} > {log} 2>&1"

@@ -1,3 +1,17 @@
+rule numba_cache:
+    """Compile (or load from Numba's on-disk cache) every kernel once, before any run (netfem.study.warmup)."""
+    output:
+        f"{RESULTS}/logs/numba_cache.json",
+    log:
+        f"{RESULTS}/logs/numba_cache.log",
+    threads: 1
+    resources:
+        mem_mb=lambda w: 1000,
+        runtime=15,
+    shell:
+        "netfem warmup --out {output} > {log} 2>&1"
+
+
 rule run_case:
     """One simulation: a case of the config with one pool seed."""
     input:
@@ -16,8 +30,6 @@ rule run_case:
     resources:
         mem_mb=run_mem_mb,
         runtime=run_runtime_min,
-    conda:
-        "../envs/netfem.yaml"
     shell:
         "netfem run --spec {params.spec} --seed {wildcards.seed} --threads {threads} {params.options}"
         " --out {output} > {log} 2>&1"

@@ -55,13 +55,62 @@ def _key_path(error: jsonschema.ValidationError) -> str:
     return ".".join(parts) if parts else "<top level>"
 
 
+def _error_message(err: jsonschema.ValidationError) -> str:
+    if err.validator == "additionalProperties":
+        return f"unknown config key '{_key_path(err)}'"
+    if err.validator == "required":
+        return f"missing config key '{_key_path(err)}'"
+    return f"config key '{_key_path(err)}': {err.message}"
+
+
+def _number_from_text(text: str, expected) -> int | float | None:
+    """``text`` as the number the schema expects (``expected``: its ``type``), or None."""
+    kinds = expected if isinstance(expected, list) else [expected]
+    try:
+        if "integer" in kinds and text.strip().lstrip("+-").isdigit():
+            return int(text)
+        if "number" in kinds:
+            return float(text)
+    except ValueError:
+        return None
+    return None
+
+
+def coerce_command_line_strings(config: dict) -> dict:
+    """Turn strings into the numbers the schema expects there (in place), and return ``config``.
+
+    Snakemake's ``--config key=value`` passes nested values as text (``--config 'loading={n_steps: 10}'``
+    gives the string "10"); only a string where the schema wants a number or an integer, and that reads as
+    one, is converted, so every other type error is still reported.
+    """
+    schema = load_schema()
+    validator = _with_defaults(jsonschema.Draft202012Validator)(schema)
+    for _ in range(1000):  # one conversion per pass; bounded
+        for err in validator.iter_errors(copy.deepcopy(config)):
+            if err.validator != "type" or not isinstance(err.instance, str) or not err.absolute_path:
+                continue
+            value = _number_from_text(err.instance, err.validator_value)
+            if value is None:
+                continue
+            *parents, last = list(err.absolute_path)
+            node = config
+            for key in parents:
+                node = node[key]
+            node[last] = value
+            break
+        else:
+            return config
+    return config
+
+
 def validate_config(config: dict) -> dict:
     """Validate ``config`` (in place: defaults are filled) and return it.
 
     Raises
     ------
     ConfigError
-        naming the offending key, e.g. ``config key 'cases.foo.matrix': 'steel' is not one of ...``.
+        naming every offending key, e.g. ``config key 'cases.foo.matrix': 'steel' is not one of ...``
+        (several problems: one per line).
     """
     if not isinstance(config, dict):
         raise ConfigError(f"the configuration must be a mapping, got {type(config).__name__}")
@@ -69,15 +118,10 @@ def validate_config(config: dict) -> dict:
     cls = _with_defaults(jsonschema.Draft202012Validator)
     errors = sorted(cls(schema).iter_errors(config), key=lambda e: list(map(str, e.absolute_path)))
     if errors:
-        err = errors[0]
-        if err.validator == "additionalProperties":
-            msg = f"unknown config key '{_key_path(err)}'"
-        elif err.validator == "required":
-            msg = f"missing config key '{_key_path(err)}'"
-        else:
-            msg = f"config key '{_key_path(err)}': {err.message}"
-        more = f" (and {len(errors) - 1} more error(s))" if len(errors) > 1 else ""
-        raise ConfigError(msg + more)
+        messages = list(dict.fromkeys(_error_message(e) for e in errors))
+        if len(messages) == 1:
+            raise ConfigError(messages[0])
+        raise ConfigError(f"{len(messages)} problems in the configuration:\n  - " + "\n  - ".join(messages))
     expand_sweeps(config)
     check_config(config)
     return config

@@ -1,8 +1,0 @@
-# Conda environment for `snakemake --sdm conda`; the same pins as pyproject.toml.
-channels:
-  - conda-forge
-dependencies:
-  - python=3.11
-  - pip
-  - pip:
-      - -e ../..
