@@ -3,8 +3,8 @@ ahead of the cell, Fig. 8 surface regions, Fig. 9 σ22 sign, the Discussion's ν
 beyond the paper) and the study dataset's cell-surface geometry, on hand-built datasets.
 
 Where the expected value comes from is said at each assertion: a number read off the arrays, a closed form (a
-uniform stress on the real cell-surface mesh, the ANOVA of equally spread groups), or the symmetry of the
-eighth-sphere cell.
+uniform stress on the real cell-surface mesh, the repeated-measures ANOVA of an additive fraction + seed model
+with known residuals), or the symmetry of the eighth-sphere cell.
 """
 
 import numpy as np
@@ -22,11 +22,7 @@ from netfem.analysis.claims_cell import (bulk_modulus_series, region_means, regi
                                          transverse_traction)
 from netfem.analysis.dataset import cell_quad_geometry
 
-D = 0.01   # within-group spread of three seeds: [x, x + D, x + 2 D]
-
-
-def _three(x):
-    return [x, x + D, x + 2 * D]
+D = 0.01   # seed-to-seed spread (the seed blocks): seeds 1-3 at x + (0, D, 2 D)
 
 
 def _coords(names, **per_case):
@@ -121,33 +117,75 @@ def test_region_above_the_cell_lower_in_the_network():
 
 # ============================================================== Discussion: network ν* across rigid-cell fractions
 
-def _rigid_nu(shifts: dict):
-    """Network ν*: [x, x + D, x + 2 D] with x = 0.88 + shift at each rigid-cell fraction (%), and a 0 % case
-    far below (0.5), which the ANOVA must leave out."""
-    fr = {0: 0.5 - 0.88, **shifts}
+E = D / 10   # spread of the residuals (fraction × seed) about the additive fraction + seed model
+# residuals of fractions 5, 10, 15 % on seeds 1-3: rows and columns sum to 0, rank 1
+RESIDUALS = {5: [E, -E, 0.0], 10: [-E, E, 0.0], 15: [0.0, 0.0, 0.0]}
+
+
+def _rigid_nu(shifts: dict, values: dict | None = None, run: dict | None = None):
+    """Network ν* of seeds 1-3 at each rigid-cell fraction f (%): 0.88 + shifts[f] + (0, D, 2D) + RESIDUALS[f]
+    (or ``values[f]``), each fraction on its own mesh as in the study; and a 0 % case far below (0.5), which
+    the ANOVA must leave out. ``run``: has_run per seed of a fraction (default all)."""
+    values = values or {}
+    fr = {0: None, **shifts}
     names = [f"net_{f:02d}" for f in fr]
-    nu = [_three(0.88 + s) for s in fr.values()]
+    nu = [[0.5, 0.5 + D, 0.5 + 2 * D] if f == 0 else
+          values.get(f, [0.88 + s + b + r for b, r in zip((0.0, D, 2 * D), RESIDUALS.get(f, [0.0] * 3))])
+          for f, s in fr.items()]
     coords = _coords(names, cell_model=["none" if f == 0 else "rigid" for f in fr],
-                     cell_fraction=[f / 100 for f in fr])
+                     cell_fraction=[f / 100 for f in fr], mesh=[f"cell{max(f, 5):02d}" for f in fr])
     coords.update(seed=[1, 2, 3], step=[0, 1])
+    has_run = np.array([(run or {}).get(f, [True] * 3) for f in fr])
     return xr.Dataset({"composite_poisson_ratio": (("case", "seed", "step"), _finals(nu)),
-                       "has_run": (("case", "seed"), np.ones((len(names), 3), dtype=bool))}, coords=coords)
+                       "has_run": (("case", "seed"), has_run)}, coords=coords)
 
 
-def test_network_nu_similar_across_fractions_by_anova():
-    # three groups [m + δ_k + (0, D, 2D)]: SSW = 3 · 2 D² (df 6, MSW = D²); with shifts (0, δ, 0) the group means
-    # sit δ/3 and 2δ/3 from the grand mean: SSB = 3 (δ²/9 + 4δ²/9 + δ²/9) = 2 δ² (df 2) -> F = δ²/D²
-    v = _network_nu_similar_across_fractions(_rigid_nu({5: 0.0, 10: 0.5 * D, 15: 0.0}))
-    p = stats.f.sf(0.25, 2, 6)
-    assert v.verdict == REPRODUCED and p > 0.05
-    assert f"F = 0.25 (df 2, 6), p = {p:.3g}" in v.measured
-    assert "step: 5 %: 0.89, 10 %: 0.895, 15 %: 0.89;" in v.measured   # no 0 % group
-    # δ = 10 D: F = 100, p = 2.4e-5: not similar
-    v = _network_nu_similar_across_fractions(_rigid_nu({5: 0.0, 10: 10 * D, 15: 0.0}))
-    assert v.verdict == NOT_REPRODUCED and "F = 100 (df 2, 6)" in v.measured
-    assert stats.f.sf(100, 2, 6) < 1e-4
+def test_network_nu_similar_across_fractions_by_repeated_measures_anova():
+    # the runs of one seed share the network pool at every fraction: seeds are blocks. With fraction shifts
+    # (0, δ, 0): SS_fraction = 3 (δ²/9 + 4δ²/9 + δ²/9) = 2 δ² (df 2), SS_error = Σ residual² = 4 E² (df 4), F = δ²/E²;
+    # the residuals have rank 1, so Greenhouse–Geisser ε = 1/2 and p = P(F_{1,2} > F) = 1 − √F/√(2 + F)
+    v = _network_nu_similar_across_fractions(_rigid_nu({5: 0.0, 10: 0.5 * E, 15: 0.0}))
+    assert v.verdict == REPRODUCED
+    # δ = E/2: F = 1/4, p = 1 − 0.5/1.5 = 2/3; partial η² = 2δ²/(2δ² + 4E²) = 1/9
+    assert "F = 0.25 (df 2, 4), Greenhouse–Geisser ε = 0.50, p = 0.667, partial η² = 0.111 [" in v.measured
+    assert "(repeated measures, seeds 1, 2, 3 as blocks, same pool, different meshes, n = 3)" in v.measured
+    # group means 0.88 + D + shift (residuals sum to 0 over the seeds); no 0 % group
+    assert "step: 5 %: 0.89, 10 %: 0.8905, 15 %: 0.89;" in v.measured
+    assert "one-way" not in v.measured        # the paper's test agrees (not significant): not named
+    assert "repeated-measures ANOVA" in v.test
+    # δ = D = 10 E: F = 100, p = 1 − 10/√102 = 0.00985: not similar. The one-way ANOVA of the same runs keeps
+    # the seed spread D in its error: SSW = 6 D² + 4 E² (df 6), F = 2 D²/2 / (D² + 2E²/3) = 0.993, p = (1 + F/3)^(−3)
+    # = 0.424 — it would call them similar
+    v = _network_nu_similar_across_fractions(_rigid_nu({5: 0.0, 10: D, 15: 0.0}))
+    assert v.verdict == NOT_REPRODUCED and "F = 100 (df 2, 4)" in v.measured and "p = 0.00985" in v.measured
+    assert "one-way ANOVA as in the paper: F = 0.993 (df 2, 6), p = 0.424, not significant" in v.measured
+    assert v.measured.endswith("The paper's tests (seeds as independent samples) would give: reproduced")
+    assert (1 + 0.9933774834437087 / 3) ** -3 == pytest.approx(0.424, abs=5e-4)
+    assert stats.f.sf(100, 1, 2) == pytest.approx(1 - 10 / np.sqrt(102), rel=1e-9)
     # one fraction only: nothing to compare
     assert _network_nu_similar_across_fractions(_rigid_nu({10: 0.0})).verdict == NOT_RUN
+
+
+def test_network_nu_across_fractions_blocks_are_the_seeds_every_fraction_ran():
+    # seed 3 of the 15 % case not run: seeds 1 and 2 are the blocks (two blocks: ε = 1/(k − 1) = 1/2 exactly)
+    v = _network_nu_similar_across_fractions(_rigid_nu({5: 0.0, 10: 0.5 * E, 15: 0.0}, run={15: [True, True, False]}))
+    assert "seeds 1, 2 as blocks" in v.measured and "(df 2, 2)" in v.measured and "ε = 0.50" in v.measured
+    # a single common seed: not testable, no verdict (and no crash)
+    v = _network_nu_similar_across_fractions(_rigid_nu({5: 0.0, 10: 0.0, 15: 0.0},
+                                                       run={10: [True, True, False], 15: [False, True, True]}))
+    assert v.verdict == NOT_RUN and "not testable (needs ≥ 2 seeds run at every fraction, have 1)" in v.measured
+
+
+def test_network_nu_across_fractions_not_testable_with_constant_offsets():
+    # every fraction a constant (exact, binary-fraction) offset from the first on every seed: SS_error = 0,
+    # F undefined; the row says so and gives no verdict
+    exact = {5: [0.5, 0.75, 0.625], 10: [0.75, 1.0, 0.875], 15: [0.625, 0.875, 0.75]}
+    v = _network_nu_similar_across_fractions(_rigid_nu({5: 0.0, 10: 0.0, 15: 0.0}, values=exact))
+    assert v.verdict == NOT_RUN
+    assert v.measured.startswith("not testable: network ν* at the final step: 5 %: 0.625, 10 %: 0.875, 15 %: 0.75")
+    assert "not testable (every treatment differs from the first by the same amount" in v.measured
+    # the paper's one-way ANOVA is defined here (within-fraction spread 0.125) and named
+    assert "one-way ANOVA as in the paper: F = " in v.measured
 
 
 # ============================================================== the study dataset's cell-surface geometry

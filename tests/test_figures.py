@@ -178,6 +178,68 @@ def test_fig7_axis_spans_the_data_not_zero():
     assert lo > 0.5 and lo < np.nanmin(values) and hi > np.nanmax(values)
 
 
+# Seeds 1-3 of a comparison built as pairs (D = 0.01, E = D/10; hand computations as in test_claims_details):
+# PAIRED − BASE = D + E (1, −1, 0): paired t = 10√3 on 2 df, p = 1 − 10√3/√302 = 0.0033; the unpaired t-test of the
+# same runs p = 0.278 (pooled sd 0.977 D keeps the seed spread D). REVERSED − BASE = 3D + (2D, 0, −2D): paired
+# t = √3·3D/(2D) = 2.60, p = 0.122; unpaired t = 3D/(D√(2/3)) = 3.67 on 4 df, p = 0.0213.
+BASE = [0.85, 0.86, 0.87]
+PAIRED = [0.861, 0.869, 0.88]
+REVERSED = [0.90, 0.89, 0.88]
+
+
+def _with_final(ds, values: dict, var="composite_poisson_ratio"):
+    ds = ds.copy(deep=True)
+    for case, v in values.items():
+        ds[var].loc[dict(case=case, step=N_STEPS)] = v
+    return ds
+
+
+def _stars(ax, mark="*"):
+    return [t for t in ax.texts if t.get_text().startswith(mark)]
+
+
+def test_fig4_stars_follow_the_paired_test_by_seed():
+    from scipy import stats
+
+    assert stats.ttest_rel(PAIRED, BASE).pvalue == pytest.approx(0.0033, abs=5e-5)
+    assert stats.ttest_ind(PAIRED, BASE).pvalue == pytest.approx(0.278, abs=5e-4)
+    assert stats.ttest_rel(REVERSED, BASE).pvalue == pytest.approx(0.122, abs=5e-4)
+    assert stats.ttest_ind(REVERSED, BASE).pvalue == pytest.approx(0.0213, abs=5e-5)
+    # the network's 10 % ν* significantly above its 0 % case by the paired test only: starred in (b) and (c)
+    fig = fig4_moduli.plot(_with_final(study(), {"rigid_network_00": BASE, "rigid_network_10": PAIRED}))
+    assert len(_stars(fig.axes[1])) == 1 and len(_stars(fig.axes[2])) == 1
+    (star,) = _stars(fig.axes[1])
+    assert 9.5 < star.xy[0] < 10.5                     # at 10 % (shifted by the matrix's offset)
+    # significant by the paper's unpaired test only: no star
+    fig = fig4_moduli.plot(_with_final(study(), {"rigid_network_00": BASE, "rigid_network_10": REVERSED}))
+    assert _stars(fig.axes[1]) == [] and _stars(fig.axes[2]) == []
+
+
+def test_fig7_marks_follow_the_paired_tests_by_seed():
+    from netfem.analysis.dataset import paper_cases
+    from netfem.analysis.study_statistics import fig7_rows
+
+    # compressible BASE − incompressible (0.839, 0.851, 0.86) = (0.011, 0.009, 0.01) = D + E (1, −1, 0): a star over
+    # the pair; the bulk cells of ratio 10 (PAIRED) and 1 (BASE): two cases, Bonferroni × 1 on the paired t-test,
+    # p = 0.0033: a bracket "# p = 0.0033"
+    paired = {"cell_equal_compressible": BASE, "cell_equal_incompressible": [0.839, 0.851, 0.86],
+              "cell_equal_bulk": BASE, "cell_stiffer_cell_bulk": PAIRED}
+    fig = fig7_poisson.plot(_with_final(study(), paired))
+    ax = fig.axes[0]
+    assert len(_stars(ax)) == 1
+    assert [t.get_text() for t in _stars(ax, "#")] == ["# p = 0.0033"]
+    # differences that only the paper's unpaired tests find: BASE − (0.84, 0.83, 0.82) = (0.01, 0.03, 0.05), both
+    # samples with sd D (the REVERSED − BASE numbers), and the bulk cells REVERSED against BASE: no marks
+    reversed_ = {"cell_equal_compressible": BASE, "cell_equal_incompressible": [0.84, 0.83, 0.82],
+                 "cell_equal_bulk": BASE, "cell_stiffer_cell_bulk": REVERSED}
+    ds = _with_final(study(), reversed_)
+    ax = fig7_poisson.plot(ds).axes[0]
+    assert _stars(ax) == [] and _stars(ax, "#") == []
+    paper = fig7_rows(paper_cases(ds))       # the paper's tests would have marked both
+    assert [r["significant"] for r in paper if r.get("stiffness_ratio") == 1.0] == [True]
+    assert [r["significant"] for r in paper if r["test"].startswith("Bonferroni")] == [True]
+
+
 def test_fig9_letters_only_for_the_papers_panels():
     fig = fig9_cell_shape.plot(study())
     titles = [ax.get_title(loc="left") for ax in fig.axes]

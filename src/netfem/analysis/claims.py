@@ -5,10 +5,23 @@ Every claim of the paper's Results and Discussion that can be measured is a
 number from the study dataset and returns a verdict. Verdicts:
 
 * ``reproduced`` / ``not reproduced`` — the measured number and the criterion;
-* ``not run`` — the study holds none of the cases the claim needs.
+* ``not run`` — the study holds none of the cases the claim needs, or a test the
+  verdict rests on is not defined on its runs (the row says "not testable" and
+  why, e.g. every seed differs by exactly the same amount).
 
 Criteria are fixed here, stated with each claim, and never tuned to the
 outcome: a finding that is not reproduced is reported as such.
+
+A verdict that rests on a statistical test rests on the test that respects the
+study's design, the "verdict" rows of :mod:`netfem.analysis.study_statistics`:
+every case of one seed draws its elements' networks from the same pool, so two
+cases are compared by a paired t-test by seed, several by a repeated-measures
+ANOVA with the seeds as blocks (Greenhouse–Geisser p) and Bonferroni on paired
+t-tests. The paper's unpaired / one-way tests treat the seeds of two cases as
+independent samples; a row names the paper's test of the same runs where it
+would decide a comparison otherwise, and the verdict the paper's tests would
+give where that differs. A tested comparison reports its effect with the 95 %
+CI, the effect size (d_z, partial η²) with its CI, p and the design.
 
 A claim sees the paper's cases (``paper_cases``); one with ``full_study`` sees
 the whole study, sweep cases included (the bulk-modulus sweep beyond the
@@ -27,8 +40,10 @@ import xarray as xr
 from netfem.analysis.claims_cell import (bulk_modulus_series, common_seeds, final_mean, region_means,
                                         region_n1_squared, transverse_traction)
 from netfem.analysis.dataset import network_cell_pairs, paper_cases
-from netfem.analysis.statistics import DegenerateSampleError, one_way_anova
-from netfem.analysis.study_statistics import fig4_rows, fig7_rows
+from netfem.analysis.statistics import DegenerateSampleError, one_way_anova, repeated_measures_anova
+from netfem.analysis.study_statistics import (LEVEL, ONE_WAY, PAIRED_BONFERRONI, PAIRED_T, POOLED_BONFERRONI,
+                                              RM_ANOVA, ROLE_VERDICT, SAME_MESH, SAME_POOL, UNPAIRED_T, fig4_rows,
+                                              fig6b_rows, fig7_rows)
 
 REPRODUCED, NOT_REPRODUCED, NOT_RUN = "reproduced", "not reproduced", "not run"
 
@@ -113,6 +128,115 @@ def _verdict(parts: list[str], flags: list[bool], what: str, test: str, prefix: 
 
 def _strictly_monotone(v, increasing: bool = True) -> bool:
     return all((b > a) if increasing else (b < a) for a, b in zip(v, v[1:]))
+
+
+# ----------------------------------------------------------------------------- tests (module docstring)
+
+_ALPHA = 1.0 - LEVEL
+_PAPER_TEST = {UNPAIRED_T: "unpaired as in the paper", ONE_WAY: "one-way ANOVA as in the paper",
+               POOLED_BONFERRONI: "pooled-MSE Bonferroni as in the paper"}
+
+
+def _significant(r: dict | None) -> bool | None:
+    """p < 0.05 for a tested row; None for an untestable ('n/a') or missing one."""
+    if r is None or r.get("test") == "n/a":
+        return None
+    return bool(r["p_value"] < _ALPHA)
+
+
+def _is_anova(r: dict) -> bool:
+    """An ANOVA row of a study_statistics table (tested, or n/a: its label has no ``group_b``)."""
+    return r.get("test") in (RM_ANOVA, ONE_WAY) or (r.get("test") == "n/a" and "group_b" not in r)
+
+
+def _comparison(r: dict) -> tuple:
+    """What a row compares, the same for the verdict row and the paper's row of one comparison."""
+    anova = _is_anova(r)
+    kind = "anova" if anova else ("pairwise" if r.get("test") in (PAIRED_BONFERRONI, POOLED_BONFERRONI) else "two")
+    return (r.get("figure"), r.get("quantity"), r.get("matrix"), r.get("cell_pressure"), r.get("stiffness_ratio"),
+            kind, None if anova else r.get("group_a"), None if anova else r.get("group_b"))
+
+
+def _design_and_paper(rows: list[dict]) -> list[tuple[dict, dict | None]]:
+    """[(verdict row, the paper's row of the same comparison, or None)] over the verdict rows of ``rows``
+    (a study_statistics table built with ``tests="all"``), in their order."""
+    paper = {_comparison(r): r for r in rows if r.get("role") != ROLE_VERDICT}
+    return [(r, paper.get(_comparison(r))) for r in rows if r.get("role") == ROLE_VERDICT]
+
+
+def _g(x) -> str:
+    return f"{x:.3g}"
+
+
+def _pairing_text(r: dict) -> str:
+    """'same mesh and pool' or 'same pool, different meshes' from a verdict row's ``pairing``."""
+    return str(r.get("pairing", "")).split(":")[0]
+
+
+def _n_seeds(r: dict) -> int:
+    return len([s for s in str(r.get("seeds", "")).split(", ") if s])
+
+
+def _design_text(r: dict) -> str:
+    """A verdict row as the claims report it: effect [95 % CI], effect size [CI], p and the design; an
+    untestable row as 'not testable (why)', after the difference of the means where there is one."""
+    test = r.get("test")
+    if test == "n/a":
+        diff = r.get("diff", float("nan"))
+        reason = str(r["reason"]).removeprefix("a − b: ")      # the paired test names its samples a and b
+        return (f"Δ = {_g(diff)}, " if np.isfinite(diff) else "") + f"not testable ({reason})"
+    if test == PAIRED_T:
+        return (f"Δ = {_g(r['diff'])} [{_g(r['ci_low'])}, {_g(r['ci_high'])}], d_z = {_g(r['effect_size'])} "
+                f"[{_g(r['effect_ci_low'])}, {_g(r['effect_ci_high'])}], p = {_g(r['p_value'])} "
+                f"(paired by seed, {_pairing_text(r)}, n = {r['n_pairs']})")
+    if test == PAIRED_BONFERRONI:
+        return (f"Δ = {_g(r['diff'])} [{_g(r['ci_low'])}, {_g(r['ci_high'])}], d_z = {_g(r['effect_size'])} "
+                f"[{_g(r['effect_ci_low'])}, {_g(r['effect_ci_high'])}] (simultaneous 95 % intervals), "
+                f"p = {_g(r['p_value'])} "
+                f"(Bonferroni × {r['n_comparisons']} on paired t-tests by seed, n = {r['n_a']})")
+    if test == RM_ANOVA:
+        return (f"F = {_g(r['statistic'])} (df {r['df']}), Greenhouse–Geisser ε = {r['epsilon_gg']:.2f}, "
+                f"p = {_g(r['p_value'])}, partial η² = {_g(r['effect_size'])} [{_g(r['effect_ci_low'])}, "
+                f"{_g(r['effect_ci_high'])}] (repeated measures, seeds as blocks, {_pairing_text(r)}, "
+                f"n = {_n_seeds(r)})")
+    raise ValueError(f"not a verdict row: {test!r}")
+
+
+def _paper_note(design: dict, paper: dict | None) -> str:
+    """' — <the paper's test>: p = …, (not) significant' where the paper's test of the same runs decides the
+    comparison otherwise than the verdict row (significant or not, or testable or not); else ''."""
+    if paper is None or _significant(design) == _significant(paper):
+        return ""
+    name = _PAPER_TEST.get(paper.get("test"), "the paper's test")
+    if paper.get("test") == "n/a":
+        return f" — the paper's test: not testable ({paper['reason']})"
+    stat = f"F = {_g(paper['statistic'])} (df {paper['df']}), " if paper.get("test") == ONE_WAY else ""
+    return (f" — {name}: {stat}p = {_g(paper['p_value'])}, "
+            f"{'significant' if _significant(paper) else 'not significant'}")
+
+
+def _combined(flags: list[bool | None]) -> str:
+    """Not reproduced when a flag fails; not run (not testable) when none fails but one is undecided (None)."""
+    if any(f is False for f in flags):
+        return NOT_REPRODUCED
+    return NOT_RUN if any(f is None for f in flags) else REPRODUCED
+
+
+def _tested_verdict(parts: list[str], flags: list[bool | None], paper_flags: list[bool | None] | None, what: str,
+                    test: str, prefix: str = "") -> Verdict:
+    """The verdict of flags decided by the design's tests (None: undecided, the test not defined); not run (the
+    study holds no ``what``) without flags. ``paper_flags``, the same flags decided by the paper's tests of the
+    same runs: where they give another verdict, the measured text says which."""
+    if not flags:
+        return _not_run(what)
+    verdict = _combined(flags)
+    measured = prefix + "; ".join(parts)
+    if verdict == NOT_RUN and not measured.startswith("not testable"):
+        measured = "not testable: " + measured
+    if paper_flags is not None and len(paper_flags) == len(flags) and _combined(paper_flags) != verdict:
+        measured += (f". The paper's tests (seeds as independent samples) would give: "
+                     f"{_combined(paper_flags)}")
+    return Verdict(verdict, measured, test)
 
 
 # ----------------------------------------------------------------------------- rigid cell
@@ -314,54 +438,85 @@ def _network_nu_above_half(ds):
                    ", ".join(f"{c}: {v:.3f}" for c, v in vals.items()), "mean ν* > 0.5 in every network case")
 
 
+def _fig4_network_nu(ds) -> list[tuple[float, dict, dict | None]]:
+    """[(cell fraction, verdict row, the paper's row)] of the network's ν* against its 0 % case (Fig. 4b, c),
+    by fraction, over the rigid-cell cases that ran with their 0 % case (a finite difference of the means)."""
+    out = []
+    for d, p in _design_and_paper(fig4_rows(ds, "all")):
+        if d.get("matrix") == "network" and d["quantity"] == "nu*" and np.isfinite(d.get("diff", np.nan)):
+            out.append((float(ds["cell_fraction"].sel(case=d["group_a"])), d, p))
+    return sorted(out, key=lambda t: t[0])
+
+
 def _nu_trend(ds):
     parts, flags = _fraction_trend(ds, ("linear", "neohookean"), "composite_poisson_ratio", increasing=False)
     if not flags:
         return _not_run("continuum rigid-cell cases")
     net = _by_fraction(ds, "network", "composite_poisson_ratio")
-    rows = [r for r in fig4_rows(ds) if r.get("matrix") == "network" and r["quantity"] == "nu*"]
+    rows = _fig4_network_nu(ds)
+    criterion = ("continuum ν* strictly falling with fraction; network ν* not significantly below its 0 % case at "
+                 "any fraction (paired t-test by seed, p < 0.05 with Δ < 0)")
     if len(net) < 2 or not rows:
-        return Verdict(NOT_RUN, "; ".join(parts) + "; network not run",
-                       "continuum ν* strictly falling with fraction; network ν* not significantly below 0 %")
-    net_flag = all(not (r.get("significant") and r["diff"] < 0) for r in rows if r.get("test") != "n/a")
+        return Verdict(NOT_RUN, "; ".join(parts) + "; network not run", criterion)
+
+    def not_below(r):
+        # a difference ≥ 0 is not significantly below, testable or not
+        if r is None:
+            return None
+        if not r["diff"] < 0:
+            return True
+        s = _significant(r)
+        return None if s is None else not s
+
     parts.append(f"network: {_fmt_series(net)}")
-    return Verdict(_ok(all(flags) and net_flag), "; ".join(parts),
-                   "continuum ν* strictly falling with fraction; network ν* not significantly below 0 % (t-test)")
+    parts += [f"network {100 * f:.0f} % − 0 %: {_design_text(d)}{_paper_note(d, p)}" for f, d, p in rows]
+    return _tested_verdict(parts, flags + [not_below(d) for _, d, _ in rows],
+                           flags + [not_below(p) for _, _, p in rows], "", criterion)
 
 
 def _network_nu_significance(ds):
-    rows = [r for r in fig4_rows(ds) if r.get("matrix") == "network" and r["quantity"] == "nu*"
-            and r.get("test", "").startswith("t-test")]
-    fractions = {r["group_a"]: float(ds["cell_fraction"].sel(case=r["group_a"])) for r in rows}
-    if not rows or max(fractions.values()) < 0.15 - 1e-9:
-        return _not_run("network rigid-cell case at 15 % (and its 0 % case) with ≥ 2 runs each")
-    parts, flags = [], []
-    for r in sorted(rows, key=lambda r: fractions[r["group_a"]]):
-        f = fractions[r["group_a"]]
-        parts.append(f"{100 * f:.0f} %: {r['mean_a']:.3f} vs {r['mean_b']:.3f} (p = {r['p_value']:.3g})")
+    rows = _fig4_network_nu(ds)
+    if not rows or rows[-1][0] < 0.15 - 1e-9:
+        return _not_run("network rigid-cell case at 15 % (and its 0 % case) with runs")
+
+    def holds(f, r):
         # higher than without cells at every fraction; significant exactly at 15 % (the paper's p = 0.047)
-        flags.append(r["diff"] > 0 and bool(r["significant"]) == (f >= 0.15 - 1e-9))
-    return _verdict(parts, flags, "", "mean ν* above the 0 % case at every fraction; two-tailed t-test "
-                    "significant (p < 0.05) at 15 % and not at the lower fractions",
-                    prefix="network ν* vs the 0 % case: ")
+        if r is None:
+            return None
+        if not r["diff"] > 0:
+            return False
+        s = _significant(r)
+        return None if s is None else s == (f >= 0.15 - 1e-9)
+
+    parts = [f"{100 * f:.0f} %: {d['mean_a']:.3f} vs {d['mean_b']:.3f}, {_design_text(d)}{_paper_note(d, p)}"
+             for f, d, p in rows]
+    return _tested_verdict(parts, [holds(f, d) for f, d, _ in rows], [holds(f, p) for f, _, p in rows], "",
+                           "mean ν* above the 0 % case at every fraction; the paired t-test by seed (Δ = rigid − "
+                           "0 %; both cases of a seed draw from one network pool) significant (p < 0.05) at 15 % "
+                           "and not at the lower fractions",
+                           prefix="network ν* vs the 0 % case: ")
 
 
 # ----------------------------------------------------------------------------- deformable cell
 
-def _pressure_t_rows(ds) -> list[dict]:
-    """Fig. 7's compressible-vs-incompressible t-tests (one per stiffness ratio with ≥ 2 runs per case)."""
-    return [r for r in fig7_rows(ds) if r.get("stiffness_ratio") is not None and r.get("test", "").startswith("t-test")]
+def _pressure_tests(ds) -> list[tuple[float, dict, dict | None]]:
+    """[(stiffness ratio, verdict row, the paper's row)] of Fig. 7's compressible − incompressible ν*, by
+    increasing ratio, over the pairs (deformable-cell mesh) whose two cases ran (a finite difference of means)."""
+    out = [(d["stiffness_ratio"], d, p) for d, p in _design_and_paper(fig7_rows(ds, "all"))
+           if d.get("stiffness_ratio") is not None and not _is_anova(d) and np.isfinite(d.get("diff", np.nan))]
+    return sorted(out, key=lambda t: t[0])
 
 
 def _pressure_lowers_nu(ds):
-    rows = _pressure_t_rows(ds)
+    rows = _pressure_tests(ds)
     if not rows:
         return _not_run("pair of compressible and incompressible network-cell cases")
-    lower = [r["mean_b"] < r["mean_a"] for r in rows]
-    return Verdict(_ok(all(lower)),
-                   "; ".join(f"A_cell/A_matrix = {r['stiffness_ratio']:g}: ν* {r['mean_a']:.3f} → {r['mean_b']:.3f}"
-                             f" (p = {r['p_value']:.3g})" for r in rows),
-                   "mean ν* incompressible < compressible for every stiffness ratio (t-test p reported)")
+    return Verdict(_ok(all(d["mean_b"] < d["mean_a"] for _, d, _ in rows)),
+                   "; ".join(f"A_cell/A_matrix = {ratio:g}: ν* {d['mean_a']:.3f} → {d['mean_b']:.3f}, "
+                             f"{_design_text(d)}" for ratio, d, _ in rows),
+                   "mean ν* incompressible < compressible for every stiffness ratio (the means decide; reported "
+                   "beside them the paired t-test by seed of Δ = compressible − incompressible, whose "
+                   "significance is the next row's)")
 
 
 _PRESSURE_PAIR = ("none", "incompressible")   # compressible vs incompressible cell
@@ -406,7 +561,15 @@ def _omega_pressure(ds):
     # otherwise be compared with a coarse one), runs only
     rows = _pressure_groups(ds, _PRESSURE_PAIR, lambda c: _cell_mean(ds, c, "element_omega_11"))
     parts, flags = _ratio_parts(rows, lambda a, b: f": ⟨Ω11⟩ {a:.4f} → {b:.4f}", lambda a, b: b < a)
-    return _verdict(parts, flags, _NO_PAIR, "cell-element mean Ω11 at the final step lower with pressure")
+    # beside each, the design's test of the difference (paired by seed on each run's cell-element mean; not the
+    # paper's elements-as-replicates test): reported, not judged — the paper claims no significance for Ω
+    tests = {(r["group_a"], r["group_b"]): r for r in fig6b_rows(ds, "design") if r["quantity"] == "<Omega11>"}
+    pairs = _pressure_groups(ds, _PRESSURE_PAIR)
+    parts = [f"{part} ({_design_text(tests[tuple(cases)])})" if tuple(cases) in tests else part
+             for part, (_, cases) in zip(parts, pairs)]
+    return _verdict(parts, flags, _NO_PAIR, "cell-element mean Ω11 at the final step lower with pressure (the "
+                    "means decide; reported beside them the paired t-test by seed of the runs' cell-element means, "
+                    "Δ = compressible − incompressible)")
 
 
 def _pressure_raises_cell_stress(ds):
@@ -451,27 +614,63 @@ def _pressure_widens_cell(ds):
                     prefix="cell/composite dimension in direction 3 at the final step: ")
 
 
+def _fig7_anova(ds, pressure: str) -> list[tuple[dict, dict | None]]:
+    """[(verdict row, the paper's row)] of Fig. 7's ANOVA of ν* across the stiffness ratios for one cell
+    pressure model (at most one pair: the repeated-measures ANOVA, or its n/a row, and the one-way ANOVA)."""
+    return [(d, p) for d, p in _design_and_paper(fig7_rows(ds, "all"))
+            if d.get("cell_pressure") == pressure and _is_anova(d)]
+
+
 def _anova_compressible(ds):
-    rows = [r for r in fig7_rows(ds) if r.get("test") == "one-way ANOVA" and r.get("cell_pressure") == "none"]
+    rows = _fig7_anova(ds, "none")
     if not rows:
         return _not_run("three compressible network-cell cases with ≥ 2 runs")
-    r = rows[0]
-    return Verdict(_ok(r["p_value"] >= 0.05), f"F = {r['statistic']:.3g} (df {r['df']}), p = {r['p_value']:.3g}",
-                   "one-way ANOVA of ν* across stiffness ratios not significant (p ≥ 0.05)")
+    d, p = rows[0]
+
+    def similar(r):
+        return None if r is None or r.get("test") == "n/a" else bool(r["p_value"] >= _ALPHA)
+
+    return _tested_verdict([f"{_design_text(d)}{_paper_note(d, p)}"], [similar(d)], [similar(p)], "",
+                           "repeated-measures ANOVA of ν* across the stiffness ratios (seeds as blocks: every case "
+                           "of a seed holds the same networks; Greenhouse–Geisser p) not significant (p ≥ 0.05)")
 
 
 def _stiff_cell_nu_incompressible(ds):
-    rows = [r for r in fig7_rows(ds) if r.get("test", "").startswith("Bonferroni")
-            and r.get("cell_pressure") == "incompressible"]
-    pairs = _cell_pairs(ds)
-    stiff = [d.get("incompressible") for ratio, d in pairs.items() if ratio > 1]
-    if not rows or not stiff or stiff[0] is None:
+    rows = _fig7_anova(ds, "incompressible")
+    cases = {ratio: d["incompressible"] for ratio, d in _cell_pairs(ds).items() if "incompressible" in d}
+    stiff = [c for ratio, c in cases.items() if ratio > 1 + 1e-9]
+    others = [c for ratio, c in sorted(cases.items()) if ratio <= 1 + 1e-9]
+    if not rows or not stiff or len(others) < 2:
         return _not_run("three incompressible network-cell cases with ≥ 2 runs")
-    mine = [r for r in rows if stiff[0] in (r["group_a"], r["group_b"])]
-    ok = all(r["significant"] and (r["diff"] > 0 if r["group_a"] == stiff[0] else r["diff"] < 0) for r in mine)
-    return Verdict(_ok(ok and len(mine) == 2),
-                   "; ".join(f"{r['group_a']} − {r['group_b']}: {r['diff']:.3g} (p = {r['p_value']:.3g})" for r in mine),
-                   "Bonferroni: the stiffer cell's ν* significantly above both other incompressible cases")
+    stiff = stiff[0]
+    anova, _ = rows[0]
+    all_rows = fig7_rows(ds, "all")
+
+    def pair_row(test, other):
+        found = [r for r in all_rows if r.get("test") == test and r.get("cell_pressure") == "incompressible"
+                 and {r["group_a"], r["group_b"]} == {stiff, other}]
+        return found[0] if found else None
+
+    def above(r):
+        if r is None:
+            return None
+        if not (r["diff"] > 0 if r["group_a"] == stiff else r["diff"] < 0):
+            return False
+        return _significant(r)
+
+    parts, flags, paper_flags = [f"repeated-measures ANOVA: {_design_text(anova)}"], [], []
+    for other in others:
+        d, p = pair_row(PAIRED_BONFERRONI, other), pair_row(POOLED_BONFERRONI, other)
+        if d is None:
+            parts.append(f"{stiff} vs {other}: not testable (no paired comparison: "
+                         f"{anova.get('reason', 'the case is not in the repeated-measures ANOVA')})")
+        else:
+            parts.append(f"{d['group_a']} − {d['group_b']}: {_design_text(d)}{_paper_note(d, p)}")
+        flags.append(above(d))
+        paper_flags.append(above(p))
+    return _tested_verdict(parts, flags, paper_flags, "",
+                           "Bonferroni on paired t-tests by seed (after the repeated-measures ANOVA): the stiffer "
+                           "cell's ν* significantly (adjusted p < 0.05) above both other incompressible cases")
 
 
 def _refinement(ds):
@@ -501,18 +700,28 @@ def _ratio_class(ratio: float) -> str:
 
 
 def _pressure_nu_significance(ds):
-    rows = _pressure_t_rows(ds)
-    if {_ratio_class(r["stiffness_ratio"]) for r in rows} != {"stiffer cell", "equal", "stiffer matrix"}:
+    rows = _pressure_tests(ds)
+    if {_ratio_class(ratio) for ratio, _, _ in rows} != {"stiffer cell", "equal", "stiffer matrix"}:
         return _not_run("compressible and incompressible network-cell cases at all three stiffness ratios "
-                        "with ≥ 2 runs")
-    parts, flags = [], []
-    for r in sorted(rows, key=lambda r: -r["stiffness_ratio"]):
-        parts.append(f"A_cell/A_matrix = {r['stiffness_ratio']:g}: p = {r['p_value']:.3g}")
-        equal = _ratio_class(r["stiffness_ratio"]) == "equal"
-        flags.append(not r["significant"] if equal else (r["significant"] and r["diff"] > 0))
-    return _verdict(parts, flags, "", "compressible − incompressible ν*: t-test p < 0.05 (and ν* lower with "
-                    "pressure) for the stiffer cell and the stiffer matrix, p ≥ 0.05 for equal stiffness",
-                    prefix="ν* compressible vs incompressible: ")
+                        "with runs")
+
+    def holds(ratio, r):
+        if r is None:
+            return None
+        if _ratio_class(ratio) == "equal":
+            s = _significant(r)
+            return None if s is None else not s
+        if not r["diff"] > 0:
+            return False
+        return _significant(r)
+
+    rows = sorted(rows, key=lambda t: -t[0])
+    parts = [f"A_cell/A_matrix = {ratio:g}: {_design_text(d)}{_paper_note(d, p)}" for ratio, d, p in rows]
+    return _tested_verdict(parts, [holds(ratio, d) for ratio, d, _ in rows], [holds(ratio, p) for ratio, _, p in rows],
+                           "", "Δ = compressible − incompressible ν*, paired t-test by seed (both cases of a seed "
+                           "hold the same networks): p < 0.05 with Δ > 0 for the stiffer cell and the stiffer "
+                           "matrix, p ≥ 0.05 for equal stiffness",
+                           prefix="ν* compressible vs incompressible: ")
 
 
 def _compressible_cell_shape(ds):
@@ -760,29 +969,68 @@ def _cell_sigma22_sign(ds):
 
 # ----------------------------------------------------------------------------- Discussion
 
+def _by_seed(ds, case, var) -> dict[int, float]:
+    """{seed: ``var`` at the final step} over the seeds with a run of ``case`` and a finite value."""
+    v = ds[var].sel(case=case)
+    if "step" in v.dims:
+        v = v.isel(step=-1)
+    run = ds["has_run"].sel(case=case).values
+    return {int(s): float(x) for s, x, ok in zip(ds["seed"].values, v.values, run) if ok and np.isfinite(x)}
+
+
 def _network_nu_similar_across_fractions(ds):
     # Discussion: "The multiscale model predicted similar composite Poisson's ratios regardless of the volume
     # fraction of rigid cell." The paper's own test for "similar" is a non-significant difference (§3.2:
-    # "Similar to the rigid cell cases, no significant differences in ν* were observed"): a one-way ANOVA over
-    # the fractions that hold a rigid cell (the cell-free 0 % case is no "volume fraction of rigid cell", and
-    # §3.1 reports 15 % significantly above it, p = 0.047, without calling the ratios dissimilar).
-    groups: dict[float, np.ndarray] = {}
+    # "Similar to the rigid cell cases, no significant differences in ν* were observed"): an ANOVA over the
+    # fractions that hold a rigid cell (the cell-free 0 % case is no "volume fraction of rigid cell", and §3.1
+    # reports 15 % significantly above it, p = 0.047, without calling the ratios dissimilar). The runs of one
+    # seed at every fraction draw their networks from the same pool (on different meshes: the "same pool"
+    # pairing of Fig. 4), so the seeds are blocks: a repeated-measures ANOVA over the seeds every fraction ran
+    # decides; the paper's one-way ANOVA (seeds as independent samples) is named where it would decide otherwise.
+    runs: dict[float, dict[int, float]] = {}
+    meshes = set()
     for c in _cases(ds, matrix="network", cell_model="rigid"):
-        v = _final(ds, c, "composite_poisson_ratio")
-        if v.size >= 2:
-            groups.setdefault(float(ds["cell_fraction"].sel(case=c)), v)
-    if len(groups) < 2:
+        v = _by_seed(ds, c, "composite_poisson_ratio")
+        f = float(ds["cell_fraction"].sel(case=c))
+        if len(v) >= 2 and f not in runs:
+            runs[f] = v
+            meshes.add(str(ds["mesh"].sel(case=c).item()) if "mesh" in ds.coords else "")
+    if len(runs) < 2:
         return _not_run("network rigid-cell cases at two or more fractions with ≥ 2 runs each")
-    groups = dict(sorted(groups.items()))
+    runs = dict(sorted(runs.items()))
+    names = {f: f"{100 * f:.0f} %" for f in runs}
+    seeds = sorted(set.intersection(*(set(v) for v in runs.values())))
+    pairing = (SAME_MESH if len(meshes) == 1 else SAME_POOL).split(":")[0]
+    means = _fmt_series({f: float(np.mean(list(v.values()))) for f, v in runs.items()})
+    if len(seeds) < 2:
+        design = f"not testable (needs ≥ 2 seeds run at every fraction, have {len(seeds)})"
+        similar = None
+    else:
+        try:
+            a = repeated_measures_anova({names[f]: [v[s] for s in seeds] for f, v in runs.items()}, LEVEL)
+        except DegenerateSampleError as err:
+            design, similar = f"not testable ({err})", None
+        else:
+            design = (f"F = {_g(a.F)} (df {a.df_treatment}, {a.df_error}), Greenhouse–Geisser ε = "
+                      f"{a.epsilon_gg:.2f}, p = {_g(a.p_value)}, partial η² = {_g(a.effect_size)} "
+                      f"[{_g(a.effect_ci_low)}, {_g(a.effect_ci_high)}] (repeated measures, seeds "
+                      f"{', '.join(map(str, seeds))} as blocks, {pairing}, n = {len(seeds)})")
+            similar = bool(a.p_value >= _ALPHA)
     try:
-        a = one_way_anova({f"{100 * f:.0f} %": v for f, v in groups.items()})
+        b = one_way_anova({names[f]: np.array(list(v.values())) for f, v in runs.items()}, LEVEL)
     except DegenerateSampleError as err:
-        raise NothingToMeasure(f"network ν* across rigid-cell fractions: {err}") from None
-    return Verdict(_ok(a.p_value >= 0.05),
-                   f"network ν* at the final step: {_fmt_series({f: float(v.mean()) for f, v in groups.items()})}; "
-                   f"F = {a.F:.3g} (df {a.df_between}, {a.df_within}), p = {a.p_value:.3g}",
-                   "one-way ANOVA of the network's ν* across the rigid-cell fractions (0 % excluded) not "
-                   "significant (p ≥ 0.05)")
+        paper, paper_similar = f"not testable ({err})", None
+    else:
+        paper, paper_similar = f"F = {_g(b.F)} (df {b.df_between}, {b.df_within}), p = {_g(b.p_value)}", \
+            bool(b.p_value >= _ALPHA)
+    note = ""
+    if paper_similar != similar:
+        note = (f" — one-way ANOVA as in the paper: {paper}"
+                + ("" if paper_similar is None else f", {'not ' if paper_similar else ''}significant"))
+    return _tested_verdict([f"network ν* at the final step: {means}", design + note], [similar], [paper_similar],
+                           "", "repeated-measures ANOVA of the network's ν* across the rigid-cell fractions (0 % "
+                           "excluded; seeds as blocks, every fraction of a seed drawing from one network pool; "
+                           "Greenhouse–Geisser p) not significant (p ≥ 0.05)")
 
 
 def _monotone_between(values: list[float]) -> bool:
@@ -1022,7 +1270,12 @@ def claims_markdown(rows: list[dict]) -> str:
     n = {k: sum(r["verdict"] == k for r in rows) for k in (REPRODUCED, NOT_REPRODUCED, NOT_RUN)}
     lines = ["# The paper's findings, checked", "",
              f"{n[REPRODUCED]} reproduced, {n[NOT_REPRODUCED]} not reproduced, {n[NOT_RUN]} not run "
-             "(the study holds none of the cases they need).", "",
+             "(the study holds none of the cases they need, or the test they rest on is not defined on its runs: "
+             "\"not testable\").", "",
+             "Tests respect the design: every case of one seed draws its networks from the same pool, so cases are "
+             "compared paired by seed (paired t-tests, repeated-measures ANOVA with seeds as blocks, Bonferroni on "
+             "paired t-tests); where the paper's unpaired or one-way test of the same runs decides otherwise, the "
+             "row says so.", "",
              "| § | finding | paper | measured here | criterion | verdict |", "|---|---|---|---|---|---|"]
     for r in rows:
         cells = [r["section"], r["claim"], r["paper"], r["measured"], r["criterion"], f"**{r['verdict']}**"]

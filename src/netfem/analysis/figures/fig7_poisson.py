@@ -3,9 +3,12 @@
 Markers: mean over runs (seeds); error bars: 95 % CI; small open dots: the
 individual runs. The paper draws bars, but its values (and these) lie within
 0.80-0.90: bars must start at 0 and then hide the differences the figure is
-about, so the y axis spans the data instead. ``*`` above a pair: compressible vs
-incompressible differ (two-tailed t-test, p < 0.05; a bracket joins the two); a bracket with ``#`` and its
-Bonferroni-adjusted p: two stiffness ratios differ within one pressure model (after the ANOVA).
+about, so the y axis spans the data instead. The marks follow the tests that respect the
+study's design (the verdict rows of ``study_statistics.fig7_rows``: every case of one seed
+holds the same networks), not the paper's unpaired ones: ``*`` above a pair: compressible vs
+incompressible differ (two-tailed paired t-test by seed, p < 0.05; a bracket joins the two); a
+bracket with ``#`` and its Bonferroni-adjusted p: two stiffness ratios differ within one pressure
+model (Bonferroni on paired t-tests by seed, after the repeated-measures ANOVA).
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from netfem.analysis.dataset import paper_cases
 from netfem.analysis.figures._data import final_mean_ci, final_values
 from netfem.analysis.figures.fig6_orientation import _pairs
 from netfem.analysis.figures.style import PRESSURE_LABELS, figure
-from netfem.analysis.study_statistics import fig7_rows
+from netfem.analysis.study_statistics import PAIRED_BONFERRONI, PAIRED_T, fig7_rows
 
 # light blue, dark blue, and green for the bulk-modulus cell (a third blue was hard to tell from the first)
 COLOURS = {"none": "#6baed6", "incompressible": "#08519c", "bulk": "#31a354"}
@@ -29,7 +32,7 @@ def plot(ds: xr.Dataset, results="results"):
     pairs = _pairs(ds)
     if not pairs:
         return None
-    rows = fig7_rows(ds)
+    rows = fig7_rows(ds, tests="design")
     ratios = sorted(pairs, reverse=True)
     pressures = [p for p in ("none", "bulk", "incompressible") if any(p in pairs[r] for r in ratios)]
     width = 0.8 / len(pressures)
@@ -67,7 +70,7 @@ def plot(ds: xr.Dataset, results="results"):
     star_top = level
     for r in rows:
         test = r.get("test", "")
-        if test.startswith("t-test") and r.get("significant"):
+        if test == PAIRED_T and r.get("significant"):
             ratio = r["stiffness_ratio"]
             xs = [tops[ratio, p][0] for p in ("none", "incompressible") if (ratio, p) in tops]
             if len(xs) < 2:
@@ -80,7 +83,7 @@ def plot(ds: xr.Dataset, results="results"):
     # Bonferroni-significant pairs within one pressure model: a bracket over the two bars, "#" and p;
     # narrow brackets below wide ones, so no bracket's leg crosses another's label
     brackets = sorted((sorted((at[r["group_a"]][0], at[r["group_b"]][0])), r["p_value"]) for r in rows
-                      if r.get("test", "").startswith("Bonferroni") and r.get("significant")
+                      if r.get("test") == PAIRED_BONFERRONI and r.get("significant")
                       and r["group_a"] in at and r["group_b"] in at)
     brackets.sort(key=lambda b: b[0][1] - b[0][0])
     level = max(level, star_top)
