@@ -19,6 +19,7 @@ properties:
     minItems: 1
     uniqueItems: true
   loading:
+    description: The uniaxial load path (paper §2.1).
     type: object
     additionalProperties: false
     default: {}
@@ -34,6 +35,7 @@ properties:
         minimum: 1
         default: 20
   continuum:
+    description: The continuum matrices, Eqs. (8)-(9).
     type: object
     additionalProperties: false
     default: {}
@@ -41,6 +43,7 @@ properties:
       G_m_kPa: {description: Matrix shear modulus (kPa), type: number, exclusiveMinimum: 0, default: 4.2}
       nu_m: {description: Matrix Poisson's ratio, type: number, exclusiveMinimum: -1, exclusiveMaximum: 0.5, default: 0.3}
   fiber:
+    description: The fiber law, Eqs. (3)-(4), and the RVE's physical scale.
     type: object
     additionalProperties: false
     default: {}
@@ -64,6 +67,7 @@ properties:
           at_strain: {description: "Engineering strain of the target: the strain of a load step, in (0, final_stretch - 1]", type: number, exclusiveMinimum: 0}
           case: {description: "The acellular network case the calibration runs (matrix network, cell none)", type: string, default: rigid_network_00}
   network:
+    description: The pools of Voronoi networks (paper §2.2.1), one per seed.
     type: object
     additionalProperties: false
     default: {}
@@ -78,31 +82,34 @@ properties:
       coarse: {n: 4, m: 1, k: 10}
       fine: {n: 6, m: 1, k: 14}
     additionalProperties:
+      description: One resolution.
       type: object
       additionalProperties: false
       required: [n, m, k]
       properties:
-        n: {type: integer, minimum: 1}
-        m: {type: integer, minimum: 1}
-        k: {type: integer, minimum: 1}
+        n: {description: Elements along each edge of the cell's blocks, type: integer, minimum: 1}
+        m: {description: Elements radially inside the cell, type: integer, minimum: 1}
+        k: {description: Elements radially in the matrix, type: integer, minimum: 1}
   meshes:
     description: Named meshes of the cell-in-box geometry.
     type: object
     minProperties: 1
     propertyNames: {pattern: "^[A-Za-z0-9_]+$"}
     additionalProperties:
+      description: One mesh.
       type: object
       additionalProperties: false
       required: [cell_fraction, resolution]
       properties:
-        cell_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5}
-        resolution: {type: string}
+        cell_fraction: {description: Cell volume fraction of the unit cube (the meshed eighth sphere's volume), type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5}
+        resolution: {description: Name of a resolution in `resolutions`, type: string}
   cases:
     description: Named simulation cases.
     type: object
     minProperties: 1
     propertyNames: {pattern: "^[a-z0-9_]+$"}
     additionalProperties:
+      description: "One case: a matrix model, a cell model and the parameters that differ from the defaults."
       type: object
       additionalProperties: false
       required: [matrix, cell]
@@ -110,8 +117,8 @@ properties:
         matrix: {description: Matrix model, enum: [linear, neohookean, network]}
         cell: {description: "Cell model (none: no cell)", enum: [none, rigid, network]}
         mesh: {description: Name of a mesh in `meshes`, type: string}
-        A_matrix_nN: {type: number, exclusiveMinimum: 0}
-        A_cell_nN: {type: number, exclusiveMinimum: 0}
+        A_matrix_nN: {description: "Fiber stiffness A of the matrix networks, nN (default fiber.A_nN)", type: number, exclusiveMinimum: 0}
+        A_cell_nN: {description: "Fiber stiffness A of the cell networks, nN (default fiber.A_nN)", type: number, exclusiveMinimum: 0}
         cell_pressure:
           description: "Cytoplasmic pressure of a network cell: none (compressible), incompressible (Eq. 10), bulk (p = -K_c (V/V0 - 1))"
           enum: [none, incompressible, bulk]
@@ -131,13 +138,15 @@ properties:
     default: {}
     propertyNames: {pattern: "^[a-z0-9_]+$"}
     additionalProperties:
+      description: One sweep.
       type: object
       additionalProperties: false
       required: [base, vary]
       properties:
         base: {description: A case of `cases`, type: string}
-        mode: {enum: [grid, zip], default: grid}
+        mode: {description: "grid: every combination of the lists; zip: element-wise (lists of equal length)", enum: [grid, zip], default: grid}
         vary:
+          description: The parameters varied, each a list of values (names and meanings as in a case).
           type: object
           minProperties: 1
           additionalProperties: false
@@ -154,6 +163,7 @@ properties:
     items: {type: string}
     uniqueItems: true
   run:
+    description: How runs are computed (changes no number).
     type: object
     additionalProperties: false
     default: {}
