@@ -1,10 +1,30 @@
-"""Which code produced a file: the package version and, in a git checkout, the source revision."""
+"""Which code produced a file, from what, and when: the attributes every netfem output carries.
+
+``source_revision()`` is the git commit of the code; ``config_sha256(config)`` the hash of a study
+configuration; ``history_line(command)`` one CF ``history`` entry; ``cf_global_attributes`` the global
+attributes of the CF conventions (CF-1.8 §2.6.2: ``title``, ``history``, ``source``, ``references``)
+plus ``netfem_version`` and ``netfem_source_revision``.
+"""
 
 from __future__ import annotations
 
+import datetime
 import functools
+import hashlib
+import json
+import os
 import subprocess
 from pathlib import Path
+
+#: The conventions netfem's netCDF files follow (global attribute ``Conventions``).
+CONVENTIONS = "CF-1.8"
+
+#: The study netfem reproduces (global attribute ``references``).
+REFERENCES = ("V. K. Lai, M. F. Hadi, R. T. Tranquillo, V. H. Barocas, A multiscale approach to modeling the "
+              "passive mechanical contribution of cells in tissues, J. Biomech. Eng. 135 (2013) 071007")
+
+#: What produces the data (global attribute ``source``), completed by the version and revision.
+SOURCE = "netfem: multiscale finite elements with a Voronoi fiber-network RVE at every Gauss point"
 
 
 @functools.lru_cache(maxsize=1)
@@ -22,3 +42,71 @@ def source_revision() -> str:
     if len(sha) != 40:
         return "unknown"
     return sha + ("+modified" if dirty else "")
+
+
+def canonical_json(obj) -> str:
+    """The canonical JSON text of ``obj``: keys sorted, no whitespace, ASCII only (non-ASCII as \\u escapes),
+    no NaN or infinity (not JSON). Equal objects give equal text whatever their key order.
+
+    Raises ValueError for an object JSON cannot represent (NaN, a set, ...)."""
+    try:
+        return json.dumps(obj, sort_keys=True, separators=(",", ":"), ensure_ascii=True, allow_nan=False)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"not representable as canonical JSON: {err}") from None
+
+
+def config_sha256(config: dict) -> str:
+    """SHA-256 (64 hex digits) of the canonical JSON (:func:`canonical_json`) of a validated study
+    configuration: the same configuration, in any key order, gives the same hash; any changed value
+    another one."""
+    try:
+        text = canonical_json(config)
+    except ValueError as err:
+        raise ValueError(f"the study configuration is {err}") from None
+    return hashlib.sha256(text.encode("ascii")).hexdigest()
+
+
+def timestamp() -> str:
+    """The current UTC time as ISO 8601 to the second, ``'2024-05-01T12:00:00Z'``; with the environment
+    variable ``SOURCE_DATE_EPOCH`` (seconds since 1970, the reproducible-builds convention) that time
+    instead, so that two runs of the same job can write byte-identical files.
+
+    Raises ValueError naming ``SOURCE_DATE_EPOCH`` when it is set but not a non-negative integer."""
+    fixed = os.environ.get("SOURCE_DATE_EPOCH")
+    if fixed is None or fixed == "":
+        when = datetime.datetime.now(datetime.timezone.utc)
+    else:
+        if not fixed.strip().isdigit():
+            raise ValueError(f"environment variable SOURCE_DATE_EPOCH={fixed!r}: expected whole seconds since "
+                             "1970-01-01 (a non-negative integer)")
+        when = datetime.datetime.fromtimestamp(int(fixed), datetime.timezone.utc)
+    return when.strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def history_line(command: str) -> str:
+    """One entry of a CF ``history`` attribute: ``'<ISO time>: <command> (netfem <version>, source revision
+    <revision>)'``; ``command`` is what made the file (a command line or a function call)."""
+    import netfem
+
+    return f"{timestamp()}: {command} (netfem {netfem.__version__}, source revision {source_revision()})"
+
+
+def cf_global_attributes(title: str, command: str, previous_history: str | None = None) -> dict[str, str]:
+    """The global attributes of a netfem netCDF file (CF-1.8 §2.6): ``Conventions``, ``title``, ``history``
+    (this file's :func:`history_line`, then ``previous_history`` when the data come from an earlier file,
+    newest first), ``source``, ``references``, ``netfem_version`` and ``netfem_source_revision``.
+    ``institution`` is not set: nothing in a run says where it was made."""
+    import netfem
+
+    history = history_line(command)
+    if previous_history:
+        history += "\n" + str(previous_history)
+    return {
+        "Conventions": CONVENTIONS,
+        "title": title,
+        "history": history,
+        "source": f"{SOURCE} (netfem {netfem.__version__}, source revision {source_revision()})",
+        "references": REFERENCES,
+        "netfem_version": netfem.__version__,
+        "netfem_source_revision": source_revision(),
+    }

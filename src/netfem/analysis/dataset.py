@@ -5,7 +5,21 @@ Dimensions
 case : str        every requested case (coordinates describe it: matrix, cell model, ...)
 seed : int        pool seeds; a deterministic (continuum) case fills only the first seed
 step : int        load steps 0..n_steps (0 = undeformed)
-element : int     element index, padded with NaN to the largest mesh of the study
+element : int     element index 0.., padded with NaN to the largest mesh of the study
+cell_quad : int   cell-surface quad index 0.., padded with NaN to the largest cell surface
+i : int           vector component 1, 2, 3 (x1, x2, x3)
+snapshot : int    representative-RVE snapshot index 0.. (its strain: ``rve_snapshot_strain``)
+
+Every dimension has a coordinate, every ``units`` is a UDUNITS-2 string (lengths and areas are in units of
+the box edge, "1", said in ``comment``), and the global attributes follow CF-1.8 (``Conventions``,
+``title``, ``history``, ``source``, ``references``; netfem.provenance) plus ``config`` (the validated
+configuration as JSON), ``config_sha256`` (netfem.provenance.config_sha256) and the netfem version and
+source revision of the aggregation. ``netfem_source_revision(case, seed)`` is the revision each run file
+records ('' where there is no run): recorded and reported, never compared.
+
+Each run file is checked before it is used: it must open as netCDF (a damaged one is named with what to
+do), and its ``case``, ``seed`` and ``case_spec`` attributes must be the ones its path and the
+configuration say (:func:`check_run`).
 
 Run-level curves (``composite_stress_11``, ...) become ``(case, seed, step)``;
 run-level scalars (``E_secant_kPa``, ...) ``(case, seed)``; element fields
@@ -20,12 +34,13 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
-import netfem
+from netfem.provenance import cf_global_attributes, config_sha256
 from netfem.study.cases import CaseSpec, case_seeds, case_spec, mesh_spec
 
 log = logging.getLogger(__name__)
@@ -114,7 +129,8 @@ def _case_coordinates(config: dict, cases: list[str]) -> dict[str, tuple]:
         "K_cell_kPa": ("case", np.array([s.K_cell_kPa if s.K_cell_kPa is not None else np.nan for s in specs]),
                        {"long_name": "cell bulk modulus (cell_pressure = bulk)", "units": "kPa"}),
         "eq5_correction": ("case", np.array([s.eq5_correction for s in specs], dtype=bool),
-                           {"long_name": "Eq. (5) volume-averaging correction applied (DESIGN §3)"}),
+                           {"long_name": "Eq. (5) volume-averaging correction applied (DESIGN §3)", "units": "1",
+                            "flag_values": np.array([0, 1], dtype=np.int8), "flag_meanings": "off on"}),
         "eq5_macro_length_um": ("case", np.array([s.eq5_macro_length_um if s.eq5_correction else np.nan
                                                   for s in specs]),
                                 {"long_name": "macroscopic unit length of the Eq. (5) body force (NaN: off)",
@@ -153,44 +169,125 @@ def _cell_quad_geometry(runs: dict, cases: list[str], n_quad: int) -> dict[str, 
                 "units": "1", "long_name": "outward unit normal of each cell-surface quad at its centre, "
                                           "reference configuration (NaN: padding)"}),
             "cell_quad_area": (("case", "cell_quad"), area, {
-                "units": "1 (box edge = 1)", "long_name": "area of each cell-surface quad, reference "
-                                                           "configuration (NaN: padding)"})}
+                "units": "1", "long_name": "area of each cell-surface quad, reference configuration (NaN: "
+                                          "padding)", "comment": "in units of the box edge squared "
+                                                                 "(box edge = 1)"})}
 
 
-def _run_volume_fractions(runs: dict, cases: list[str], from_config: np.ndarray) -> np.ndarray:
-    """(case,) φ each case's runs used: from the runs' resolved specs (a calibrated study's φ is known only
-    to its runs), else the config's. Raises ValueError when the seeds of one case disagree."""
-    phi = np.array(from_config, dtype=np.float64)
-    for (case, seed), ds in runs.items():
-        value = json.loads(ds.attrs.get("case_spec", "{}")).get("fiber_volume_fraction")
-        if value is None:
-            continue
-        i = cases.index(case)
-        if np.isnan(phi[i]):
-            phi[i] = value
-        elif phi[i] != value:
-            raise ValueError(f"case '{case}', seed {seed}: fiber volume fraction {value} differs from {phi[i]} "
-                             "(another seed or the config): the runs are not of one calibration")
+#: What to do about a run file that cannot be used, appended to every such message.
+REMEDY = "delete it and rerun, or snakemake --rerun-incomplete"
+
+
+def open_run(path: str | Path) -> xr.Dataset:
+    """The run file at ``path``, loaded into memory.
+
+    Raises FileNotFoundError naming a missing file and ValueError naming a damaged one (truncated by an
+    interrupted copy, not netCDF, ...) with what to do, instead of the netCDF/HDF5 library's error."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"run file missing: {path}")
+    try:
+        return xr.load_dataset(path, engine="netcdf4")
+    except Exception as err:  # netCDF4/HDF5 raise OSError, RuntimeError, KeyError, ... on damage
+        detail = (str(err).splitlines() or [""])[0]
+        raise ValueError(f"{path}: not a readable netCDF run file, damaged or incomplete "
+                         f"({type(err).__name__}: {detail}); {REMEDY}") from None
+
+
+def check_run(ds: xr.Dataset, path: str | Path, config: dict, case: str, seed: int) -> float | None:
+    """Check that the run file ``path`` (loaded as ``ds``) is the run of ``case`` and ``seed`` that the
+    validated ``config`` describes: its global attributes ``case``, ``seed`` and ``case_spec`` (the
+    ``CaseSpec.to_json`` the run was made with) against the path and ``case_spec(config, case).to_json()``,
+    and its step count.
+
+    A calibrated case (the config's spec has ``fiber_volume_fraction`` None: netfem.study.calibration) is the
+    one allowed difference: its run records the φ it was given (``run_to_files --fiber-scale``), which must be
+    a finite number in (0, 1). Returns that φ (dimensionless; None for a case that is not calibrated); that
+    it is the same for every seed is checked by the caller. Raises ValueError naming the file and what
+    differs."""
+    for key in ("case", "seed", "case_spec"):
+        if key not in ds.attrs:
+            raise ValueError(f"{path}: no global attribute '{key}', so not a netfem run file; {REMEDY}")
+    if str(ds.attrs["case"]) != case:
+        raise ValueError(f"{path} holds case '{ds.attrs['case']}', not '{case}' (a copied or renamed run file); "
+                         f"{REMEDY}")
+    try:
+        held = int(ds.attrs["seed"])
+    except (TypeError, ValueError):
+        raise ValueError(f"{path}: global attribute seed = {ds.attrs['seed']!r} is not an integer; {REMEDY}") from None
+    if held != seed:
+        raise ValueError(f"{path} holds seed {held}, not {seed} (a copied or renamed run file); {REMEDY}")
+    try:
+        got = json.loads(ds.attrs["case_spec"])
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"{path}: global attribute case_spec is not JSON ({err}); {REMEDY}") from None
+    if not isinstance(got, dict):
+        raise ValueError(f"{path}: global attribute case_spec is not a JSON object; {REMEDY}")
+    spec = case_spec(config, case)
+    expected = json.loads(spec.to_json())
+    phi = None
+    if spec.calibrated:
+        phi = got.get("fiber_volume_fraction")
+        if isinstance(phi, bool) or not isinstance(phi, (int, float)) or not (math.isfinite(phi) and 0 < phi < 1):
+            raise ValueError(f"{path}: the calibrated fiber_volume_fraction of its case_spec is {phi!r}, not a "
+                             f"finite number in (0, 1); {REMEDY}")
+        expected["fiber_volume_fraction"] = phi
+    missing = object()
+
+    def show(d: dict, k: str) -> str:
+        return json.dumps(d[k]) if k in d else "(absent)"
+
+    differ = [f"{k} = {show(got, k)} in the file, {show(expected, k)} in the config"
+              for k in sorted(set(got) | set(expected)) if got.get(k, missing) != expected.get(k, missing)]
+    if differ:
+        raise ValueError(f"{path} is not the run of case '{case}' that the config describes: its case_spec has "
+                         f"{'; '.join(differ)} (a run of another configuration or netfem version); {REMEDY}")
+    n_steps = int(config["loading"]["n_steps"])
+    if ds.sizes.get("step") != n_steps + 1:
+        raise ValueError(f"{path}: {ds.sizes.get('step')} steps, the config says {n_steps + 1}; {REMEDY}")
     return phi
 
 
-def aggregate_runs(config: dict, cases: list[str], results: str | Path = "results") -> xr.Dataset:
-    """Read every run of ``cases`` × seeds and combine them.
+def _run_volume_fractions(phis: dict, cases: list[str], from_config: np.ndarray) -> np.ndarray:
+    """(case,) φ each case's runs used: the calibrated φ its runs recorded (``phis``: (case, seed) →
+    (φ, path) from :func:`check_run`; a calibrated study's φ is known only to its runs), else the config's.
+    Raises ValueError naming the file when the seeds of one case disagree."""
+    phi = np.array(from_config, dtype=np.float64)
+    first: dict[str, tuple[float, Path]] = {}
+    for (case, seed), (value, path) in phis.items():
+        if value is None:
+            continue
+        if case not in first:
+            first[case] = (value, path)
+            phi[cases.index(case)] = value
+        elif value != first[case][0]:
+            raise ValueError(f"{path}: calibrated fiber volume fraction {value!r} differs from the "
+                             f"{first[case][0]!r} of {first[case][1]}: the runs of case '{case}' are not of one "
+                             f"calibration; {REMEDY}")
+    return phi
 
-    Raises ``FileNotFoundError`` naming a missing run file and ``ValueError``
-    for a run whose step count disagrees with the configuration.
+
+def aggregate_runs(config: dict, cases: list[str], results: str | Path = "results",
+                   command: str | None = None) -> xr.Dataset:
+    """Read every run of ``cases`` × seeds of the validated ``config`` from ``results/runs/`` and combine them.
+
+    ``command`` is what the dataset's ``history`` says made it (``netfem aggregate`` passes its command
+    line); by default this function's call.
+
+    Raises ``FileNotFoundError`` naming a missing run file and ``ValueError`` naming a damaged run file or
+    one that is not the run its path and the config describe (:func:`check_run`).
     """
     seeds = list(config["seeds"])
     n_steps = int(config["loading"]["n_steps"])
     runs: dict[tuple[str, int], xr.Dataset] = {}
+    phis: dict[tuple[str, int], tuple[float | None, Path]] = {}
     for case in cases:
         for seed in case_seeds(config, case):
             path = run_file(results, case, seed)
             if not path.is_file():
                 raise FileNotFoundError(f"run file missing for case '{case}', seed {seed}: {path}")
-            ds = xr.load_dataset(path)
-            if ds.sizes.get("step") != n_steps + 1:
-                raise ValueError(f"{path}: {ds.sizes.get('step')} steps, config says {n_steps + 1}")
+            ds = open_run(path)
+            phis[case, seed] = (check_run(ds, path, config, case, seed), path)
             runs[case, seed] = ds
 
     # Variables to stack: step curves and scalars present in any run.
@@ -254,7 +351,8 @@ def aggregate_runs(config: dict, cases: list[str], results: str | Path = "result
         if np.isfinite(centroid).any():
             data["element_centroid"] = (("case", "element", "i"), centroid,
                                         {"long_name": "element centroid, reference configuration (mean of its "
-                                                      "8 nodes)", "units": "1 (box edge = 1)"})
+                                                      "8 nodes)", "units": "1",
+                                         "comment": "in units of the box edge (box edge = 1)"})
         for name, (_, long_name) in ELEMENT_FIELDS.items():
             if np.isfinite(fields[name]).any():
                 units = "kPa" if "stress" in name else "1"
@@ -291,22 +389,44 @@ def aggregate_runs(config: dict, cases: list[str], results: str | Path = "result
         data["rve_snapshot_strain"] = (("case", "seed", "snapshot"), strain, {
             "units": "1", "long_name": "engineering strain of each representative-RVE snapshot"})
 
-    coords = {"case": ("case", np.array(cases, dtype=object)), "seed": ("seed", np.array(seeds)),
-              "step": ("step", np.arange(n_steps + 1))}
+    revision = np.full(shape_c[:2], "", dtype=object)
+    for (case, seed), ds in runs.items():
+        revision[cases.index(case), seeds.index(seed)] = str(ds.attrs.get("netfem_source_revision", "unknown"))
+    data["netfem_source_revision"] = (("case", "seed"), revision, {
+        "long_name": "netfem source revision that wrote the run ('' = no run; 'unknown' = not recorded)",
+        "comment": "git commit of the code, '+modified' with uncommitted edits (netfem.provenance); recorded "
+                   "to be reported, never compared"})
+
+    coords = {"case": ("case", np.array(cases, dtype=object), {"long_name": "case name (key of the config's cases)"}),
+              "seed": ("seed", np.array(seeds), {"long_name": "network pool seed", "units": "1"}),
+              "step": ("step", np.arange(n_steps + 1), {"long_name": "load step (0 = undeformed)", "units": "1"})}
     coords.update(_case_coordinates(config, cases))
-    coords["fiber_volume_fraction"] = ("case", _run_volume_fractions(runs, cases, coords["fiber_volume_fraction"][1]),
+    coords["fiber_volume_fraction"] = ("case", _run_volume_fractions(phis, cases, coords["fiber_volume_fraction"][1]),
                                        coords["fiber_volume_fraction"][2])
     if n_elem:
-        coords["element"] = ("element", np.arange(n_elem))
+        coords["element"] = ("element", np.arange(n_elem), {
+            "long_name": "element index in the case's mesh (padded to the largest mesh)", "units": "1"})
     if n_quad:
-        coords["cell_quad"] = ("cell_quad", np.arange(n_quad))
+        coords["cell_quad"] = ("cell_quad", np.arange(n_quad), {
+            "long_name": "cell-surface quad index in the case's mesh (padded to the largest cell surface)",
+            "units": "1"})
+    if n_snap:
+        coords["snapshot"] = ("snapshot", np.arange(n_snap), {
+            "long_name": "representative-RVE snapshot index (its strain: rve_snapshot_strain)", "units": "1"})
+    if any("i" in dims for dims, *_ in data.values()):
+        coords["i"] = ("i", np.array([1, 2, 3]), {"long_name": "vector component (1, 2, 3 = x1, x2, x3)",
+                                                   "units": "1"})
     out = xr.Dataset(data, coords=coords)
     for name, a in attrs.items():
         out[name].attrs.update(a)
+    for name, var in out.variables.items():
+        if var.dtype.kind in "OU":   # strings as char arrays, not netCDF-4 strings (the CF checker reads only
+            var.encoding["dtype"] = "S1"   # those); the decoded values are the same strings
+    if command is None:
+        command = f"netfem.analysis.dataset.aggregate_runs(results={str(results)!r}, cases={len(cases)})"
+    out.attrs.update(cf_global_attributes("netfem study: every run of the configuration", command))
     out.attrs.update({
-        "title": "netfem study: every run of the configuration",
-        "netfem_version": netfem.__version__,
         "config": json.dumps(config, sort_keys=True),
-        "reference": "Lai, Hadi, Tranquillo, Barocas, J. Biomech. Eng. 135 (2013) 071007",
+        "config_sha256": config_sha256(config),
     })
     return out

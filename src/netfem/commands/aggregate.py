@@ -36,6 +36,18 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def history_command(args, config: dict) -> str:
+    """The command line for the dataset's ``history``: ``netfem aggregate`` with its arguments, the
+    ``--config-json`` text replaced by its hash (the configuration itself is the ``config`` attribute)."""
+    import shlex
+
+    from netfem.provenance import config_sha256
+
+    source = (["--config-json", f"<configuration, sha256 {config_sha256(config)}>"] if args.config_json is not None
+              else ["--config", str(args.config)])
+    return shlex.join(["netfem", "aggregate", *source, "--results", str(args.results), "--out", str(args.out)])
+
+
 def run(args) -> int:
     from netfem.analysis.dataset import aggregate_runs
     from netfem.io import write_dataset_atomic
@@ -43,7 +55,7 @@ def run(args) -> int:
 
     config = load_study_config(args)
     cases = requested_cases(config)
-    ds = aggregate_runs(config, cases, args.results)
+    ds = aggregate_runs(config, cases, args.results, command=history_command(args, config))
     write_dataset_atomic(ds, args.out)
     log.info("wrote %s: %d cases × %d seeds × %d steps", args.out, ds.sizes["case"], ds.sizes["seed"],
              ds.sizes["step"])

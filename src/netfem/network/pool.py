@@ -23,7 +23,6 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
-import netfem
 from netfem.network.model import FACE_NAMES, Network
 from netfem.network.voronoi import (
     DEFAULT_BOX_HALF,
@@ -31,6 +30,7 @@ from netfem.network.voronoi import (
     DEFAULT_SHORT_FIBER_TOL,
     generate_voronoi_network,
 )
+from netfem.provenance import cf_global_attributes
 
 POOL_FORMAT = "netfem-network-pool"
 POOL_FORMAT_VERSION = 1
@@ -202,8 +202,24 @@ _VARIABLES = {
 }
 
 
+def _history_command(pool: NetworkPool) -> str:
+    """What made the pool, for its ``history`` entry: the generator call recorded in ``pool.attrs``."""
+    a = pool.attrs
+    if "seed" in a and "generator_parameters" in a:
+        try:
+            params = json.loads(a["generator_parameters"])
+        except (TypeError, ValueError):
+            params = {}
+        args = ", ".join([f"seed={a['seed']}", f"size={a.get('pool_size', len(pool))}"]
+                         + [f"{k}={v!r}" for k, v in sorted(params.items())])
+        return f"netfem.network.pool.generate_pool({args}) written by netfem.network.pool.write_pool"
+    return f"netfem.network.pool.write_pool ({len(pool)} networks)"
+
+
 def pool_to_dataset(pool: NetworkPool):
-    """The pool as an ``xarray.Dataset`` with units, long names and provenance attributes."""
+    """The pool as an ``xarray.Dataset`` with units, long names and the global attributes of
+    ``netfem.provenance.cf_global_attributes`` (``Conventions`` CF-1.8, ``history``, ``source``,
+    ``references``, netfem version and source revision) beside the generator's (``pool.attrs``)."""
     import xarray as xr
 
     data = {
@@ -212,10 +228,13 @@ def pool_to_dataset(pool: NetworkPool):
         "fiber_offset": pool.fiber_offset,
     }
     ds = xr.Dataset({name: (dims, data[name], dict(attrs)) for name, (dims, _, attrs) in _VARIABLES.items()},
-                    coords={"xyz": ("xyz", np.array(["x", "y", "z"]))})
-    attrs = {"title": "Voronoi fiber-network pool (netfem)", "format": POOL_FORMAT,
-             "format_version": POOL_FORMAT_VERSION, "netfem_version": netfem.__version__,
-             "n_networks": len(pool)}
+                    coords={"xyz": ("xyz", np.array(["x", "y", "z"]),
+                                    {"long_name": "Cartesian component of node_xyz (RVE axes 1, 2, 3)"})})
+    # CF-1.8 global attributes and provenance (netfem.provenance): these describe this writing of the file and
+    # win over a read pool's own; its history is kept below the new entry
+    attrs = cf_global_attributes("Voronoi fiber-network pool (netfem)", _history_command(pool),
+                                 previous_history=pool.attrs.get("history"))
+    attrs.update({"format": POOL_FORMAT, "format_version": POOL_FORMAT_VERSION, "n_networks": len(pool)})
     for k, v in pool.attrs.items():
         attrs.setdefault(k, v)
     ds.attrs.update({k: (json.dumps(v) if isinstance(v, (dict, list, tuple, bool)) or v is None else v)
@@ -230,6 +249,9 @@ def write_pool(pool: NetworkPool, path: str | os.PathLike) -> Path:
     ds = pool_to_dataset(pool)
     for name in _VARIABLES:
         ds[name].encoding.update({"_FillValue": None, "zlib": True, "complevel": 4})
+    # the component labels as a char array, not a netCDF-4 string: readable by classic-model tools and the
+    # CF checker (the decoded values are the same strings)
+    ds.variables["xyz"].encoding["dtype"] = "S1"
     write_dataset_atomic(ds, path)
     return Path(path)
 

@@ -1,0 +1,220 @@
+"""``aggregate_runs`` uses a run file only when it is the run its path and the configuration describe, and
+names any file it cannot use with what to do; ``netfem aggregate`` turns that into a one-line error, exit 2.
+
+The specification (netfem.analysis.dataset.check_run): a run file's global attributes ``case`` and ``seed``
+must be its path's, its ``case_spec`` the config's ``case_spec(config, case).to_json()``; the one allowed
+difference is the φ of a calibrated case (None in the config, the calibrated number in the run), which must
+be finite in (0, 1) and the same for every seed. Run files from tests/tiny_study.py.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import logging
+import re
+import shutil
+
+import netCDF4
+import pytest
+import xarray as xr
+
+import tiny_study
+from netfem.analysis.dataset import REMEDY, aggregate_runs, run_file
+from netfem.study.cases import case_spec
+from netfem.study.config import validate_config
+
+CASES = tiny_study.CASES
+
+
+@pytest.fixture(scope="module")
+def pristine(tmp_path_factory):
+    root = tmp_path_factory.mktemp("runs")
+    return tiny_study.write_runs(root), root
+
+
+@pytest.fixture(scope="module")
+def pristine_calibrated(tmp_path_factory):
+    root = tmp_path_factory.mktemp("calibrated-runs")
+    return tiny_study.write_runs(root, calibrated_phi=0.05), root
+
+
+def _copy(src, tmp_path):
+    results = tmp_path / "results"
+    shutil.copytree(src / "runs", results / "runs")
+    return results
+
+
+@pytest.fixture
+def runs(pristine, tmp_path):
+    """(config, a results directory of the tiny study's runs that the test may damage)."""
+    config, root = pristine
+    return copy.deepcopy(config), _copy(root, tmp_path)
+
+
+@pytest.fixture
+def calibrated_runs(pristine_calibrated, tmp_path):
+    config, root = pristine_calibrated
+    return copy.deepcopy(config), _copy(root, tmp_path)
+
+
+def _set_spec(path, **changes):
+    """Rewrite fields of the run file's case_spec attribute in place (what another run would hold)."""
+    with netCDF4.Dataset(path, "r+") as nc:
+        spec = json.loads(nc.getncattr("case_spec"))
+        spec.update(changes)
+        nc.setncattr("case_spec", json.dumps(spec, sort_keys=True))
+
+
+def _cli(config, results, out, caplog, capfd) -> tuple[int, str]:
+    """Exit code of ``netfem aggregate`` and its one error line; asserts that nothing else was printed
+    (no Python traceback, no HDF5 diagnostics: capfd sees the C libraries' output too)."""
+    from netfem.cli import main
+
+    caplog.clear()
+    with caplog.at_level(logging.ERROR, logger="netfem"):
+        rc = main(["aggregate", "--config-json", json.dumps(config), "--results", str(results), "--out", str(out)])
+    err = [r.getMessage() for r in caplog.records if r.levelno >= logging.ERROR]
+    printed = capfd.readouterr()
+    assert "Traceback" not in printed.err + printed.out and "HDF5" not in printed.err + printed.out, printed
+    assert len(err) <= 1, err
+    return rc, err[0] if err else ""
+
+
+def test_the_tiny_study_aggregates(runs):
+    config, results = runs
+    ds = aggregate_runs(config, CASES, results)
+    assert ds["has_run"].sum().item() == 4
+
+
+# ================================================================== copied or renamed files
+
+def test_a_seed_copied_over_another_is_rejected(runs, tmp_path, caplog, capfd):
+    config, results = runs
+    target = run_file(results, "net10", 1)
+    shutil.copy(run_file(results, "net10", 2), target)
+    with pytest.raises(ValueError, match=re.escape(f"{target} holds seed 2, not 1")):
+        aggregate_runs(config, CASES, results)
+    out = tmp_path / "study.nc"
+    rc, line = _cli(config, results, out, caplog, capfd)
+    assert rc == 2 and f"{target} holds seed 2" in line and REMEDY in line and "\n" not in line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]      # nothing written, no temporary left
+
+
+def test_a_case_copied_over_another_is_rejected(runs):
+    config, results = runs
+    target = run_file(results, "lin10", 1)
+    shutil.copy(run_file(results, "lin00", 1), target)
+    with pytest.raises(ValueError, match=re.escape(f"{target} holds case 'lin00', not 'lin10'")):
+        aggregate_runs(config, CASES, results)
+
+
+def test_a_run_of_another_configuration_is_rejected(runs):
+    config, results = runs
+    changed = copy.deepcopy(config)
+    changed["continuum"]["G_m_kPa"] = 2 * config["continuum"]["G_m_kPa"]
+    changed = validate_config(changed)
+    g_file, g_config = config["continuum"]["G_m_kPa"], changed["continuum"]["G_m_kPa"]
+    path = run_file(results, "lin00", 1)                                    # the first run read
+    with pytest.raises(ValueError, match=re.escape(f"{path} is not the run of case 'lin00' that the config "
+                                                   f"describes: its case_spec has G_m_kPa = {json.dumps(g_file)} "
+                                                   f"in the file, {json.dumps(g_config)} in the config")):
+        aggregate_runs(changed, CASES, results)
+
+
+def test_a_fixed_volume_fraction_must_be_the_configs(runs):
+    """φ is exempt only for a calibrated case: here the config gives it (fiber.volume_fraction)."""
+    config, results = runs
+    path = run_file(results, "net10", 2)
+    _set_spec(path, fiber_volume_fraction=0.05)
+    phi = json.dumps(config["fiber"]["volume_fraction"])
+    with pytest.raises(ValueError, match=re.escape(f"{path} is not the run of case 'net10'") + ".*"
+                       + re.escape(f"fiber_volume_fraction = 0.05 in the file, {phi} in the config")):
+        aggregate_runs(config, CASES, results)
+
+
+def test_a_spec_with_an_extra_field_is_rejected(runs):
+    config, results = runs
+    path = run_file(results, "lin10", 1)
+    _set_spec(path, threads=2)                                              # not part of a run's identity
+    with pytest.raises(ValueError, match=re.escape(f"{path}") + ".*threads = 2 in the file, \\(absent\\) in the config"):
+        aggregate_runs(config, CASES, results)
+
+
+def test_a_netcdf_file_that_is_no_run_is_rejected(runs):
+    config, results = runs
+    path = run_file(results, "lin00", 1)
+    xr.Dataset({"x": ("step", [0.0, 1.0, 2.0])}).to_netcdf(path)
+    with pytest.raises(ValueError, match=re.escape(f"{path}: no global attribute 'case', so not a netfem run file")):
+        aggregate_runs(config, CASES, results)
+
+
+# ================================================================== calibrated φ
+
+def test_the_calibrated_volume_fraction_is_the_runs(calibrated_runs):
+    config, results = calibrated_runs
+    assert json.loads(case_spec(config, "net10").to_json())["fiber_volume_fraction"] is None  # left to the runs
+    ds = aggregate_runs(config, CASES, results)
+    assert ds["fiber_volume_fraction"].sel(case="net10").item() == 0.05
+
+
+def test_calibrated_seeds_must_agree(calibrated_runs):
+    config, results = calibrated_runs
+    path = run_file(results, "net10", 2)
+    _set_spec(path, fiber_volume_fraction=0.06)
+    with pytest.raises(ValueError, match=re.escape(f"{path}: calibrated fiber volume fraction 0.06 differs from the "
+                                                   f"0.05 of {run_file(results, 'net10', 1)}")):
+        aggregate_runs(config, CASES, results)
+
+
+@pytest.mark.parametrize("phi", [1.5, 0.0, float("nan"), "0.05", None])   # None: a run made without calibration
+def test_a_calibrated_volume_fraction_must_be_in_0_1(calibrated_runs, phi):
+    config, results = calibrated_runs
+    path = run_file(results, "net10", 1)
+    _set_spec(path, fiber_volume_fraction=phi)
+    with pytest.raises(ValueError, match=re.escape(f"{path}: the calibrated fiber_volume_fraction of its case_spec "
+                                                   f"is {phi!r}, not a finite number in (0, 1)")):
+        aggregate_runs(config, CASES, results)
+
+
+# ================================================================== damaged and missing files
+
+def test_a_truncated_file_is_named_with_what_to_do(runs, tmp_path, caplog, capfd):
+    config, results = runs
+    path = run_file(results, "lin10", 1)
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])                                # an interrupted copy
+    with pytest.raises(ValueError, match=re.escape(f"{path}: not a readable netCDF run file, damaged or "
+                                                   "incomplete") + ".*" + re.escape(
+                                                       "delete it and rerun, or snakemake --rerun-incomplete")):
+        aggregate_runs(config, CASES, results)
+    rc, line = _cli(config, results, tmp_path / "study.nc", caplog, capfd)
+    assert rc == 2 and str(path) in line and "--rerun-incomplete" in line and "\n" not in line
+
+
+def test_a_file_that_is_not_netcdf_is_named(runs):
+    config, results = runs
+    path = run_file(results, "net10", 2)
+    path.write_text("not a netCDF file\n")
+    with pytest.raises(ValueError, match=re.escape(f"{path}: not a readable netCDF run file")):
+        aggregate_runs(config, CASES, results)
+
+
+def test_a_missing_file_is_named(runs, tmp_path, caplog, capfd):
+    config, results = runs
+    path = run_file(results, "net10", 2)
+    path.unlink()
+    with pytest.raises(FileNotFoundError, match=re.escape(f"case 'net10', seed 2: {path}")):
+        aggregate_runs(config, CASES, results)
+    rc, line = _cli(config, results, tmp_path / "study.nc", caplog, capfd)
+    assert rc == 2 and str(path) in line
+
+
+def test_a_bad_config_json_is_named(runs, tmp_path, caplog, capfd):
+    from netfem.cli import main
+
+    _, results = runs
+    with caplog.at_level(logging.ERROR, logger="netfem"):
+        rc = main(["aggregate", "--config-json", "{not json", "--results", str(results),
+                   "--out", str(tmp_path / "study.nc")])
+    assert rc == 2 and any("--config-json is not valid JSON" in r.getMessage() for r in caplog.records)

@@ -1,0 +1,84 @@
+"""A tiny study's run files for the tests of ``netfem aggregate`` (tests/test_dataset_provenance.py,
+tests/test_aggregate_checks.py).
+
+Two real continuum runs (``netfem.study.run.run_to_files``): the linear constitutive law (no mesh) and a
+linear matrix around a rigid cell on a 56-element mesh of the cell-in-box geometry. A network-cell case
+with two seeds written by the run writer itself (``netfem.study.output.run_dataset``) with invented
+numbers: an FE² run would take far longer, and its files' layout (element fields, cell-surface tractions
+and quads, representative-RVE snapshots) is what the aggregation needs, not its mechanics. Together they
+give the study dataset every dimension it can have.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+CASES = ["lin00", "lin10", "net10"]
+SEEDS = [1, 2]
+N_STEPS = 2
+
+
+def config(calibrated: bool = False) -> dict:
+    """The validated configuration of the tiny study; ``calibrated``: with ``fiber.calibration`` (its
+    acellular case ``rigid_network_00`` is described, not run), so the network case's φ is the runs'."""
+    from netfem.study.config import validate_config
+
+    cases = {"lin00": {"matrix": "linear", "cell": "none"},
+             "lin10": {"matrix": "linear", "cell": "rigid", "mesh": "t"},
+             "net10": {"matrix": "network", "cell": "network", "mesh": "t"}}
+    fiber = {}
+    if calibrated:
+        cases["rigid_network_00"] = {"matrix": "network", "cell": "none", "mesh": "t"}
+        fiber = {"calibration": {"target_tangent_modulus_kPa": 10.0, "at_strain": 0.10}}
+    return validate_config({
+        "seeds": list(SEEDS), "loading": {"n_steps": N_STEPS, "final_stretch": 1.10}, "fiber": fiber,
+        "resolutions": {"coarse": {"n": 2, "m": 1, "k": 3}},
+        "meshes": {"t": {"cell_fraction": 0.10, "resolution": "coarse"}},
+        "cases": cases})
+
+
+def write_network_run(path: Path, spec, seed: int, mesh) -> Path:
+    """A network-cell run file of ``spec`` and ``seed`` on ``mesh`` with invented numbers (seeded by
+    ``seed``), written by the run writer: every variable the aggregation reads from a network run."""
+    from netfem.study.output import run_dataset
+
+    rng = np.random.default_rng(seed)
+    n, ne, quads = N_STEPS + 1, mesh.n_elements, mesh.cell_surface_quads
+    stretch = spec.stretches()
+    per_step = {"applied_stretch": stretch, "engineering_strain": stretch - 1.0,
+                "composite_stress_11": np.linspace(0.0, 1.0 + seed, n), "composite_poisson_ratio": np.full(n, 0.9)}
+    fields = {"displacement": rng.normal(size=(n, len(mesh.nodes), 3)),
+              "gauss_stress": rng.normal(size=(n, ne, 8, 3, 3)),
+              "reference_coordinates": mesh.nodes, "connectivity": mesh.hexes, "element_region": mesh.element_region}
+    extra = {"element_omega": rng.random((n, ne, 3, 3)),
+             "cell_surface_quads": quads, "cell_traction_network": rng.normal(size=(n, len(quads))),
+             "cell_traction_pressure": np.zeros((n, len(quads))),
+             "rve_fiber_stretch": 1.0 + 0.01 * rng.random((2, 7)), "rve_snapshot_strain": np.array([0.05, 0.10]),
+             "rve_snapshot_step": np.array([1, 2])}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    run_dataset(spec, seed, per_step, {"E_secant_kPa": 10.0 + seed}, fields, {}, extra).to_netcdf(path)
+    return path
+
+
+def write_runs(results: Path, calibrated_phi: float | None = None) -> dict:
+    """Every run file of :data:`CASES` × seeds under ``results/runs``; returns the configuration.
+    ``calibrated_phi``: the study is calibrated (``config(calibrated=True)``) and the network runs hold
+    this φ, as ``run_to_files --fiber-scale`` records it."""
+    from netfem.analysis.dataset import run_file
+    from netfem.mesh.sphere_in_box import build_cell_mesh
+    from netfem.study.cases import case_spec
+    from netfem.study.run import run_to_files
+
+    cfg = config(calibrated=calibrated_phi is not None)
+    mesh = build_cell_mesh("t", 0.10, 2, 1, 3)
+    run_to_files(case_spec(cfg, "lin00"), 1, run_file(results, "lin00", 1), paraview=False)
+    run_to_files(case_spec(cfg, "lin10"), 1, run_file(results, "lin10", 1), mesh=mesh, paraview=False)
+    spec = case_spec(cfg, "net10")
+    if calibrated_phi is not None:
+        spec = replace(spec, fiber_volume_fraction=calibrated_phi)
+    for seed in SEEDS:
+        write_network_run(run_file(results, "net10", seed), spec, seed, mesh)
+    return cfg
