@@ -129,7 +129,7 @@ def _case_coordinates(config: dict, cases: list[str]) -> dict[str, tuple]:
         "K_cell_kPa": ("case", np.array([s.K_cell_kPa if s.K_cell_kPa is not None else np.nan for s in specs]),
                        {"long_name": "cell bulk modulus (cell_pressure = bulk)", "units": "kPa"}),
         "eq5_correction": ("case", np.array([s.eq5_correction for s in specs], dtype=bool),
-                           {"long_name": "Eq. (5) volume-averaging correction applied (DESIGN §3)", "units": "1",
+                           {"long_name": "Eq. (5) volume-averaging correction applied (beyond the paper)", "units": "1",
                             "flag_values": np.array([0, 1], dtype=np.int8), "flag_meanings": "off on"}),
         "eq5_macro_length_um": ("case", np.array([s.eq5_macro_length_um if s.eq5_correction else np.nan
                                                   for s in specs]),
