@@ -40,7 +40,9 @@ Option ``eq5_correction``: the right-hand side of Eq. (5) as a lagged dead body
 force (``netfem.study.eq5``; off in the paper's cases).
 
 Resume: after every converged step a checkpoint (``netfem.study.checkpoint``)
-is written; a run given a ``checkpoint`` path restarts from a matching one.
+is written; a run given a ``checkpoint`` path restarts from a matching one. One
+that cannot be used (unreadable, another run's, arrays that do not fit) is set
+aside or removed with a warning naming it, and the run starts over.
 """
 
 from __future__ import annotations
@@ -309,24 +311,47 @@ def _state_arrays(model: NetworkModel) -> dict:
 
 
 def _restore(model: NetworkModel, recorder: NetworkRecorder, arrays: dict) -> PathState:
+    """Copy a checkpoint's ``arrays`` into the materials and the recorder → the path state to continue from.
+
+    Every array is checked (present, shape, dtype; the step and its load on the run's path)
+    before any is copied, so a ValueError leaves the model untouched: the run can start over.
+    """
+    def get(name):
+        if name not in arrays:
+            raise ValueError(f"checkpoint: no array {name}")
+        return arrays[name]
+
+    copies = []
     for i, mat in enumerate(model.materials):
         st = mat.accepted
         for name in ("x", "F", "sens", "has_sens"):
-            src = arrays[f"state{i}_{name}"]
-            dst = getattr(st, name)
+            src, dst = get(f"state{i}_{name}"), getattr(st, name)
             if src.shape != dst.shape or src.dtype != dst.dtype:
-                raise ValueError(f"checkpoint: state{i}_{name} has shape {src.shape}, expected {dst.shape}")
-            np.copyto(dst, src)
-        mat.trial.copy_from(st)
+                raise ValueError(f"checkpoint: state{i}_{name} has shape {src.shape} ({src.dtype}), expected "
+                                 f"{dst.shape} ({dst.dtype})")
+            copies.append((dst, src))
     for name, dst in recorder.arrays.items():
-        src = arrays[f"rec_{name}"]
-        if src.shape != dst.shape:
-            raise ValueError(f"checkpoint: record {name} has shape {src.shape}, expected {dst.shape}")
+        src = get(f"rec_{name}")
+        if src.shape != dst.shape or src.dtype != dst.dtype:
+            raise ValueError(f"checkpoint: record {name} has shape {src.shape} ({src.dtype}), expected "
+                             f"{dst.shape} ({dst.dtype})")
+        copies.append((dst, src))
+    n_unknowns = model.problem.n_unknowns
+    step, load, x = int(get("path_step")), float(get("path_load")), get("path_x")
+    loads = model.spec.stretches() - 1.0
+    if not 0 <= step < loads.size or load != float(loads[step]):
+        raise ValueError(f"checkpoint: step {step} at load {load!r} is not on this run's path")
+    has_prev = bool(get("path_has_prev"))
+    x_prev = get("path_x_prev")
+    load_prev = float(get("path_load_prev"))
+    if x.shape != (n_unknowns,) or (has_prev and x_prev.shape != (n_unknowns,)):
+        raise ValueError(f"checkpoint: path unknowns of shape {x.shape} / {x_prev.shape}, expected ({n_unknowns},)")
+    for dst, src in copies:
         np.copyto(dst, src)
-    has_prev = bool(arrays["path_has_prev"])
-    return PathState(step=int(arrays["path_step"]), load=float(arrays["path_load"]), x=arrays["path_x"].copy(),
-                     x_prev=arrays["path_x_prev"].copy() if has_prev else None,
-                     load_prev=float(arrays["path_load_prev"]) if has_prev else None)
+    for mat in model.materials:
+        mat.trial.copy_from(mat.accepted)
+    return PathState(step=step, load=load, x=x.copy(), x_prev=x_prev.copy() if has_prev else None,
+                     load_prev=load_prev if has_prev else None)
 
 
 def run_network(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool,
@@ -370,8 +395,13 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
     restored = ckpt.read_checkpoint(checkpoint, meta) if checkpoint is not None else None
     elapsed_before = 0.0
     if restored is not None:
-        meta_r, arrays = restored
-        state = _restore(model, recorder, arrays)
+        try:  # a checkpoint whose arrays do not fit is set aside, not retried at every attempt
+            state = _restore(model, recorder, restored[1])
+        except (ValueError, TypeError) as err:
+            ckpt.set_aside(checkpoint, str(err))
+            restored = None
+    if restored is not None:
+        meta_r = restored[0]
         for c in problem.constraints:  # the Eq. (5) body force of the restored state
             if hasattr(c, "refresh"):
                 c.refresh(problem, state.x, state.load)

@@ -23,7 +23,7 @@ meshed runs only
     ``element_region(element)`` (0 matrix, 1 cell).
     The 0 %-cell continuum cases (constitutive law, no mesh) have none of these:
     the dimensions ``node``/``element``/``gauss_point`` are absent from their files.
-network runs (issue 5) also
+network runs also
     ``element_omega(step, element, i, j)`` (Ω of Eq. 11, element mean of the 8 Gauss points'
     deformed networks; NaN without network), ``element_network(element)``, the solver counters per
     step (``newton_iterations_total``, ``newton_residuals(step, newton_iteration)``, ``rve_solves``,
@@ -40,16 +40,26 @@ global attributes
     ``composite_stress_definition``, ``newton_options``.
 
 ParaView: ``seed-{seed}.xdmf`` beside the ``.nc`` (meshed runs only; XDMF 3
-with inline XML data, no HDF5 needed; "time" = step index), with point data
+with inline XML data, no HDF5 needed), one time per step of the dataset with
+"time" = the engineering strain ``engineering_strain`` (0 at step 0), point data
 ``displacement`` and cell data ``cauchy_stress`` (element mean, 9 components
 row-major), ``cauchy_stress_11`` and ``region`` (network runs also ``omega``, ``omega_11``,
-``omega_33``). Use "Warp By Vector" on
-``displacement`` to see the deformed shape.
+``omega_33``). Use "Warp By Vector" on ``displacement`` to see the deformed shape.
+
+The ``.nc`` and its ``.xdmf`` appear together or not at all (``write_run``): both
+are written to temporaries and fsynced; then an existing ``.nc`` is removed, the
+``.xdmf`` renamed into place, and the ``.nc`` renamed last (Snakemake waits for the
+``.nc``), the directory fsynced after each. An ``.nc`` therefore always has its own
+``.xdmf`` (or none, for runs without a mesh or without ParaView output); a kill
+between the renames leaves an ``.xdmf`` without ``.nc``, which the next
+``write_run`` of that output removes before it writes, as it does on any failure
+of the write.
 """
 
 from __future__ import annotations
 
 import json
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -57,7 +67,10 @@ import xarray as xr
 
 import netfem
 from netfem.provenance import source_revision
-from netfem.io import atomic_path, write_dataset_atomic
+from netfem.io import atomic_path, commit_temporary, discard_temporary, fault_point, fsync_dir, fsync_file, \
+    new_temporary
+
+log = logging.getLogger(__name__)
 
 #: name → (units, long_name) of every variable a run file may hold.
 VARIABLES = {
@@ -85,7 +98,7 @@ VARIABLES = {
     "reference_coordinates": ("1", "reference node coordinates (unit length)"),
     "connectivity": ("1", "element node indices, gmsh hexahedron order"),
     "element_region": ("1", "element region: 0 matrix, 1 cell"),
-    # network runs (issue 5)
+    # network runs
     "element_omega": ("1", "network orientation tensor Omega (Eq. 11) per element: mean of its 8 Gauss "
                            "points' deformed networks (NaN: no network)"),
     "element_network": ("1", "pool index of the network of each element (all 8 Gauss points)"),
@@ -208,25 +221,44 @@ def run_dataset(spec, seed: int, per_step: dict, scalars: dict, fields: dict | N
     return ds
 
 
-def write_paraview(ds: xr.Dataset, target: str | Path) -> Path:
-    """An XDMF time series (inline XML) of a meshed run dataset at ``target`` (.xdmf), atomically."""
+def paraview_times(ds: xr.Dataset, target: str | Path = "the .xdmf") -> np.ndarray:
+    """(n_steps+1,) float: the .xdmf time of each step, the engineering strain λ1 − 1 (``engineering_strain``).
+
+    Raises ValueError naming ``target`` (the series to be written) if a strain is
+    not finite or two steps share one (ParaView needs distinct times).
+    """
+    t = np.asarray(ds["engineering_strain"].values, dtype=float)
+    if not np.all(np.isfinite(t)) or np.unique(t).size != t.size:
+        raise ValueError(f"{target}: the engineering strains {t.tolist()} of case {ds.attrs.get('case', '?')} are "
+                         "not finite and distinct: they cannot be the ParaView times")
+    return t
+
+
+def _write_xdmf(ds: xr.Dataset, path: Path, target: Path) -> None:
     import meshio
 
-    target = Path(target)
     points = ds["reference_coordinates"].values
     cells = [("hexahedron", ds["connectivity"].values)]
     region = ds["element_region"].values.astype(np.int32)
+    times = paraview_times(ds, target)
+    with meshio.xdmf.TimeSeriesWriter(str(path), data_format="XML") as writer:
+        writer.write_points_cells(points, cells)
+        for i, k in enumerate(ds["step"].values):
+            u = ds["displacement"].sel(step=k).values
+            s = ds["gauss_stress"].sel(step=k).values.mean(axis=1)  # element mean, (n_el, 3, 3)
+            writer.write_data(float(times[i]), point_data={"displacement": u},
+                              cell_data=_cell_data(ds, k, s, region))
+
+
+def write_paraview(ds: xr.Dataset, target: str | Path) -> Path:
+    """An XDMF time series (inline XML) of a meshed run dataset at ``target`` (.xdmf), atomically.
+
+    Times: ``paraview_times`` (the engineering strain). ``write_run`` writes the
+    ``.xdmf`` of a run together with its ``.nc``; this writes the ``.xdmf`` alone.
+    """
+    target = Path(target)
     with atomic_path(target, suffix=".xdmf") as tmp:
-        with meshio.xdmf.TimeSeriesWriter(str(tmp), data_format="XML") as writer:
-            writer.write_points_cells(points, cells)
-            for k in ds["step"].values:
-                u = ds["displacement"].sel(step=k).values
-                s = ds["gauss_stress"].sel(step=k).values.mean(axis=1)  # element mean, (n_el, 3, 3)
-                writer.write_data(
-                    float(k),
-                    point_data={"displacement": u},
-                    cell_data=_cell_data(ds, k, s, region),
-                )
+        _write_xdmf(ds, tmp, target)
     return target
 
 
@@ -239,13 +271,56 @@ def _cell_data(ds: xr.Dataset, k, s: np.ndarray, region: np.ndarray) -> dict:
 
 
 def write_run(ds: xr.Dataset, out: str | Path, paraview: bool = True) -> list[Path]:
-    """Write ``ds`` to ``out`` (.nc) and, for meshed runs, the ParaView series beside it."""
+    """Write ``ds`` to ``out`` (.nc) and, for meshed runs, the ParaView series beside it → the written paths.
+
+    The two appear together or not at all (module docstring: the order of the
+    renames). ``paraview=False`` (or a run without a mesh) removes an ``.xdmf``
+    beside ``out``: it would describe the replaced ``.nc``. On any failure the
+    temporaries are removed, and so is an ``.xdmf`` left without its ``.nc``.
+
+    Fault points (``netfem.io``), each reached once per call: ``after-temp-write``
+    of the ``.xdmf`` (its temporary complete, the ``.nc``'s not yet written),
+    ``after-temp-write`` of the ``.nc`` (both temporaries complete, nothing renamed),
+    ``after-rename`` of the ``.xdmf`` (between the two renames), ``after-rename`` of
+    the ``.nc`` (both in place).
+    """
     out = Path(out)
     if out.suffix != ".nc":
         raise ValueError(f"--out must end in .nc, got {out}")
-    written = []
-    if paraview and "displacement" in ds:
-        written.append(write_paraview(ds, out.with_suffix(".xdmf")))
-    write_dataset_atomic(ds, out)  # last: the .nc is what Snakemake waits for
-    written.insert(0, out)
-    return written
+    xdmf = out.with_suffix(".xdmf")
+    with_xdmf = paraview and "displacement" in ds
+    _remove_orphan_xdmf(out, xdmf)
+    tmps: dict[str, Path] = {}
+    try:
+        if with_xdmf:
+            tmps["xdmf"] = new_temporary(xdmf, ".xdmf")
+            _write_xdmf(ds, tmps["xdmf"], xdmf)
+            fsync_file(tmps["xdmf"])
+            fault_point("after-temp-write", xdmf)
+        tmps["nc"] = new_temporary(out, ".nc")
+        ds.to_netcdf(tmps["nc"], engine="netcdf4")
+        fsync_file(tmps["nc"])
+        fault_point("after-temp-write", out)
+        # from here an .nc is only ever beside its own .xdmf: the old .nc goes first
+        if out.exists():
+            out.unlink()
+            fsync_dir(out.parent)
+        if with_xdmf:
+            commit_temporary(tmps.pop("xdmf"), xdmf, temp_fault=False)
+        elif xdmf.exists():
+            xdmf.unlink()
+            fsync_dir(out.parent)
+        commit_temporary(tmps.pop("nc"), out, temp_fault=False)  # last: the .nc is what Snakemake waits for
+    except BaseException:
+        for tmp in tmps.values():
+            discard_temporary(tmp)
+        _remove_orphan_xdmf(out, xdmf)
+        raise
+    return [out, xdmf] if with_xdmf else [out]
+
+
+def _remove_orphan_xdmf(out: Path, xdmf: Path) -> None:
+    if xdmf.exists() and not out.exists():
+        xdmf.unlink()
+        fsync_dir(xdmf.parent)
+        log.warning("removed %s: a ParaView series without its %s (an earlier write was interrupted)", xdmf, out.name)
