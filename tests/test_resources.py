@@ -2,6 +2,8 @@
 
 from pathlib import Path
 
+import dataclasses
+
 import pytest
 
 from netfem.mesh.sphere_in_box import build_cell_mesh
@@ -49,16 +51,39 @@ def test_requests_grow_with_the_case():
     assert g_f > g_c
     ratio = (resources.run_expected_s(cfg, fine) / resources.run_expected_s(cfg, coarse))
     assert ratio == pytest.approx(g_f / g_c, rel=1e-12)
-    mem_extra = [resources.run_mem_mb(cfg, c) - resources.BASE_MEM_MB for c in (coarse, fine)]
+    def outputs_mb(config, case):  # the per-step outputs: elements x (steps + 1) snapshots
+        spec = case_spec(config, case)
+        return (resources.mesh_elements(config, spec.mesh) * (spec.n_steps + 1)
+                * resources.OUTPUT_BYTES_PER_ELEMENT_STEP / 2 ** 20)
+
+    mem_extra = [resources.run_mem_mb(cfg, c) - resources.BASE_MEM_MB - outputs_mb(cfg, c) for c in (coarse, fine)]
     assert mem_extra[1] / mem_extra[0] == pytest.approx(g_f / g_c, rel=1e-2)  # int rounding of MB
     # time ∝ fibers^1.49 (measured, benchmarks/scaling.py), memory ∝ fibers (the RVE states)
     dense = dict(cfg, network=dict(cfg["network"], seed_density=2 * cfg["network"]["seed_density"]))
     assert (resources.run_expected_s(dense, coarse) / resources.run_expected_s(cfg, coarse)
             == pytest.approx(2.0 ** resources.FIBER_TIME_EXPONENT, rel=1e-12))
-    assert (resources.run_mem_mb(dense, coarse) - resources.BASE_MEM_MB) / mem_extra[0] == pytest.approx(2.0, rel=1e-2)
+    assert ((resources.run_mem_mb(dense, coarse) - resources.BASE_MEM_MB - outputs_mb(dense, coarse)) / mem_extra[0]
+            == pytest.approx(2.0, rel=1e-2))
+    # the outputs grow with the steps: 1000 steps of the fine mesh's 1836 elements are ~86 MB more than 20
+    many = dict(cfg, loading=dict(cfg["loading"], n_steps=1000))
+    grown = resources.run_mem_mb(many, fine) - resources.run_mem_mb(cfg, fine)
+    assert grown == pytest.approx(1836 * 980 * 84 * 8 / 2 ** 20, abs=1.0)
+
     cfg2 = dict(cfg, run=dict(cfg["run"], threads=2))
     assert resources.run_expected_s(cfg2, coarse) == pytest.approx(resources.run_expected_s(cfg, coarse) / 2)
     # continuum runs: no fibers, a few minutes at most
     assert resources.run_cost(cfg, "rigid_linear_10")[1] == 0.0
     assert resources.run_runtime_min(cfg, "rigid_linear_10") <= 10
     assert resources.run_threads(cfg2, "rigid_linear_10") == 1
+
+
+def test_a_run_too_large_for_its_memory_is_refused_before_it_starts():
+    cfg = load_config(REPO / "config" / "config.yaml")
+    spec = case_spec(cfg, "cell_equal_compressible")
+    need = resources.check_memory(spec, 4736, 350.0, 592, mem_mb=2000)
+    assert need == pytest.approx(resources.mem_mb_estimate(4736, 350.0, 592, spec.n_steps))
+    with pytest.raises(ValueError, match=r"estimated peak memory \d+ MB .* exceeds the job's mem_mb \(500 MB, \+25 %\)"):
+        resources.check_memory(spec, 4736, 350.0, 592, mem_mb=500)
+    huge = dataclasses.replace(spec, n_steps=10 ** 9)  # the outputs alone would be ~46 TB
+    with pytest.raises(ValueError, match="exceeds the machine's memory"):
+        resources.check_memory(huge, 4736, 350.0, 592)

@@ -22,7 +22,7 @@ rule calibration_run:
         mem_mb=run_mem_mb,
         runtime=run_runtime_min,
     shell:
-        "netfem run --spec {params.spec} --seed {wildcards.seed} --threads {threads} --mesh-file {input.mesh}"
+        "netfem run --spec {params.spec} --seed {wildcards.seed} --threads {threads} --mem-mb {resources.mem_mb} --mesh-file {input.mesh}"
         " --pool {input.pool}"
         " --no-paraview --out {output} > {log} 2>&1"
 

@@ -31,5 +31,5 @@ rule run_case:
         mem_mb=run_mem_mb,
         runtime=run_runtime_min,
     shell:
-        "netfem run --spec {params.spec} --seed {wildcards.seed} --threads {threads} {params.options}"
+        "netfem run --spec {params.spec} --seed {wildcards.seed} --threads {threads} --mem-mb {resources.mem_mb} {params.options}"
         " --out {output} > {log} 2>&1"

@@ -37,6 +37,9 @@ def register(subparsers) -> None:
     p.add_argument("--out", help="output .nc (default results/runs/{case}/seed-{seed}.nc)")
     p.add_argument("--results", default=None, help="results directory for the defaults (default: the config's results_dir, or results)")
     p.add_argument("--no-paraview", action="store_true", help="do not write the .xdmf time series")
+    p.add_argument("--mem-mb", type=float, default=None,
+                   help="the job's memory, MB: a run estimated to need more (or more than the machine has) is "
+                        "refused before it starts")
     p.add_argument("--threads", type=int, default=None,
                    help="numba threads of a network run (default: the config's run.threads, or 1); changes no number")
     p.add_argument("--restart", action="store_true",
@@ -83,7 +86,8 @@ def main(args) -> int:
         if fiber_scale is None and spec.calibrated and args.config is not None:
             fiber_scale = results / "calibration" / "fiber_scale.json"
         written = run_to_files(spec, args.seed, out, mesh_file=mesh_file, paraview=not args.no_paraview,
-                               pool_file=pool_file, resume=not args.restart, fiber_scale=fiber_scale)
+                               pool_file=pool_file, resume=not args.restart, fiber_scale=fiber_scale,
+                               mem_mb=args.mem_mb)
     except ConvergenceError as err:
         log.error("%s", err)
         return 1

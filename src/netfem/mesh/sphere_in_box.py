@@ -35,6 +35,8 @@ import time
 import gmsh
 import numpy as np
 
+from netfem.limits import MAX_CELL_FRACTION, MAX_MESH_DIVISIONS
+
 from netfem.mesh._gmsh import gmsh_session
 from netfem.mesh.model import CELL, FACE_SETS, MATRIX, HexMesh
 from netfem.mesh.quality import hex_volumes
@@ -82,15 +84,15 @@ def _validate(name, cell_fraction, n, m, k):
         c = float(cell_fraction)
     except (TypeError, ValueError):
         raise ValueError(f"cell_fraction must be a number, got {cell_fraction!r}") from None
-    # r < 1 keeps the ball inside the cube; beyond ~0.4 the matrix blocks get thin.
-    if not (0.0 < c <= 0.4):
-        raise ValueError(f"cell_fraction must be in (0, 0.4], got {cell_fraction!r}")
+    # r < 1 keeps the ball inside the cube; beyond ~0.4 the matrix blocks get thin (netfem.limits).
+    if not (0.0 < c <= MAX_CELL_FRACTION):
+        raise ValueError(f"cell_fraction must be in (0, {MAX_CELL_FRACTION}], got {cell_fraction!r}")
     out = []
     for label, v, lo in (("n", n, 1), ("m", m, 1), ("k", k, 1)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
             raise ValueError(f"{label} must be an integer >= {lo}, got {v!r}")
-        if v > 64:
-            raise ValueError(f"{label} must be <= 64 (that is already millions of hexes), got {v!r}")
+        if v > MAX_MESH_DIVISIONS:
+            raise ValueError(f"{label} must be <= {MAX_MESH_DIVISIONS} (that is already millions of hexes), got {v!r}")
         out.append(int(v))
     return name, c, *out
 

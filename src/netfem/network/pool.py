@@ -157,10 +157,13 @@ def generate_pool(seed: int, size: int, **generator_kwargs) -> NetworkPool:
     ``generator_kwargs`` go to ``generate_voronoi_network`` (seed_density, box_half,
     short_fiber_tol) and are recorded, with their defaults, in ``pool.attrs``.
     """
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be a non-negative int, got {seed!r}")
-    if isinstance(size, (bool, np.bool_)) or not isinstance(size, (int, np.integer)) or size < 1:
-        raise ValueError(f"size must be a positive int, got {size!r}")
+    from netfem.limits import MAX_POOL_SIZE, MAX_SEED
+
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= MAX_SEED:
+        raise ValueError(f"seed must be an integer in [0, {MAX_SEED}] (int64), got {seed!r}")
+    if (isinstance(size, (bool, np.bool_)) or not isinstance(size, (int, np.integer))
+            or not 1 <= size <= MAX_POOL_SIZE):
+        raise ValueError(f"size must be an integer in [1, {MAX_POOL_SIZE}], got {size!r}")
     params = {"seed_density": DEFAULT_SEED_DENSITY, "box_half": DEFAULT_BOX_HALF,
               "short_fiber_tol": DEFAULT_SHORT_FIBER_TOL}
     unknown = set(generator_kwargs) - set(params)

@@ -24,8 +24,66 @@ class ConfigError(ValueError):
 
 
 def load_schema() -> dict:
-    text = resources.files("netfem.study").joinpath(SCHEMA_NAME).read_text()
-    return yaml.safe_load(text)
+    """The configuration schema, with the bounds the commands check (``netfem.limits``) put in."""
+    from netfem import limits
+
+    schema = yaml.safe_load(resources.files("netfem.study").joinpath(SCHEMA_NAME).read_text())
+    props = schema["properties"]
+    props["seeds"]["items"]["maximum"] = limits.MAX_SEED
+    props["loading"]["properties"]["n_steps"]["maximum"] = limits.MAX_LOAD_STEPS
+    props["loading"]["properties"]["final_stretch"]["maximum"] = limits.MAX_FINAL_STRETCH
+    props["network"]["properties"]["pool_size"]["maximum"] = limits.MAX_POOL_SIZE
+    for key in ("n", "m", "k"):
+        props["resolutions"]["additionalProperties"]["properties"][key]["maximum"] = limits.MAX_MESH_DIVISIONS
+    props["meshes"]["additionalProperties"]["properties"]["cell_fraction"]["maximum"] = limits.MAX_CELL_FRACTION
+    props["sweeps"]["additionalProperties"]["properties"]["vary"]["properties"]["cell_fraction"]["items"][
+        "maximum"] = limits.MAX_CELL_FRACTION
+    return schema
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """A YAML loader for which a key given twice in one mapping is an error, not last-wins."""
+
+
+def _construct_unique_mapping(loader, node, deep=False):
+    seen: dict = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise ConfigError(f"duplicate key '{key}' (lines {seen[key] + 1} and {key_node.start_mark.line + 1}"
+                              f"{' of ' + node.start_mark.name if node.start_mark.name not in ('<unicode string>', '<file>') else ''})"
+                              "; a second value would silently replace the first")
+        seen[key] = key_node.start_mark.line
+    return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_unique_mapping)
+
+
+def load_yaml(path: str | Path):
+    """Read a YAML file; ConfigError naming the file for invalid YAML or a duplicate key."""
+    path = Path(path)
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return yaml.load(fh, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader subclass)
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{path}: not valid YAML: {err}") from err
+    except ConfigError as err:
+        raise ConfigError(f"{path}: {err}") from None
+
+
+def _non_finite(node, path: str = "") -> list[str]:
+    """Keys whose value is a NaN or an infinity (a schema's bounds let NaN through: NaN > 0 is False,
+    and so is NaN <= 0)."""
+    import math
+
+    if isinstance(node, dict):
+        return [k for key, v in node.items() for k in _non_finite(v, f"{path}.{key}" if path else str(key))]
+    if isinstance(node, list):
+        return [k for i, v in enumerate(node) for k in _non_finite(v, f"{path}.{i}")]
+    if isinstance(node, float) and not math.isfinite(node):
+        return [f"config key '{path}': {node!r} is not a finite number"]
+    return []
 
 
 def _with_defaults(validator_class):
@@ -117,8 +175,8 @@ def validate_config(config: dict) -> dict:
     schema = load_schema()
     cls = _with_defaults(jsonschema.Draft202012Validator)
     errors = sorted(cls(schema).iter_errors(config), key=lambda e: list(map(str, e.absolute_path)))
-    if errors:
-        messages = list(dict.fromkeys(_error_message(e) for e in errors))
+    messages = list(dict.fromkeys(_non_finite(config) + [_error_message(e) for e in errors]))
+    if messages:
         if len(messages) == 1:
             raise ConfigError(messages[0])
         raise ConfigError(f"{len(messages)} problems in the configuration:\n  - " + "\n  - ".join(messages))
@@ -151,8 +209,11 @@ def expand_sweeps(config: dict) -> None:
             for k, v in zip(keys, combo):
                 if k == "cell_fraction":
                     mesh = base_case.get("mesh")
-                    if mesh is None or mesh not in config["meshes"]:
+                    if mesh is None:
                         raise ConfigError(f"config key '{key}.vary.cell_fraction': base case '{base}' has no mesh")
+                    if mesh not in config["meshes"]:
+                        raise ConfigError(f"config key 'cases.{base}.mesh': unknown mesh '{mesh}' (known: "
+                                          f"{', '.join(sorted(config['meshes']))})")
                     mesh_name = f"{mesh}_c{round(1000 * v):03d}"
                     config["meshes"].setdefault(
                         mesh_name, {"cell_fraction": v, "resolution": config["meshes"][mesh]["resolution"]})
@@ -252,10 +313,7 @@ def load_config(path: str | Path) -> dict:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"configuration file not found: {path}")
-    try:
-        config = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as err:
-        raise ConfigError(f"{path}: not valid YAML: {err}") from err
+    config = load_yaml(path)
     try:
         return validate_config(config)
     except ConfigError as err:

@@ -25,9 +25,9 @@ properties:
     default: {}
     properties:
       final_stretch:
-        description: Stretch λ1 of the +1 face at the last step (1.10 = 10 %).
+        description: Stretch λ1 of the +1 face at the last step (1.10 = 10 %); uniaxial tension, as in the paper.
         type: number
-        exclusiveMinimum: 0
+        exclusiveMinimum: 1
         default: 1.10
       n_steps:
         description: Equal load steps from λ1 = 1 to final_stretch.
@@ -101,7 +101,7 @@ properties:
       additionalProperties: false
       required: [cell_fraction, resolution]
       properties:
-        cell_fraction: {description: Cell volume fraction of the unit cube (the meshed eighth sphere's volume), type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5}
+        cell_fraction: {description: Cell volume fraction of the unit cube (the meshed eighth sphere's volume), type: number, exclusiveMinimum: 0}
         resolution: {description: Name of a resolution in `resolutions`, type: string}
   cases:
     description: Named simulation cases.
@@ -126,7 +126,7 @@ properties:
         eq5_correction: {description: Apply the Eq. (5) volume-averaging correction, type: boolean}
         eq5_macro_length_um: {description: "Physical size of the macroscopic unit length for eq5_correction, μm (required with it; the paper gives none)", type: number, exclusiveMinimum: 0}
         B: {description: "Fiber nonlinearity B of Eq. (3) for this case (default fiber.B)", type: number, exclusiveMinimum: 0}
-        fiber_volume_fraction: {description: "Fiber volume fraction φ for this case (default fiber.volume_fraction)", type: number, exclusiveMinimum: 0, maximum: 1}
+        fiber_volume_fraction: {description: "Fiber volume fraction φ for this case (default fiber.volume_fraction, or the calibrated one)", type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
         sweep: {description: "Set by the sweep expansion: the sweep this case belongs to", type: string}
   sweeps:
     description: >
@@ -154,13 +154,14 @@ properties:
             A_matrix_nN: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
             A_cell_nN: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
             B: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
-            fiber_volume_fraction: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0, maximum: 1}}
+            fiber_volume_fraction: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}}
             K_cell_kPa: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
-            cell_fraction: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.4}}
+            cell_fraction: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
   request:
-    description: Case names that `snakemake all` runs (default every runnable case).
+    description: Case names that `snakemake all` runs (omit the key for every runnable case; an empty list is an error).
     type: array
     items: {type: string}
+    minItems: 1
     uniqueItems: true
   run:
     description: How runs are computed (changes no number).

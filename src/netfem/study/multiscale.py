@@ -427,15 +427,18 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
         if after_step is not None:
             after_step(0)
 
+    first_step = state.step  # the step this process started from (a resumed run: the checkpoint's)
+
     def on_step(k, x, rec, st):
         counters = _take_counters(model)
         recorder.record(k, x, st.load, rec, counters)
         a = recorder.arrays
         log.info("%s step %2d/%d: stretch %.4f  sigma11 %.6g kPa  nu* %.4f  Newton %d%s  RVE fact/solve %.2f  "
-                 "%.1f s", spec.name, k, spec.n_steps, stretches[k], a["composite_stress_11"][k],
+                 "%.1f s%s", spec.name, k, spec.n_steps, stretches[k], a["composite_stress_11"][k],
                  a["composite_poisson_ratio"][k], rec.iterations,
                  f" (cut-backs {rec.cutbacks})" if rec.cutbacks else "",
-                 counters["factorizations"] / max(counters["rve_solves"], 1), rec.time_s)
+                 counters["factorizations"] / max(counters["rve_solves"], 1), rec.time_s,
+                 _progress(k, spec.n_steps, time.perf_counter() - t0, k - first_step))
         if checkpoint is not None:
             _write_checkpoint(checkpoint, meta, model, recorder, st, elapsed_before + time.perf_counter() - t0)
         if after_step is not None:
@@ -509,6 +512,15 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
                "rve_edge_mean_um": float(np.mean(edge_um)),
                "run_time_s": elapsed_before + time.perf_counter() - t0}
     return run_dataset(spec, seed, per_step, scalars, fields, attrs, extra=extra)
+
+
+def _progress(step: int, n_steps: int, elapsed_s: float, steps_done: int) -> str:
+    """"  [elapsed 3.2 min, ~12 min left]": the time left at the mean step time of this process so far
+    (network steps grow costlier with strain, so it is a lower estimate early on)."""
+    if steps_done < 1 or step >= n_steps:
+        return f"  [elapsed {elapsed_s / 60:.1f} min]"
+    left = (n_steps - step) * elapsed_s / steps_done
+    return f"  [elapsed {elapsed_s / 60:.1f} min, ~{left / 60:.0f} min left]"
 
 
 def _take_counters(model: NetworkModel) -> dict:

@@ -90,11 +90,58 @@ def run_threads(config: dict, case: str) -> int:
     return int(spec.threads) if spec.is_network else 1
 
 
+#: Memory of the per-step outputs a run keeps until it writes them, per element and load step, bytes:
+#: the Gauss-point Cauchy stresses (8 x 9 float64), the element Ω (9) and ~3 nodal displacements per element.
+OUTPUT_BYTES_PER_ELEMENT_STEP = 8 * (72 + 9 + 3)
+
+
+#: How far the estimate at a run's actual pool may exceed the job's request before the run is refused.
+MEM_REQUEST_SLACK = 1.25
+
+
+def mem_mb_estimate(n_gauss_points: int, fibers: float, n_elements: int, n_steps: int) -> float:
+    """Peak memory of a run, MB: the process, the RVE states (or continuum Gauss points) and the per-step
+    outputs (``n_steps + 1`` snapshots of ``n_elements``); ``fibers`` 0 for a continuum case."""
+    per_gp_kb = RVE_MEM_KB * fibers / FIBERS_AT_DENSITY_21 if fibers else CONTINUUM_GP_MEM_KB
+    outputs = n_elements * (n_steps + 1) * OUTPUT_BYTES_PER_ELEMENT_STEP / 2 ** 20
+    return BASE_MEM_MB + n_gauss_points * per_gp_kb / 1024.0 + outputs
+
+
 def run_mem_mb(config: dict, case: str) -> int:
     """Peak memory request of ``run_case`` for ``case``, MB."""
-    n_gp, fibers, _ = run_cost(config, case)
-    per_gp_kb = RVE_MEM_KB * fibers / FIBERS_AT_DENSITY_21 if fibers else CONTINUUM_GP_MEM_KB
-    return int(BASE_MEM_MB + n_gp * per_gp_kb / 1024.0)
+    n_gp, fibers, steps = run_cost(config, case)
+    spec = case_spec(config, case)
+    n_elem = mesh_elements(config, spec.mesh) if spec.mesh is not None else 0
+    return int(mem_mb_estimate(n_gp, fibers, n_elem, spec.n_steps))
+
+
+def machine_mem_mb() -> float:
+    """Physical memory of this machine, MB (inf where the platform does not say)."""
+    import os
+
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2 ** 20
+    except (ValueError, OSError, AttributeError):
+        return float("inf")
+
+
+def check_memory(spec, n_gauss_points: int, fibers: float, n_elements: int, mem_mb: float | None = None) -> float:
+    """The run's estimated peak memory (MB), or ValueError naming it when it exceeds the job's ``mem_mb``
+    (the rule's request) or the machine's memory: such a run would die minutes in, or take the machine down."""
+    need = mem_mb_estimate(n_gauss_points, fibers, n_elements, spec.n_steps)
+    machine = machine_mem_mb()
+    limits = [(machine, f"the machine's memory ({machine:.0f} MB)")]
+    if mem_mb is not None:
+        # the request is this estimate at the config's nominal fibers per network; a pool's mean differs by a
+        # few per cent, so only a shortfall beyond MEM_REQUEST_SLACK is refused (a request set by hand too low)
+        limits.append((float(mem_mb) * MEM_REQUEST_SLACK,
+                       f"the job's mem_mb ({float(mem_mb):.0f} MB, +{100 * (MEM_REQUEST_SLACK - 1):.0f} %)"))
+    for limit, what in limits:
+        if need > limit:
+            raise ValueError(f"case '{spec.name}': estimated peak memory {need:.0f} MB ({n_gauss_points} Gauss points, "
+                             f"{spec.n_steps} steps x {n_elements} elements of outputs) exceeds {what}; "
+                             "fewer steps or a coarser mesh, or a larger mem_mb")
+    return need
 
 
 def run_expected_s(config: dict, case: str) -> float:

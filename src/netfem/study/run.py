@@ -37,6 +37,13 @@ log = logging.getLogger("netfem.run")
 def check_runnable(spec: CaseSpec) -> None:
     """Raise ValueError naming the case if its model is not implemented in this version, or if a number
     its model reads is missing."""
+    from netfem.limits import MAX_FINAL_STRETCH, MAX_LOAD_STEPS
+
+    if not (isinstance(spec.n_steps, int) and 1 <= spec.n_steps <= MAX_LOAD_STEPS):
+        raise ValueError(f"case '{spec.name}': n_steps must be an integer in [1, {MAX_LOAD_STEPS}], got {spec.n_steps!r}")
+    if not (isinstance(spec.final_stretch, (int, float)) and 1.0 < spec.final_stretch <= MAX_FINAL_STRETCH):
+        raise ValueError(f"case '{spec.name}': final_stretch must be in (1, {MAX_FINAL_STRETCH}] (uniaxial tension), "
+                         f"got {spec.final_stretch!r}")
     missing = [k for k in spec.reads() if k not in ("mesh", "fiber_volume_fraction") and getattr(spec, k) is None]
     if missing:
         raise ValueError(f"case '{spec.name}': the spec lacks {', '.join(missing)} (read by its "
@@ -235,16 +242,34 @@ def load_mesh(path: str | Path) -> HexMesh:
     return read_mesh(path)
 
 
+def _check_memory(spec: CaseSpec, mesh: HexMesh | None, pool, mem_mb: float | None) -> float:
+    """The run's estimated peak memory, MB (ValueError when it does not fit; resources.check_memory)."""
+    from netfem.study.resources import check_memory
+
+    if mesh is None:
+        return check_memory(spec, 0, 0.0, 0, mem_mb)
+    region = np.asarray(mesh.element_region)
+    if not spec.is_network:
+        return check_memory(spec, 8 * mesh.n_elements, 0.0, mesh.n_elements, mem_mb)
+    n_network = mesh.n_elements - (int(np.sum(region == CELL)) if spec.cell == "rigid" else 0)
+    fibers = float(np.mean([net.n_fibers for net in pool])) if pool is not None and len(pool) else 0.0
+    return check_memory(spec, 8 * n_network, fibers, mesh.n_elements, mem_mb)
+
+
 def run_to_files(spec: CaseSpec, seed: int, out: str | Path, mesh: HexMesh | None = None,
                  mesh_file: str | Path | None = None, paraview: bool = True,
                  options: NewtonOptions | None = None, pool=None, pool_file: str | Path | None = None,
-                 resume: bool = True, fiber_scale: str | Path | None = None) -> list[Path]:
+                 resume: bool = True, fiber_scale: str | Path | None = None,
+                 mem_mb: float | None = None) -> list[Path]:
     """Run a case and write ``out`` (.nc) plus, for meshed runs, ``out`` with suffix .xdmf.
 
     Network cases read their pool from ``pool_file`` (or take ``pool``) and keep a
     checkpoint ``{out}.checkpoint.npz`` while they run: a killed run given the same
     arguments resumes from its last converged step (``resume=False``: start over).
     The checkpoint is removed once the output is written.
+
+    ``mem_mb``: the job's memory (Snakemake's request); a run whose estimated peak memory exceeds it, or
+    the machine's, is refused before it starts (``netfem.study.resources.check_memory``).
 
     ``fiber_scale``: the calibration file (``netfem calibrate``) that gives φ to a calibrated spec
     (``spec.fiber_volume_fraction`` None); the run file records φ in its spec and the file's record.
@@ -281,6 +306,7 @@ def run_to_files(spec: CaseSpec, seed: int, out: str | Path, mesh: HexMesh | Non
         checkpoint = checkpoint_path(out)
         if not resume:
             remove_checkpoint(checkpoint)
+    _check_memory(spec, mesh, pool, mem_mb)
     ds = run_case(spec, seed, mesh=mesh, options=options, pool=pool, checkpoint=checkpoint)
     if mesh_file is not None:
         ds.attrs["mesh_file"] = str(mesh_file)
