@@ -334,3 +334,15 @@ def test_config_readme_documents_every_key_of_the_schema():
     for key in ("fiber.calibration.target_tangent_modulus_kPa", "cases.*.K_cell_kPa", "sweeps.*.vary.cell_fraction",
                 "network.short_fiber_tol", "run.threads"):
         assert f"| `{key}` |" in text, key
+
+
+def test_snakemake_rejects_a_configfile_with_a_duplicate_key(tmp_path):
+    """Snakemake parses --configfile itself (last value wins); the Snakefile re-reads it and stops."""
+    _copy_workflow(tmp_path)
+    text = (REPO / "config" / "ci.yaml").read_text() + "\nseeds: [7]\n"
+    (tmp_path / "dup.yaml").write_text(text)
+    snakemake = Path(sys.executable).with_name("snakemake")
+    proc = subprocess.run([str(snakemake), "-n", "-j1", "--configfile", "dup.yaml"], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=120)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0 and "duplicate key 'seeds'" in out and "dup.yaml" in out, out[-2000:]
