@@ -49,6 +49,9 @@ def test_reduced_workflow_produces_every_output(ci_workdir):
     assert cases, "the reduced study requests no runnable case"
     for case in cases:
         for seed in case_seeds(cfg, case):
+            # a meshed run's ParaView series is a declared output beside it; the constitutive law has none
+            xdmf = results / "runs" / case / f"seed-{seed}.xdmf"
+            assert xdmf.is_file() == (cfg["cases"][case].get("mesh") is not None), xdmf
             with xr.open_dataset(results / "runs" / case / f"seed-{seed}.nc") as run:
                 n = cfg["loading"]["n_steps"]
                 assert run.sizes["step"] == n + 1
@@ -150,8 +153,9 @@ def _dry_run_jobs(work: Path, config: dict) -> list[str]:
     lines = (proc.stdout + proc.stderr).splitlines()
     outputs = []
     for i, line in enumerate(lines):
-        if line.strip() == "rule run_case:":
-            outputs += [x.split("output: ", 1)[1] for x in lines[i + 1:i + 3] if x.strip().startswith("output: ")]
+        if line.strip() in ("rule run_case:", "rule run_constitutive:"):
+            outputs += [x.split("output: ", 1)[1].split(", ")[0] for x in lines[i + 1:i + 3]
+                        if x.strip().startswith("output: ")]
     return outputs
 
 

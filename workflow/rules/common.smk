@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import shlex
 import sys
 from pathlib import Path
@@ -20,6 +21,11 @@ CONFIG_JSON = shlex.quote(json.dumps(config, sort_keys=True))
 RUNS = [
     f"{RESULTS}/runs/{case}/seed-{seed}.nc" for case in CASES for seed in case_seeds(config, case)
 ]
+# Cases with a mesh write a ParaView series beside the .nc (rule run_case); the constitutive-law cases
+# do not (rule run_constitutive). Regexes of the case names ("$^" matches none).
+_alternatives = lambda names: "|".join(re.escape(n) for n in names) or "$^"
+MESHED_CASES = _alternatives([c for c in config["cases"] if case_spec(config, c).mesh is not None])
+MESHLESS_CASES = _alternatives([c for c in config["cases"] if case_spec(config, c).mesh is None])
 # The fiber-scale calibration (netfem.study.calibration): reference runs of CALIBRATION_CASE at the
 # reference φ, one per seed, give the φ that every calibrated network run reads from FIBER_SCALE.
 CALIBRATION_CASE = calibration_case(config)

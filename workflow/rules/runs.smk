@@ -13,11 +13,14 @@ rule numba_cache:
 
 
 rule run_case:
-    """One simulation: a case of the config with one pool seed."""
+    """One simulation on a mesh: a case of the config with one pool seed (.nc and its ParaView .xdmf)."""
     input:
         unpack(run_inputs),
     output:
-        f"{RESULTS}/runs/{{case}}/seed-{{seed}}.nc",
+        nc=f"{RESULTS}/runs/{{case}}/seed-{{seed}}.nc",
+        xdmf=f"{RESULTS}/runs/{{case}}/seed-{{seed}}.xdmf",
+    wildcard_constraints:
+        case=MESHED_CASES,
     params:
         # The resolved case spec: every number the run uses; a change reruns it.
         spec=lambda w: shlex.quote(case_spec(config, w.case).to_json()),
@@ -31,5 +34,13 @@ rule run_case:
         mem_mb=run_mem_mb,
         runtime=run_runtime_min,
     shell:
-        "netfem run --spec {params.spec} --seed {wildcards.seed} --threads {threads} --mem-mb {resources.mem_mb} {params.options}"
-        " --out {output} > {log} 2>&1"
+        "netfem run --spec {params.spec} --seed {wildcards.seed} --threads {threads} --mem-mb {resources.mem_mb}"
+        " {params.options} --out {output.nc} > {log} 2>&1"
+
+
+use rule run_case as run_constitutive with:
+    # a 0 % continuum case is the constitutive law alone: no mesh, so no ParaView series
+    output:
+        nc=f"{RESULTS}/runs/{{case}}/seed-{{seed}}.nc",
+    wildcard_constraints:
+        case=MESHLESS_CASES,
