@@ -16,7 +16,10 @@ ones their writer tags as wall-clock measurements (netfem.study.output.WALL_CLOC
 the rules' logs are not compared (they report timings). The executor changes
 where a job runs, never what it computes.
 
-Skipped, with the reason, where Slurm cannot be started (not root, no apt-get,
+Every test here is marked ``slurm`` and runs only when asked for, with
+``pytest --slurm`` or NETFEM_TEST_SLURM=1 (tests/conftest.py): a plain ``pytest``
+installs no system packages and starts no daemons. When asked for, the tests are
+skipped, with the reason, where Slurm cannot be started (not root, no apt-get,
 a foreign slurm.conf); NETFEM_REQUIRE_SLURM=1 turns that skip into a failure.
 """
 
@@ -29,6 +32,8 @@ import time
 from pathlib import Path
 
 import pytest
+
+pytestmark = pytest.mark.slurm
 
 REPO = Path(__file__).resolve().parents[1]
 START = REPO / "tests" / "slurm" / "start-cluster.sh"

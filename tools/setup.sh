@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Set up netfem on a fresh machine (Debian/Ubuntu, Python >= 3.11):
 #   - the system libraries the gmsh wheel's libgmsh.so needs (X11/GL), if missing;
-#   - a virtual environment .venv with netfem and its pinned dependencies.
+#   - a virtual environment .venv with netfem and its dependencies at the exact
+#     tested versions of constraints.txt (pyproject.toml holds compatible ranges).
 # Idempotent and quick when everything is already in place.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,11 +21,15 @@ if [ ! -x "$VENV/bin/python" ]; then
   "$PYTHON" -m venv "$VENV"
 fi
 
-want=$(cat pyproject.toml | sha256sum | cut -d' ' -f1)
+# The stamp records both files: editing the ranges or the tested versions reinstalls.
+want=$(sha256sum pyproject.toml constraints.txt | sha256sum | cut -d' ' -f1)
 if [ ! -f "$STAMP" ] || [ "$(cat "$STAMP")" != "$want" ]; then
-  log "installing netfem and pinned dependencies into $VENV"
-  "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -e ".[test,slurm]" 2>&1 \
-    | grep -v -i "is ignored" >&2 || true
+  log "installing netfem and the tested versions of constraints.txt into $VENV"
+  # a failed install stops here (pipefail), rather than stamping what was there before
+  if ! "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check \
+      -c constraints.txt -e ".[test,slurm]" 2>&1 | { grep -v -i "is ignored" >&2 || true; }; then
+    log "pip install failed"; exit 1
+  fi
   "$VENV/bin/python" -c "import netfem, numba, gmsh, meshio, xarray, netCDF4, snakemake" \
     || { log "installation failed"; exit 1; }
   echo "$want" > "$STAMP"

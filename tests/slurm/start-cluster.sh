@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Start a real one-node Slurm cluster on this machine (Debian's slurmctld,
-# slurmd and munge) for tests/test_slurm.py, or for trying the Slurm profile:
+# slurmd and munge) for tests/test_slurm.py (run with `pytest --slurm` or
+# NETFEM_TEST_SLURM=1), or for trying the Slurm profile:
 #
 #   sudo bash tests/slurm/start-cluster.sh     # idempotent; ~10 s from clean
 #   sudo bash tests/slurm/stop-cluster.sh
