@@ -47,13 +47,13 @@ def _state_from(z, prefix: str):
 def capture(args) -> None:
     import netfem.fem.materials.network as nm
     from netfem.network.pool import read_pool
-    from netfem.study.cases import case_spec
+    from netfem.study.cases import runnable_spec
     from netfem.study.config import load_config
     from netfem.study.multiscale import run_network
     from netfem.study.run import load_mesh
 
     cfg = load_config(args.config)
-    spec = dataclasses.replace(case_spec(cfg, args.case), threads=1)
+    spec = dataclasses.replace(runnable_spec(cfg, args.case, args.results), threads=1)
     mesh = load_mesh(Path(args.results) / "meshes" / f"{spec.mesh}.msh")
     pool_path = Path(args.results) / "networks" / f"pool-{args.seed}.nc"
     pool = read_pool(pool_path)

@@ -39,13 +39,13 @@ def one_run(args) -> dict:
     import dataclasses
 
     from netfem.network.pool import read_pool
-    from netfem.study.cases import case_spec
+    from netfem.study.cases import runnable_spec
     from netfem.study.config import load_config
     from netfem.study.multiscale import run_network
     from netfem.study.run import load_mesh
 
     cfg = load_config(args.config)
-    spec = dataclasses.replace(case_spec(cfg, args.one), threads=args.threads)
+    spec = dataclasses.replace(runnable_spec(cfg, args.one, args.results), threads=args.threads)
     mesh = load_mesh(Path(args.results) / "meshes" / f"{spec.mesh}.msh")
     pool = read_pool(Path(args.results) / "networks" / f"pool-{args.seed}.nc")
     steps = args.steps or spec.n_steps

@@ -107,14 +107,14 @@ def one_run(job: dict) -> dict:
     import netfem.study.multiscale as ms
     from netfem.network.pool import read_pool
     from netfem.rve import prepare_networks
-    from netfem.study.cases import case_spec
+    from netfem.study.cases import runnable_spec
     from netfem.study.config import load_config
     from netfem.study.run import load_mesh
 
     cfg = load_config(job["config"])
     mesh = load_mesh(job["mesh_file"])
     pool = read_pool(job["pool_file"])
-    spec = dataclasses.replace(case_spec(cfg, job["case"]), threads=int(job["threads"]), mesh=mesh.name)
+    spec = dataclasses.replace(runnable_spec(cfg, job["case"]), threads=int(job["threads"]), mesh=mesh.name)
     steps = int(job["steps"])
     per_step: dict[int, dict] = {}
     info: dict = {}

@@ -27,11 +27,11 @@ import numpy as np
 
 def run(cfg, case: str, seed: int, n_steps: int, results: Path):
     from netfem.network.pool import read_pool
-    from netfem.study.cases import case_spec
+    from netfem.study.cases import runnable_spec
     from netfem.study.multiscale import run_network
     from netfem.study.run import load_mesh
 
-    spec = dataclasses.replace(case_spec(cfg, case), n_steps=n_steps)
+    spec = dataclasses.replace(runnable_spec(cfg, case), n_steps=n_steps)
     if spec.matrix != "network":
         raise SystemExit(f"case '{case}' is not a network case")
     mesh = load_mesh(results / "meshes" / f"{spec.mesh}.msh")
@@ -44,7 +44,7 @@ def run(cfg, case: str, seed: int, n_steps: int, results: Path):
 def main() -> None:
     import xarray as xr
 
-    from netfem.study.cases import CaseSpec, case_spec
+    from netfem.study.cases import CaseSpec, case_spec, runnable_spec
     from netfem.study.config import load_config
 
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -63,9 +63,9 @@ def main() -> None:
     print(f"cores: {os.cpu_count()}, case {args.case}, seed {args.seed}: {args.steps} vs {n_ref} steps")
     if ref_file.exists():
         ref = xr.load_dataset(ref_file)
-        want = dataclasses.replace(case_spec(cfg, args.case), threads=1)
+        want = dataclasses.replace(runnable_spec(cfg, args.case, args.results), threads=1)
         have = CaseSpec.from_json(ref.attrs.get("case_spec", "{}")) if "case_spec" in ref.attrs else None
-        if have is None or dataclasses.replace(have, threads=1) != want:
+        if have is None or have.canonical() != want.canonical():
             raise SystemExit(f"{ref_file} was run with another spec than the config's case '{args.case}' "
                              f"(rerun it, or point --results elsewhere)")
         ref_time = float(ref["run_time_s"]) if "run_time_s" in ref else float("nan")

@@ -270,3 +270,17 @@ def test_workflow_feeds_the_calibration_to_the_network_runs(tmp_path):
         assert "--fiber-scale" not in ref and '"fiber_volume_fraction": 0.04' in ref
     calibrate_cmd = [c for c in commands if c.lstrip().startswith("netfem calibrate")]
     assert len(calibrate_cmd) == 1 and "--target-kPa 10.0 --at-strain 0.1 " in calibrate_cmd[0]
+
+
+def test_runnable_spec_resolves_the_calibration_outside_the_workflow(tmp_path):
+    """Benchmarks and notebooks run a case of a calibrated study: its φ from the calibration file when the
+    study has one, else the reference φ (the same equilibria and cost for an all-network case)."""
+    from netfem.study.cases import runnable_spec
+
+    config = validate_config(_config())
+    config["results_dir"] = str(tmp_path)
+    assert runnable_spec(config, "rigid_network_05").fiber_volume_fraction == 0.04
+    assert runnable_spec(config, "own_phi").fiber_volume_fraction == 0.03
+    record = calibrate([_fake_run(1, [0, 0.1, 0.2, 0.5, 1.0])], 10.0, 0.10)  # tangent 20 kPa → φ = 0.02
+    write_fiber_scale(record, tmp_path / "calibration" / "fiber_scale.json")
+    assert runnable_spec(config, "rigid_network_05").fiber_volume_fraction == pytest.approx(0.02)

@@ -201,6 +201,24 @@ def reference_spec(config: dict) -> CaseSpec:
     return replace(case_spec(config, name), fiber_volume_fraction=float(config["fiber"]["volume_fraction"]))
 
 
+def runnable_spec(config: dict, name: str, results: str | None = None) -> CaseSpec:
+    """``case_spec`` with a calibrated φ resolved, for running a case outside the workflow (benchmarks, a
+    notebook): from ``{results}/calibration/fiber_scale.json`` when it exists, else the reference φ
+    (``fiber.volume_fraction``) — the same equilibria for an all-network case, its stresses scaled by the
+    ratio of the two (netfem.study.calibration), and the same cost."""
+    from pathlib import Path
+
+    spec = case_spec(config, name)
+    if not spec.calibrated:
+        return spec
+    path = Path(results or config["results_dir"]) / "calibration" / "fiber_scale.json"
+    if path.is_file():
+        from netfem.study.calibration import read_fiber_scale
+
+        return spec.with_fiber_scale(read_fiber_scale(path))
+    return replace(spec, fiber_volume_fraction=float(config["fiber"]["volume_fraction"]))
+
+
 def case_seeds(config: dict, name: str) -> list[int]:
     """Seeds a case runs with: all pool seeds for network cases, the first for continuum."""
     spec = case_spec(config, name)
