@@ -140,6 +140,7 @@ def test_a_run_with_the_correction_converges_and_reports_its_effect(capsys):
     assert np.all(np.isfinite(s_on)) and on.sizes["step"] == 5
 
 
+@pytest.mark.slow
 def test_resume_with_the_correction_is_bit_identical(tmp_path):
     # the frozen body force is rebuilt from the restored RVE states (Eq5BodyForce.refresh)
     from netfem.study.multiscale import run_network
@@ -174,6 +175,7 @@ def _box_case(**kw):
     return CaseSpec(**{**base, **kw}), mesh, generate_pool(21, 4, seed_density=7.0)
 
 
+@pytest.mark.slow
 def test_the_staggered_correction_converges_in_the_step_size():
     # Each step is in equilibrium with its own body force, so refining the increments converges to
     # one answer, as without the correction (measured on this case: uncorrected 0.41421 / 0.41385 /

@@ -15,6 +15,7 @@ eigenvalues of relative size ~1e-6..1e-3) does not.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from rve_reference import ReferenceRVE
 
 from netfem.network.pool import generate_pool
@@ -23,6 +24,7 @@ from netfem.rve import RVEBatchState, prepare_networks, solve_rve_batch, solve_u
 EPS = np.finfo(float).eps
 
 
+@pytest.mark.slow
 def test_converged_states_are_minima_along_the_paper_path():
     # A small pool (CI) and the 20 steps of 0.5% to F = diag(1.1, 0.95, 0.95).
     pool = generate_pool(41, 4)

@@ -91,12 +91,11 @@ def test_start_cluster_is_idempotent(slurm_cluster):
 
 
 # What _workflow_copy puts in a run directory (plus Snakemake's own state and our log).
-WORKFLOW_COPY = {"Snakefile", "workflow", "config", "src", ".snakemake", "snakemake.out"}
+WORKFLOW_COPY = {"workflow", "config", "src", ".snakemake", "snakemake.out"}
 
 
 def _workflow_copy(work: Path) -> Path:
     work.mkdir()
-    shutil.copy(REPO / "Snakefile", work / "Snakefile")
     shutil.copytree(REPO / "workflow", work / "workflow", symlinks=True)
     shutil.copytree(REPO / "config", work / "config")
     (work / "src").symlink_to(REPO / "src")  # target of the schema symlink
@@ -309,7 +308,8 @@ def test_slurm_results_equal_local_bit_for_bit(studies):
 
 def _equal_but_wall_clock(a: Path, b: Path) -> bool:
     """Two netCDF files whose every variable and attribute is identical, except the variables that the
-    writer tags as wall-clock measurements (netfem.study.output.WALL_CLOCK: step/run/RVE times)."""
+    writer tags as wall-clock measurements (netfem.study.output.WALL_CLOCK: step/run/RVE times) and the
+    `history` attribute (provenance: when the file was written)."""
     if a.suffix != ".nc":
         return False
     import xarray as xr
@@ -317,7 +317,10 @@ def _equal_but_wall_clock(a: Path, b: Path) -> bool:
     from netfem.study.output import WALL_CLOCK_NOTE
 
     with xr.open_dataset(a) as da, xr.open_dataset(b) as db:
-        if da.attrs != db.attrs or set(da.variables) != set(db.variables):
+        provenance = {"history"}
+        if ({k: v for k, v in da.attrs.items() if k not in provenance}
+                != {k: v for k, v in db.attrs.items() if k not in provenance}
+                or set(da.variables) != set(db.variables)):
             return False
         for name in da.variables:
             if da[name].attrs.get("measurement") == WALL_CLOCK_NOTE:
