@@ -79,7 +79,7 @@ def main():
     t_prob = median_time(lambda: prob.linearize(x, load))
     print(f"CellPressure.linearize: {1e3 * t_c:.2f} ms with tangent, {1e3 * t_c0:.2f} ms residual only")
     print(f"MechanicalProblem.linearize: {1e3 * t_plain:.2f} ms without, {1e3 * t_prob:.2f} ms with the constraint "
-          f"(+{100 * (t_prob / t_plain - 1):.0f} % with continuum materials; FACTS.md: RVE materials cost 1.2-2 ms per Gauss point, seconds per linearize)")
+          f"(+{100 * (t_prob / t_plain - 1):.0f} % with continuum materials; docs/facts.md: RVE materials cost 1.2-2 ms per Gauss point, seconds per linearize)")
 
     lin = prob.linearize(x, load)
     b = -lin.residual

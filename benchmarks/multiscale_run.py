@@ -92,7 +92,7 @@ def one_run(args) -> dict:
 
 
 def network_elements(cfg, name) -> int:
-    """Elements holding networks in case ``name`` (block counts, FACTS: cell n³+3n²m, matrix 3n²k)."""
+    """Elements holding networks in case ``name`` (block counts, netfem.mesh.sphere_in_box: cell n³+3n²m, matrix 3n²k)."""
     from netfem.study.cases import case_spec, mesh_spec
 
     s = case_spec(cfg, name)

@@ -1,4 +1,4 @@
-"""Network generation throughput and the statistics of the study's pools (issue 3).
+"""Network generation throughput and the statistics of the study's pools.
 
     .venv/bin/python benchmarks/network_generation.py [--size 100] [--seeds 1 2 3]
 

@@ -7,7 +7,7 @@ crosslinks, 3×3 blocks of L (the minimum-degree ordering of netfem.rve.ordering
 solver uses) and the factorization work Σ_j c_j² (c_j: blocks in block column j; flops ∝ 27 Σ c_j²),
 with fitted exponents. Counts, not timings: they do not depend on the machine or its load.
 
-Why it matters (issue 7): a sparse direct factorization of a 3-D network cannot be linear in its
+Why it matters (the growth target of benchmarks/scaling.py): a sparse direct factorization of a 3-D network cannot be linear in its
 size — for graphs with 3-D separators the best orderings fill as n^(4/3) and cost n² (nested
 dissection bounds) — so the RVE cost per factorization grows faster than fibers^1.1.
 """

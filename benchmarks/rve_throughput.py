@@ -2,7 +2,7 @@
 
     .venv/bin/python benchmarks/rve_throughput.py [--seed 1] [--pool-size 20] [--copies 10]
 
-Prints, for a pool of ~350-fiber Voronoi networks (issue 4, item 5):
+Prints, for a pool of ~350-fiber Voronoi networks:
  (a) warm-started Newton increments per second per core, 0.5% strain increment
      from a converged state (states at 2.5, 5 and 7.5% of the path to
      F = diag(1.1, 0.95, 0.95), each advanced by one 0.5% step);

@@ -43,8 +43,8 @@ the 2-thread run (the critical paths if every thread had a core of its own).
 
 Caveat: the FE² cost is RVEs × (macroscopic Newton iterations per step) ×
 (RVE factorizations per RVE per iteration) × (cost of one factorization). The
-middle two are physics, not size: floppy networks at small strain (FACTS.md,
-"Multiscale coupling") need more Newton iterations and factorizations in the
+middle two are physics, not size: floppy networks at small strain (docs/facts.md,
+"FE² coupling and the loading path") need more Newton iterations and factorizations in the
 first steps, and the counts differ from mesh to mesh and pool to pool. The
 last is a sparse LDLᵀ of the network's interior stiffness, whose fill (and so
 cost) grows faster than the fiber count. So the table also prints CPU per RVE
@@ -52,7 +52,7 @@ per Newton iteration, CPU per factorization and the factor's size, and the
 exponents of each, which separate the size effect from the iteration and
 factorization counts; the target is judged on CPU per step, which is what a
 user planning a cluster job pays. Nothing is asserted: the script prints
-whether the issue's targets (exponent ≤ 1.1, speed-up ≥ 1.7×) are met.
+whether the project's targets (exponent ≤ 1.1, speed-up ≥ 1.7×) are met.
 """
 
 from __future__ import annotations
@@ -76,7 +76,7 @@ import numpy as np
 MESHES = ((2, 1, 2), (3, 1, 4), (4, 1, 6))
 #: Voronoi seeds per unit volume: ~133, ~190, ~340 fibers per network (21 is the paper's density).
 DENSITIES = (8.0, 12.0, 21.0)
-#: Targets of issue 7, item 3.
+#: The project's targets: growth exponent of CPU per step, and the 1 → 2 thread speed-up.
 EXPONENT_TARGET = 1.1
 SPEEDUP_TARGET = 1.7
 

@@ -10,7 +10,8 @@ must divide one another so that both paths share strains. Prints σ11 at the sha
 the relative difference, ν* at the final strain, and the cost ratio in RVE factorizations (a
 count: unlike CPU seconds it does not depend on what else the machine runs) and in CPU time.
 
-Equilibria of the networks depend on the loading path (FACTS.md), so this measures the
+Equilibria of the networks depend on the loading path (docs/facts.md, "FE² coupling and the loading
+path"), so this measures the
 discretization error of the path, to set beside the seed-to-seed spread.
 """
 

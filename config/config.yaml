@@ -26,10 +26,10 @@ fiber:                 # Eqs. (3)-(4) and the RVE's physical scale (README, Repr
 network:
   pool_size: 100
   seed_density: 21.0   # Voronoi seeds per unit volume, ~350 fibers per network
-  short_fiber_tol: 0.001  # fibers shorter than this (RVE edge 1) are collapsed (FACTS.md); README, Cost
+  short_fiber_tol: 0.001  # fibers shorter than this (RVE edge 1) are collapsed (docs/facts.md, Networks); README, Cost
 
 # Mesh resolutions: n divisions along block edges, m radially inside the cell,
-# k radially in the matrix (FACTS.md; coarse ≈ paper's 608 elements).
+# k radially in the matrix (docs/facts.md, Meshes; coarse ≈ paper's 608 elements).
 resolutions:
   coarse: {n: 4, m: 1, k: 10}
   fine: {n: 6, m: 1, k: 14}
@@ -69,7 +69,7 @@ cases:
   cell_stiffer_matrix_bulk: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 3400.0, A_cell_nN: 340.0, cell_pressure: bulk, K_cell_kPa: 1.0}
   cell_stiffer_cell_bulk: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 3400.0, cell_pressure: bulk, K_cell_kPa: 1.0}
   cell_equal_bulk: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 340.0, cell_pressure: bulk, K_cell_kPa: 1.0}
-  # Beyond the paper, not in the default study: the Eq. (5) correction (DESIGN §3), solved staggered.
+  # Beyond the paper, not in the default study: the Eq. (5) correction (docs/science.md), solved staggered.
   # Its size scales with the macroscopic length l in RVE edges; at the default l = 20 um (l/L ~ 3.4) the
   # staggered force does not settle beyond a few percent strain (netfem.study.eq5), at 5 um it does, at
   # ~3x the cost of a run (5-9 passes per step). Uncomment to add its effect to claims.md:

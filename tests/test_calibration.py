@@ -48,7 +48,7 @@ def spec(phi, name="acellular", cell="none", **kw):
 
 @pytest.fixture(scope="module")
 def acellular_runs(mesh, pool):
-    """The acellular case at φ = 0.04 and at 0.016 (the issue's ≈ calibrated value), seed 2."""
+    """The acellular case at φ = 0.04 and at 0.016 (≈ the calibrated value, README "Reproduction notes"), seed 2."""
     return {phi: run_network(spec(phi), 2, mesh, pool) for phi in (0.04, 0.016)}
 
 

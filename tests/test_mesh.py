@@ -148,7 +148,7 @@ def test_cell_volume_hits_requested_fraction(meshes, name):
     mesh = meshes[name]
     c = PAPER_MESHES[name][0]
     vol = hex_volumes(mesh.nodes, mesh.hexes)
-    # After the r^3 rescaling the error is gmsh's round-off (~1e-13); the issue asks for 1 %.
+    # After the r^3 rescaling the error is gmsh's round-off (~1e-13); the target was 1 %.
     assert abs(vol[mesh.element_region == CELL].sum() / c - 1) < 1e-10
     # Independent: divergence theorem over the cell boundary. On the symmetry planes
     # x_i = 0 the integrand x . n vanishes, so only the cell-surface quads contribute --

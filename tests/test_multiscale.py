@@ -1,4 +1,4 @@
-"""FE² runs (issue 5): patch test against single RVEs, rigid and network cells, resume, convergence.
+"""FE² runs: patch test against single RVEs, rigid and network cells, resume, convergence.
 
 Small networks (seed density 7: ~110-130 fibers instead of ~350), tiny meshes (a 3×3×3 box, the
 gmsh cell mesh with n, m, k = 2, 1, 3: 20 cell + 36 matrix elements) and few load steps keep

@@ -60,7 +60,7 @@ def test_a_fiber_lying_in_a_face_crosses_nothing():
     # A fiber with both ends on the x+ face lies in the face: t · n = 0 exactly, so the crossing patch
     # a/|t · n| of the module docstring does not exist. In floating point t · n is ~1e-17 (asserted
     # below, so a guard `t · n == 0` cannot catch it) and 1/|t · n| made Q ~ 1e15 (the reduced-mesh
-    # failure of issue 5). Expected: the in-face fiber adds nothing; Q is the oblique fiber's alone.
+    # failure that led to keeping the normal part only). Expected: the in-face fiber adds nothing; Q is the oblique fiber's alone.
     a, b = np.array([-0.5, -0.1, 0.05]), np.array([0.2, 0.5, -0.1])  # x- face to y+ face
     c, d = np.array([0.5, -0.3, 0.1]), np.array([0.5, 0.2, 0.3])     # both on the x+ face
     alone, _ = _q(Network(np.array([a, b]), np.array([[0, 1]]), np.array([0, 3], dtype=np.int8)), F_TEST)

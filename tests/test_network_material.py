@@ -1,4 +1,4 @@
-"""NetworkMaterial: the RVE batch behind the finite-element material interface (issue 5).
+"""NetworkMaterial: the RVE batch behind the finite-element material interface.
 
 Reference values come from the RVE package itself (``netfem.rve.solve_rve_batch``
 on fresh states) and from central finite differences of re-solved RVEs.
@@ -174,7 +174,7 @@ def test_results_do_not_depend_on_the_thread_count(prepared):
 
 
 def test_a_deep_saddle_is_escaped_with_the_larger_budget(monkeypatch):
-    # A real refused state (issue 5): network 3 of the paper's pool 1 (seed density 21, generated here
+    # A real refused state (met in the paper's study): network 3 of the paper's pool 1 (seed density 21, generated here
     # by its SeedSequence([1, 3])) in a matrix RVE next to the 10x stiffer incompressible cell at step 1
     # of cell_stiffer_cell_incompressible (coarse cell10 mesh): an equilibrium with 68 negative pivots,
     # λ_min/λ_max = -2e-6 (deep: beyond saddle_tol 1e-6). With the 60-factorization escape alone

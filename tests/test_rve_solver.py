@@ -345,7 +345,7 @@ def test_node_positions_in_original_numbering(pool, pool_prepared, pool_path):
 
 
 def test_physical_scale():
-    # σ_kPa = σ̂ A / L², L² = ℓ_tot π r_f² / φ (nm²), nN/nm² = 1e6 kPa (DESIGN §3).
+    # σ_kPa = σ̂ A / L², L² = ℓ_tot π r_f² / φ (nm²), nN/nm² = 1e6 kPa (docs/science.md, "The physical stress scale").
     lt = 45.0
     L2 = lt * np.pi * 100.0 ** 2 / 0.04
     assert stress_scale_kPa(lt) == pytest.approx(340.0 / L2 * 1e6, rel=1e-14)

@@ -8,8 +8,8 @@ inequality each moves by at most ‖E‖₂). A minimum has λ_min(K) ≥ 0 in e
 arithmetic, so the test asserts λ_min ≥ -n·ε_mach·‖K‖₂ with n = 3·n_interior
 (c = 1; eigvalsh's constant is below that in practice and the assembly adds a
 few ε per entry). The many exactly-zero eigenvalues of force-free mechanisms
-(FACTS.md) sit inside this bound; a saddle point (FACTS: 1-2 negative
-eigenvalues of relative size ~1e-6..1e-3) does not.
+sit inside this bound; a saddle point (docs/facts.md, "Recorded, not re-measured
+here": 1-2 negative eigenvalues of relative size ~1e-6..1e-3) does not.
 """
 
 from __future__ import annotations

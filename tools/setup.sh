@@ -36,7 +36,7 @@ if [ ! -f "$STAMP" ] || [ "$(cat "$STAMP")" != "$want" ]; then
 fi
 
 # gmsh's shared library needs X11/GL system libraries that a bare Debian lacks
-# (FACTS.md). Install them only when loading libgmsh fails.
+# (docs/facts.md, "Software stack"). Install them only when loading libgmsh fails.
 if ! "$VENV/bin/python" -c "import gmsh; gmsh.initialize(interruptible=False); gmsh.finalize()" >/dev/null 2>&1; then
   log "gmsh cannot load its system libraries; installing them with apt-get"
   if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; else SUDO=; fi

@@ -1208,7 +1208,8 @@ def evaluate_claims(ds: xr.Dataset) -> list[dict]:
 
 
 def eq5_effect_rows(ds: xr.Dataset) -> list[dict]:
-    """The effect of the Eq. (5) correction (beyond the paper, DESIGN §3): for every case run with
+    """The effect of the Eq. (5) correction (beyond the paper; docs/science.md, "The Eq. (5) correction, as
+    implemented"): for every case run with
     ``eq5_correction`` and its twin without it (same coordinates otherwise, both run), the final-step
     σ11 and ν* (means over the seeds both ran) and their relative change."""
     if "eq5_correction" not in ds.coords:
@@ -1254,7 +1255,7 @@ def eq5_markdown(rows: list[dict]) -> str:
         return ""
     lines = ["", "## Beyond the paper: the Eq. (5) volume-averaging correction", "",
              "The paper drops the right-hand side of Eq. (5); these cases apply it as a body force "
-             "(`eq5_correction: true`, DESIGN §3). Final-step values, mean over the seeds both cases ran; "
+             "(`eq5_correction: true`, `netfem.study.eq5`). Final-step values, mean over the seeds both cases ran; "
              "the relative change is the mean over those seeds of (with − without) / |without|.", "",
              "| case | ℓ (μm) | without (reference) | seeds | σ11 with / without (kPa) | Δσ11 | ν* with / without | Δν* |",
              "|---|---|---|---|---|---|---|---|"]

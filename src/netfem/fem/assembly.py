@@ -1,6 +1,7 @@
 """Total-Lagrangian internal force and tangent of a hex8 mesh, Dirichlet conditions by elimination.
 
-Weak form (Eq. 5 without its right-hand side, DESIGN §3), reference configuration:
+Weak form (Eq. 5 without its right-hand side; docs/science.md, "The macroscopic balance, Eq. (5)"),
+reference configuration:
 
     f_int[a, i] = Σ_e Σ_g  P_iJ(F_g) ∂N_a/∂X_J  w_g det J_g,
     K[a i, b k] = Σ_e Σ_g  ∂N_a/∂X_J A_iJkL ∂N_b/∂X_L  w_g det J_g,   A = ∂P/∂F.
@@ -10,7 +11,7 @@ followed by the unknowns of the global constraints, if any. The prescribed
 dofs are eliminated: their values enter through F, and the reduced tangent
 K_ff is scattered straight into a CSR matrix whose pattern is computed once.
 
-Extension point (cell pressure, issue 5): ``MechanicalProblem(constraints=[...])``
+Extension point (cell pressure, Eq. 10): ``MechanicalProblem(constraints=[...])``
 takes objects following :class:`GlobalConstraint`; each adds ``n_unknowns``
 global unknowns q (the cell pressure p: one) and its residual rows; the
 tangent is then the bordered (saddle-point) matrix
@@ -55,7 +56,7 @@ def _scatter_section(elements, hexes, dndx, wdet, P, A, with_tangent, slot, f_in
                     s = 0.0
                     for J in range(3):
                         s += P[p, i, J] * dndx[e, g, a, J]
-                    f_int[base + i] += w * s
+                    f_int[base + i] += w * s  # Eq. (5), left-hand side: the weak form of div σ
             if with_tangent:
                 # T[a,i,k,L] = Σ_J ∂N_a/∂X_J A_iJkL
                 for a in range(8):
@@ -350,7 +351,8 @@ class MechanicalProblem:
 
     def converged_state_error(self) -> str | None:
         """Ask every material with a ``converged_state_error()`` method whether the
-        converged state is acceptable (issue 5: no RVE at a saddle point); a reason or None."""
+        converged state is acceptable (e.g. no RVE at a saddle point: netfem.fem.materials.network); a reason
+        or None."""
         for sec in self.sections:
             check = getattr(sec.material, "converged_state_error", None)
             reason = check() if check is not None else None

@@ -18,8 +18,8 @@ which the kernel evaluates in this polynomial form (no inverse of F). The 2×2×
 Gauss rule integrates J of a trilinear hexahedron exactly, so V is the exact
 volume enclosed by the deformed (bilinear) cell surface.
 
-Modes (one code path for every cell of issue 5)
------------------------------------------------
+Modes (one code path for every network cell)
+--------------------------------------------
 ``incompressible``
     p is a Lagrange multiplier (one extra unknown q = [p]); the constraint row is
     h(u) = -(V - V0) = 0. Stationarity of W(u) - p (V - V0) gives the symmetric
@@ -286,6 +286,7 @@ class CellPressure:
         V = float(vol_e.sum())
         K_pp = 0.0 if self.mode == "incompressible" else -self.V0 / self.K_cell
         h = -(V - self.V0) + K_pp * p
+        # Eq. (10): the -p δ_ij of the cell stress as nodal forces, -p ∂V/∂u; h: total volume (or bulk law)
         lin = ConstraintLinearization(force=-p * dV, residual=np.array([h]), residual_scale=self.V0)
         if tangent:
             col = sp.csr_matrix((-dV[self._col_rows], (self._col_rows, np.zeros(self._col_rows.size, np.int64))),

@@ -206,7 +206,7 @@ def solve_path(system: NonlinearSystem, loads, options: NewtonOptions | None = N
     accepted step (output, checkpoints), while the system still holds the
     converged state.
 
-    Resuming from a checkpoint of step k (issue 5): restore the system's state
+    Resuming from a checkpoint of step k (netfem.study.checkpoint): restore the system's state
     (material states), then ``solve_path(system, loads, x0=x_k, resume_from=k)``
     solves steps k+1, ... exactly as the uninterrupted run would (same start
     state, same increments) and returns their records only.

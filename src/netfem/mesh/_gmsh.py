@@ -1,8 +1,8 @@
 """A gmsh API session that never opens a GUI and always cleans up.
 
 gmsh is a process-wide singleton. ``gmsh_session`` initialises it (without
-signal handlers, so that it is safe inside worker processes: FACTS, "gmsh and
-meshio"), yields a fresh model, and finalises on exit -- also on error. If
+signal handlers, so that it is safe inside worker processes: docs/facts.md,
+"Software stack"), yields a fresh model, and finalises on exit -- also on error. If
 the caller already holds an initialised gmsh, the session only adds and later
 removes its own model and leaves the caller's state alone.
 """
@@ -31,7 +31,7 @@ def gmsh_session(model_name: str = "netfem") -> Iterator[None]:
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.option.setNumber("General.Verbosity", 1)
         # One thread: transfinite meshing is cheap and results must not depend on
-        # scheduling (DESIGN §6, bit-for-bit reproducibility).
+        # scheduling (docs/architecture.md, "Reproducibility": bit for bit).
         gmsh.option.setNumber("General.NumThreads", 1)
         gmsh.option.setNumber("Mesh.MaxNumThreads3D", 1)
         gmsh.model.add(name)

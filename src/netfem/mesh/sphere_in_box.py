@@ -4,7 +4,7 @@ Geometry: the cell is the eighth of a ball of radius r centred at the origin,
 inside the cube [0, 1]^3, whose faces x_i = 0 are symmetry planes. Its volume
 fraction is c = (pi/6) r^3, so r = (6 c / pi)^(1/3).
 
-Topology (FACTS, "gmsh and meshio"): gmsh's built-in kernel with 7 transfinite
+Topology (docs/facts.md, "Meshes"): gmsh's built-in kernel with 7 transfinite
 blocks --
 
 * an inner block inside the cell with corners O, (ar,0,0), (br,br,0), (gr,gr,gr)

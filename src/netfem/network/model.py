@@ -1,6 +1,6 @@
 """The fiber-network data model shared by the generator, pools and the RVE solver.
 
-Coordinates are dimensionless, in the RVE cube [-0.5, 0.5]^3 (DESIGN §3).
+Coordinates are dimensionless, in the RVE cube [-0.5, 0.5]^3 (docs/science.md, "Units and geometry").
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Pools of Voronoi networks (paper §2.2.1: 100 networks per pool, one pool per run).
 
-A pool stores ragged arrays (DESIGN §4): the node coordinates and fiber
+A pool stores ragged arrays (docs/architecture.md, "Files"): the node coordinates and fiber
 connectivity of all networks concatenated, with per-network offsets::
 
     network k:  node_xyz[node_offset[k]:node_offset[k+1]]

@@ -38,7 +38,7 @@ def _describe(x) -> dict:
 
 
 def pool_summary(pool: NetworkPool) -> dict:
-    """JSON-ready summary of a pool (what issue 3 asks to report).
+    """JSON-ready summary of a pool: fiber counts, lengths, connectivity and Ω (what ``netfem pool-stats`` reports).
 
     ``sd`` is the sample standard deviation over networks (ddof = 1);
     ``omega_mean_se`` the standard error of the pool-mean Ω (sd / sqrt(n)).

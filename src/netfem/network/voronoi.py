@@ -1,4 +1,4 @@
-"""Voronoi fiber networks clipped to the RVE cube [-0.5, 0.5]^3 (paper §2.2.1, DESIGN §3).
+"""Voronoi fiber networks clipped to the RVE cube [-0.5, 0.5]^3 (paper §2.2.1; docs/science.md, "Networks").
 
 Recipe (each step says why):
 

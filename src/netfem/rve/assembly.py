@@ -72,6 +72,7 @@ def assemble(fib_end, L0, fib_blk, x, xb, B, g, rb, Kx, want_K):
             g[eb, 1] += fy
             g[eb, 2] += fz
         else:
+            # Eq. (2): the force a crossing fiber exerts on the boundary, what its micro stress integrates to
             rb[-1 - eb, 0] += fx
             rb[-1 - eb, 1] += fy
             rb[-1 - eb, 2] += fz

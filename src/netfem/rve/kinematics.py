@@ -1,7 +1,7 @@
 """Stress measures for the macroscopic (total-Lagrangian) problem from the RVE results.
 
 The RVE returns the Cauchy stress σ (Eq. 1) and ∂σ/∂F. A total-Lagrangian
-weak form (DESIGN §3, Eq. 5 with P = J σ F⁻ᵀ) needs the first Piola-Kirchhoff
+weak form (Eq. 5 with P = J σ F⁻ᵀ; docs/science.md, "The macroscopic balance, Eq. (5)") needs the first Piola-Kirchhoff
 stress and its derivative:
 
     P_iJ = J σ_ij F⁻¹_Jj

@@ -13,7 +13,7 @@ number of negative eigenvalues. The Newton solver uses an early exit at the
 first non-positive pivot to test positive definiteness cheaply.
 
 3×3 blocks give 27 multiply-adds per index lookup, which is what makes this
-faster than a scalar sparse LDLᵀ (indexing-bound, FACTS.md).
+faster than a scalar sparse LDLᵀ (indexing-bound; docs/facts.md, "Recorded, not re-measured here").
 """
 
 from __future__ import annotations

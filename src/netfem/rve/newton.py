@@ -1,6 +1,7 @@
 """One RVE: damped Newton to a stable equilibrium, then stress (Eq. 1) and consistent tangent.
 
-Floppy-mode strategy (FACTS.md, "RVE solver"): a connectivity-4 network has
+Floppy-mode strategy (docs/science.md, "The RVE problem and its boundary conditions"; measurements in
+docs/facts.md, "RVE solver"): a connectivity-4 network has
 zero and slightly negative stiffness directions near zero strain, and a Newton
 method that only drives the residual to zero lands on saddle points. So:
 

@@ -1,4 +1,5 @@
-"""Parameters of the RVE problem and the physical stress scale (DESIGN §3).
+"""Parameters of the RVE problem and the physical stress scale (docs/science.md, "The physical stress scale
+and its calibration").
 
 Inside the kernels forces are in units of the fiber constant A and lengths in
 RVE units (the reference cube [-0.5, 0.5]^3 has unit volume), so stresses are
@@ -11,7 +12,7 @@ RVE units (the reference cube [-0.5, 0.5]^3 has unit volume), so stresses are
 physical cube L³), and σ_phys = σ_dimensionless · A / L².
 
 Defaults: A = 340 nN, B = 2.5 (paper §2.2.1); r_f = 100 nm and φ = 0.04, the
-Barocas-lab generator's reference values (FACTS.md), which put an acellular
+Barocas-lab generator's reference values (docs/facts.md, "Recorded, not re-measured here"), which put an acellular
 network near 1 kPa at 10% uniaxial stretch — below the linear-elastic matrix
 (G_m = 4.2 kPa, E = 10.9 kPa → ~1.1 kPa at 10%) and of the same order, where
 the paper's Fig. 3 puts it.
@@ -70,7 +71,8 @@ class RVEParams:
         ε of the shifted factorization K_ii + ε diag|K_ii| used for the
         condensed tangent and for every Newton factorization: it regularises
         exactly-zero (force-free mechanism) modes without measurably changing
-        the tangent (FACTS.md: 1e-10 kept it within 1e-6 of finite differences).
+        the tangent (1e-10 keeps it within 1e-6 of central finite differences:
+        tests/test_rve_solver.py; docs/facts.md, "RVE solver").
     max_step : float
         Largest crosslink displacement of one Newton step, RVE units.
     predictor : bool

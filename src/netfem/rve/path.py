@@ -1,6 +1,7 @@
 """Loading paths: N equal increments of F from the current state, each warm-started.
 
-Equilibria of floppy networks depend on the loading path (FACTS.md), so the
+Equilibria of floppy networks depend on the loading path (docs/facts.md, "FE² coupling and the
+loading path"), so the
 path is part of the model: the paper's 20 increments of 0.5% are followed, and
 the sub-steps the solver inserts are recorded (``RVEBatchResult.substeps``).
 """

@@ -96,7 +96,7 @@ class PreparedNetworks:
         return np.diff(self.blk_off)
 
     def stress_scale_kPa(self, params: RVEParams | None = None) -> np.ndarray:
-        """(n_networks,) kPa per dimensionless stress unit: A / L² (DESIGN §3)."""
+        """(n_networks,) kPa per dimensionless stress unit: A / L² (docs/science.md, "The physical stress scale")."""
         return stress_scale_kPa(self.total_length, params)
 
     def kernel_args(self) -> tuple:

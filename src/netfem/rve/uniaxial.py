@@ -6,7 +6,7 @@ point of W(F22, F33) at fixed λ: the lateral stretches are found by a damped
 (modified) Newton *minimization* of W with the gradient (P22, P33) and its 2×2
 Jacobian from the condensed tangent. At small strain that Jacobian is nearly
 singular and the response has kinks (fibers switch between slack and taut;
-FACTS.md measured det ~1e-5), where plain Newton on (σ22, σ33) fails or cycles, so:
+det ~1e-5: docs/facts.md, "Recorded, not re-measured here"), where plain Newton on (σ22, σ33) fails or cycles, so:
 
 * the step solves (H + shift I) Δ = -∇W with H shifted to positive definite
   plus a damping μ |H| adapted per RVE (÷4 after an accepted step, ×4 after a
@@ -18,7 +18,7 @@ FACTS.md measured det ~1e-5), where plain Newton on (σ22, σ33) fails or cycles
   stretches from the tangent at the last converged state, clamped to an
   apparent Poisson's ratio in [0, 3].
 
-Apparent Poisson's ratio (FACTS.md): ν_i = -ln F_ii / ln λ, i = 2, 3.
+Apparent Poisson's ratio (README, "Python API"): ν_i = -ln F_ii / ln λ, i = 2, 3.
 """
 
 from __future__ import annotations

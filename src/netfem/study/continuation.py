@@ -3,8 +3,8 @@
 ``netfem.fem.solver.solve_path`` starts the Newton solve of every (sub-)step
 from the last converged unknowns. For the multiscale runs that wastes
 iterations *and* shapes the result: every macroscopic iterate is a point of
-each RVE's loading path (the RVEs warm-start from the previous iterate,
-FACTS.md "sticky" branch), and the first iterate of a step from the old
+each RVE's loading path (the RVEs warm-start from the previous iterate, the
+"sticky" branch of docs/science.md, "FE² coupling"), and the first iterate of a step from the old
 unknowns jumps the elements next to the loaded face by Δu/h (several % of
 strain) while leaving the interior unchanged. Here each (sub-)step starts from
 the secant prediction
@@ -13,7 +13,8 @@ the secant prediction
 
 of the last two accepted (sub-)step solutions (x_a at load s_a, x_b at s_b),
 so the first iterate is already close to the solution and every RVE sees a
-small, nearly monotone increment (FACTS.md: 20 steps of 0.5 % are the path).
+small, nearly monotone increment (the paper's 20 steps of 0.5 % are the path: docs/facts.md, "FE²
+coupling and the loading path").
 Before two accepted states exist, ``first_guess(s)`` (e.g. the affine field of
 the boundary conditions) or the last solution is used.
 

@@ -1,4 +1,6 @@
-"""The volume-averaging correction of Eq. (5) as a body force (option ``eq5_correction``, DESIGN §3).
+"""The volume-averaging correction of Eq. (5) as a body force (option ``eq5_correction``).
+
+Derivation and choices: docs/science.md, "The Eq. (5) correction, as implemented".
 
 Eq. (5) of the paper, σ_ij,i = (1/V) ∮ (σ^micro_ij - σ^macro_ij) u_k,i n_k dS, has a right-hand
 side that vanishes for a statistically homogeneous RVE under affine boundary motion; the
@@ -7,11 +9,12 @@ With affine boundary motion u_k,i = H_ki (H = ∂u/∂x = I - F⁻¹, constant),
 integrates to zero over the closed RVE surface (∮ n dS = 0), and σ^micro is non-zero on the
 surface only where fibers cross it: a fiber of force F_b and direction t carries the bar stress
 (F_b/a) t⊗t over its cross-section a, which meets a face of normal n on a patch of area
-a/|t·n|. Hence (DESIGN §3) the crossings' part is
+a/|t·n| (Eq. (2): integrated over its patch, the fiber's micro stress gives its force). Hence the
+crossings' part is
 
     Q_j = (1/V) Σ_b F_b t_j (t · Hᵀ n) / |t · n|          (b: boundary crossings)
 
-In-plane part (issue 5). Split Hᵀn = (n·Hn) n + P Hᵀn (P = I - n⊗n). The normal part gives
+In-plane part. Split Hᵀn = (n·Hn) n + P Hᵀn (P = I - n⊗n). The normal part gives
 (n·Hn) F_b t_j sign(t·n): (n·Hn) times the force the fiber carries through the face, bounded.
 The in-plane part is F_b t_j (t · P Hᵀn)/|t·n|, the in-plane micro stress integrated over the face,
 which for bars is singular: a fiber lying in (or grazing) the face has an unbounded patch a/|t·n|.
@@ -46,7 +49,7 @@ linearly and stall at 1e-10), then the force is re-evaluated from the converged 
 re-solved, until the force changes by ≤ ``NewtonOptions.lagged_rtol`` (``update_lagged``;
 ``netfem.study.continuation``). A state is accepted only when it is in equilibrium with its own
 body force. (Lagging the force by one step instead gave answers that depend on the step size:
-issue 5, rigid_network_10 on the reduced cell10 mesh, ℓ = 20 μm, σ11 3.98 / 3.91 / 3.65 kPa with
+rigid_network_10 on the reduced cell10 mesh, ℓ = 20 μm, σ11 3.98 / 3.91 / 3.65 kPa with
 4 / 8 / 16 steps.)
 
 Measured (reduced cell10 mesh, ~190-fiber networks, pool 1, rigid_network_10, σ11 / ν* at 10 %;
@@ -142,6 +145,7 @@ def _q_kernel(ids, st_off, st_x, st_F, int_off, bnd_off, fib_off, X_bnd, fib_end
                 for i in range(3):
                     for kk in range(3):
                         nHn += nrm[kk] * H[kk, i] * nrm[i]
+                # Eq. (2): the fiber's micro stress over its crossing patch integrates to F_b t (module docstring)
                 c = force * nHn * (1.0 if tn > 0.0 else -1.0)  # F_b t sign(t · n): the force through the face
                 q0 += c * t0
                 q1 += c * t1

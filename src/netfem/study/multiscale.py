@@ -27,7 +27,7 @@ ratios, rigid_network_00 vs _05 on the 5 % mesh) come from the physics, not
 from a reshuffle of the networks. Different seeds remain independent samples
 (different pools, different assignments).
 
-Solver (FACTS.md, "Multiscale coupling"): every RVE warm-starts from its state
+Solver (docs/science.md, "FE² coupling" and "Newton and the loading path"): every RVE warm-starts from its state
 at the previous macroscopic iterate (``NetworkMaterial``); full Newton steps
 on the macroscopic problem with the RVEs' consistent tangents; each step
 starts from a secant prediction (``netfem.study.continuation``); load

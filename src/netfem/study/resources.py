@@ -1,8 +1,8 @@
 """What a run costs: the resource requests (``threads``, ``mem_mb``, ``runtime``) of the workflow's rules.
 
 A multiscale run's cost grows with the RVEs it equilibrates (8 Gauss points ×
-network elements), the fibers per RVE and the load steps (issue 7: "derived
-from the case, not constants"). The formulas live here, not in the Snakefile,
+network elements), the fibers per RVE and the load steps, so the requests are derived
+from the case, not constants. The formulas live here, not in the Snakefile,
 so that ``benchmarks/rule_resources.py`` can set them beside what the rules'
 ``benchmark:`` files measured, and tests can check them.
 
@@ -54,7 +54,7 @@ RUNTIME_HEADROOM = 3.0
 
 
 def mesh_elements(config: dict, name: str) -> int:
-    """Element count of mesh ``name`` from its block divisions (FACTS: cell n³+3n²m, matrix 3n²k)."""
+    """Element count of mesh ``name`` from its block divisions (netfem.mesh.sphere_in_box: cell n³+3n²m, matrix 3n²k)."""
     m = mesh_spec(config, name)
     return sum(expected_element_counts(m.n, m.m, m.k))
 

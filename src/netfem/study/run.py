@@ -1,4 +1,4 @@
-"""One case of the study → a dataset (and files): the continuum rigid-cell runs of issue 2.
+"""One case of the study → a dataset (and files): the continuum cases here, the network cases via multiscale.
 
 ``run_case(spec, seed, mesh)`` picks the model from the ``CaseSpec``:
 
@@ -8,7 +8,7 @@
   conditions of Fig. 1b (``cell: rigid``: cell elements carry no material and
   all their nodes are fixed; ``cell: none``: every element is matrix);
 - network matrix (``cell`` none, rigid or network) → the FE² run of
-  :mod:`netfem.study.multiscale` with the run's network pool (issue 5).
+  :mod:`netfem.study.multiscale` with the run's network pool.
 """
 
 from __future__ import annotations

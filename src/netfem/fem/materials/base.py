@@ -16,9 +16,9 @@ point ``p = 8 * k + g`` is Gauss point ``g`` of element ``section.elements[k]``.
 The Newton loop then calls ``accept()`` on every material when a load step
 (or cut-back sub-step) has converged, and ``reject()`` when it abandons one.
 A stateless continuum law ignores both. A stateful material (the fiber-network
-RVE of issue 5) keeps, per point, an *accepted* state (the last converged
+RVE, netfem.fem.materials.network) keeps, per point, an *accepted* state (the last converged
 step) and a *trial* state (the last ``evaluate``): ``evaluate`` warm-starts
-from the trial state ("sticky" branch, FACTS.md), ``accept`` copies trial →
+from the trial state ("sticky" branch, docs/science.md, "FE² coupling"), ``accept`` copies trial →
 accepted, ``reject`` copies accepted → trial.
 
 Optional: a material may define ``converged_state_error() -> str | None``;

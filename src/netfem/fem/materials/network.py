@@ -8,7 +8,7 @@ batch (``netfem.rve.solve_rve_batch``, threads over RVEs) and returns the
 volume-averaged Cauchy stress of Eq. (1) in kPa, converted to the first
 Piola stress P = J σ F⁻ᵀ and its tangent dP/dF from the condensed dσ/dF.
 
-States (FACTS.md, "Multiscale coupling"):
+States (docs/science.md, "FE² coupling"; docs/facts.md, "Recorded, not re-measured here"):
 
 * *trial* — the state at the last macroscopic iterate. ``evaluate`` warm-starts
   every RVE from it (the "sticky" branch: nearby macroscopic iterates then
