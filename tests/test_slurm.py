@@ -43,6 +43,17 @@ CONFIG = ["--configfile", "config/ci.yaml"]
 # A rule without an action (the `all` target only collects inputs) has nothing
 # to submit: Snakemake completes it in the main process.
 ACTIONLESS_RULES = {"all"}
+
+
+def _local_rules() -> set[str]:
+    """The rules the Snakefile declares `localrules` (seconds-long jobs run on the submitting host)."""
+    text = (REPO / "workflow" / "Snakefile").read_text()
+    block = re.search(r"^localrules:\n((?:[ \t]+\w+,?\n)+)", text, re.M)
+    return set(re.findall(r"\w+", block.group(1))) if block else set()
+
+
+#: Jobs that run on the host, not through sbatch: the action-less target and the declared local rules.
+HOST_RULES = ACTIONLESS_RULES | _local_rules()
 TIMEOUT = 1800  # s per Snakemake run; the reduced study takes well under that
 # On top of the profile, for this private one-job-at-a-time cluster: keep every
 # job's Slurm log (the evidence below) and poll squeue every second after a job
@@ -233,13 +244,14 @@ def test_every_job_went_through_sbatch(studies):
                    "runtime": _minutes(rec["TimeLimit"])}
         assert granted == declared, f"Slurm job {job_id} ({ran[job_id][0]}): {granted} != {declared}"
 
-    # The same set as the DAG: one Slurm job per job, none run on the host
-    # except the action-less target.
-    expected = {job for job in studies["expected"] if job[0] not in ACTIONLESS_RULES}
+    # The same set as the DAG: one Slurm job per job, none run on the host except the action-less
+    # target and the declared local rules (and those do run on the host).
+    expected = {job for job in studies["expected"] if job[0] not in HOST_RULES}
     assert len(ran) == len(set(ran.values())), "a job was submitted twice"
     assert set(ran.values()) == expected
     local_rules = set(re.findall(r"^localrule (\w+):", out, re.M))
-    assert local_rules <= ACTIONLESS_RULES, f"ran on the host, not in Slurm: {local_rules}"
+    assert local_rules <= HOST_RULES, f"ran on the host, not in Slurm: {local_rules - HOST_RULES}"
+    assert {"aggregate", "claims", "figures"} <= local_rules  # localrules took effect
 
 
 def _describe_difference(a: Path, b: Path) -> str:
