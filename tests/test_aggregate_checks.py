@@ -218,3 +218,17 @@ def test_a_bad_config_json_is_named(runs, tmp_path, caplog, capfd):
         rc = main(["aggregate", "--config-json", "{not json", "--results", str(results),
                    "--out", str(tmp_path / "study.nc")])
     assert rc == 2 and any("--config-json is not valid JSON" in r.getMessage() for r in caplog.records)
+
+
+def test_figures_check_the_run_files_they_read(runs):
+    """The field maps read run files beside the study dataset: a file copied over another after the
+    aggregation is rejected there too, naming it."""
+    from netfem.analysis.figures._data import open_run as figure_run
+
+    config, results = runs
+    study = aggregate_runs(config, CASES, results)
+    assert figure_run(study, results, "net10").attrs["seed"] == 1
+    target = run_file(results, "net10", 1)
+    shutil.copy(run_file(results, "net10", 2), target)
+    with pytest.raises(ValueError, match=re.escape(f"{target} holds seed 2, not 1")):
+        figure_run(study, results, "net10")

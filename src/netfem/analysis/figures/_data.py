@@ -59,14 +59,24 @@ def seed_mean(ds: xr.Dataset, case: str, var: str) -> np.ndarray:
 
 
 def open_run(ds: xr.Dataset, results: str | Path, case: str) -> xr.Dataset:
-    """The first run file of ``case`` (geometry, snapshots); FileNotFoundError names it."""
+    """The first run file of ``case`` (geometry, snapshots), checked to be the run the study holds
+    (case, seed and spec against the study's configuration: ``dataset.check_run``); FileNotFoundError or
+    ValueError naming the file otherwise."""
+    import json
+
+    from netfem.analysis.dataset import check_run
+    from netfem.analysis.dataset import open_run as read_run_file
+
     seeds = seeds_of(ds, case)
     if not seeds:
         raise FileNotFoundError(f"case '{case}' has no run")
     path = run_file(Path(results), case, seeds[0])
     if not path.is_file():
         raise FileNotFoundError(f"run file of case '{case}' not found: {path}")
-    return xr.load_dataset(path)
+    run = read_run_file(path)
+    if "config" in ds.attrs:  # a study written by aggregate_runs: the configuration its runs were made with
+        check_run(run, path, json.loads(ds.attrs["config"]), case, seeds[0])
+    return run
 
 
 def symmetry_face_polygons(run: xr.Dataset, axis: int = 2, deformed_step: int | None = -1):
