@@ -231,6 +231,12 @@ def test_calibrate_command(tmp_path, acellular_runs):
     assert cli_main(["calibrate", "--runs", *map(str, paths), "--target-kPa", str(target), "--at-strain", "0.1",
                      "--out", str(out)]) == 0
     assert read_fiber_scale(out)["fiber_volume_fraction"] == pytest.approx(0.01, rel=1e-12)
+    # a reference run copied over another seed's file is refused, naming it
+    copied = tmp_path / "seed-7.nc"
+    copied.write_bytes(paths[0].read_bytes())
+    assert cli_main(["calibrate", "--runs", str(copied), "--target-kPa", "10", "--at-strain", "0.1",
+                     "--out", str(tmp_path / "y.json")]) == 2
+    assert not (tmp_path / "y.json").exists()
     (tmp_path / "broken.nc").write_bytes(b"\x89HDF\r\n\x1a\n truncated")
     assert cli_main(["calibrate", "--runs", str(tmp_path / "broken.nc"), "--target-kPa", "10", "--at-strain",
                      "0.1", "--out", str(tmp_path / "x.json")]) == 2

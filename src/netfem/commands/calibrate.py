@@ -28,6 +28,7 @@ def register(subparsers) -> None:
 
 
 def main(args) -> int:
+    import re
     from pathlib import Path
 
     import xarray as xr
@@ -39,9 +40,14 @@ def main(args) -> int:
         if not Path(path).is_file():
             raise FileNotFoundError(f"reference run file not found: {path}")
         try:
-            runs.append(xr.load_dataset(path))
+            run = xr.load_dataset(path)
         except (OSError, ValueError) as err:
             raise ValueError(f"{path}: cannot read the reference run ({err}); delete it and rerun it") from err
+        named = re.fullmatch(r"seed-(\d+)\.nc", Path(path).name)  # the workflow's name: the file holds that seed
+        if named and str(run.attrs.get("seed")) != named.group(1):
+            raise ValueError(f"{path} holds seed {run.attrs.get('seed')}, not {named.group(1)} (a copied or renamed "
+                             "run file); delete it and rerun it")
+        runs.append(run)
     lengths = {}
     if args.pools:
         from netfem.network.pool import read_pool
