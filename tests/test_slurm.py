@@ -23,6 +23,7 @@ skipped, with the reason, where Slurm cannot be started (not root, no apt-get,
 a foreign slurm.conf); NETFEM_REQUIRE_SLURM=1 turns that skip into a failure.
 """
 
+import json
 import os
 import re
 import shutil
@@ -307,21 +308,62 @@ def test_slurm_results_equal_local_bit_for_bit(studies):
     files = _written_files(local, logs)
     assert set(outputs) <= set(files), f"declared but not written: {sorted(set(outputs) - set(files))}"
     assert files == _written_files(slurm, logs)
-    measured = [f for f in files if "benchmarks" in Path(f).parts]  # Snakemake `benchmark:` files
+    # Snakemake `benchmark:` files, and the warm-up's record of how long compiling took
+    measured = [f for f in files if "benchmarks" in Path(f).parts]
+    warmup = [f for f in files if Path(f).name == "numba_cache.json"]
     assert measured, "the rules wrote no benchmark files"
     for f in measured:  # measurements differ from run to run; their form does not
         for root in (local, slurm):
             header = (root / f).read_text().splitlines()[0].split("\t")
             assert {"s", "max_rss", "cpu_time"} <= set(header), f"{root / f}: {header}"
-    differ = [f for f in files if f not in measured and (local / f).read_bytes() != (slurm / f).read_bytes()
-              and not _equal_but_wall_clock(local / f, slurm / f)]
+    for f in warmup:
+        for root in (local, slurm):
+            assert {"seconds", "loaded", "compiled", "kernels"} <= set(json.loads((root / f).read_text()))
+    differ = [f for f in files if f not in measured + warmup
+              and (local / f).read_bytes() != (slurm / f).read_bytes()
+              and not _equal_but_wall_clock(local / f, slurm / f) and not _equal_but_provenance(local / f, slurm / f)]
     assert not differ, "\n".join(f"{f}: {_describe_difference(local / f, slurm / f)}" for f in differ)
+
+
+#: Provenance, not results: when a file was written and by which revision of the code.
+PROVENANCE_KEYS = {"history", "netfem_source_revision", "source", "reference_source_revisions"}
+
+
+def _without_provenance(obj):
+    if isinstance(obj, dict):
+        return {k: _without_provenance(v) for k, v in obj.items() if k not in PROVENANCE_KEYS}
+    if isinstance(obj, list):
+        return [_without_provenance(v) for v in obj]
+    return obj
+
+
+def _attrs_but_provenance(attrs: dict) -> dict:
+    """Global attributes without the provenance ones; a JSON-valued attribute (e.g. a run's calibration
+    record) without its provenance entries."""
+    out = {}
+    for k, v in attrs.items():
+        if k in PROVENANCE_KEYS:
+            continue
+        if isinstance(v, str) and v.startswith("{"):
+            try:
+                v = _without_provenance(json.loads(v))
+            except ValueError:
+                pass
+        out[k] = v
+    return out
+
+
+def _equal_but_provenance(a: Path, b: Path) -> bool:
+    """Two JSON files equal apart from their provenance entries (a pool's history, revisions)."""
+    if a.suffix != ".json":
+        return False
+    return _without_provenance(json.loads(a.read_text())) == _without_provenance(json.loads(b.read_text()))
 
 
 def _equal_but_wall_clock(a: Path, b: Path) -> bool:
     """Two netCDF files whose every variable and attribute is identical, except the variables that the
     writer tags as wall-clock measurements (netfem.study.output.WALL_CLOCK: step/run/RVE times) and the
-    `history` attribute (provenance: when the file was written)."""
+    provenance (PROVENANCE_KEYS: when the file was written and by which revision of the code)."""
     if a.suffix != ".nc":
         return False
     import xarray as xr
@@ -329,12 +371,11 @@ def _equal_but_wall_clock(a: Path, b: Path) -> bool:
     from netfem.study.output import WALL_CLOCK_NOTE
 
     with xr.open_dataset(a) as da, xr.open_dataset(b) as db:
-        provenance = {"history"}
-        if ({k: v for k, v in da.attrs.items() if k not in provenance}
-                != {k: v for k, v in db.attrs.items() if k not in provenance}
-                or set(da.variables) != set(db.variables)):
+        if _attrs_but_provenance(da.attrs) != _attrs_but_provenance(db.attrs) or set(da.variables) != set(db.variables):
             return False
         for name in da.variables:
+            if name in PROVENANCE_KEYS:  # the study file's per-run source revision
+                continue
             if da[name].attrs.get("measurement") == WALL_CLOCK_NOTE:
                 assert db[name].attrs.get("measurement") == WALL_CLOCK_NOTE
                 continue
