@@ -16,7 +16,20 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-PROVENANCE = {"netfem_source_revision", "history", "mesh_file", "pool_file", "fiber_scale_file", "resumed"}
+PROVENANCE = {"netfem_source_revision", "history", "source", "reference_source_revisions", "mesh_file", "pool_file",
+              "fiber_scale_file", "resumed"}
+
+
+def _attr(value):
+    """An attribute for comparison: a JSON object without its provenance entries, else the value as text."""
+    import json
+
+    if isinstance(value, str) and value.startswith("{"):
+        try:
+            return json.dumps({k: v for k, v in json.loads(value).items() if k not in PROVENANCE}, sort_keys=True)
+        except ValueError:
+            pass
+    return str(value)
 WALL_CLOCK_NOTE = "wall clock: differs between runs of the same case and seed"
 
 
@@ -24,7 +37,7 @@ def compare(a: Path, b: Path) -> list[str]:
     problems = []
     with xr.open_dataset(a) as da, xr.open_dataset(b) as db:
         for key in sorted((set(da.attrs) | set(db.attrs)) - PROVENANCE):
-            if str(da.attrs.get(key)) != str(db.attrs.get(key)):
+            if _attr(da.attrs.get(key)) != _attr(db.attrs.get(key)):
                 problems.append(f"attribute {key}")
         for name in sorted(set(da.variables) | set(db.variables)):
             if name not in da.variables or name not in db.variables:
