@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from netfem.mesh.box import HEX_FACES
+from netfem.geometry.hex8 import HEX_FACES
 
 # 2×2 Gauss rule on [-1, 1]^2 and the bilinear shape functions of a quad (corner order 0..3).
 _QXI = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=np.float64)

@@ -15,11 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from netfem.geometry.hex8 import HEX_FACES, reference_gradients
 from netfem.mesh.model import CELL, FACE_SETS, MATRIX, HexMesh
 
-# Local faces of a gmsh hex, ordered so the right-hand normal points out of the element.
-HEX_FACES = np.array([[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4],
-                      [2, 3, 7, 6], [0, 4, 7, 3], [1, 2, 6, 5]], dtype=np.int64)
 
 
 def box_mesh(divisions=(2, 2, 2), size=(1.0, 1.0, 1.0), distortion: float = 0.0, seed: int = 0,
@@ -111,7 +109,5 @@ def _cell_surface(hexes, region):
 
 
 def _hex_volumes(nodes, hexes):
-    from netfem.fem.hex8 import reference_gradients
-
     _, wdet = reference_gradients(nodes, hexes)
     return wdet.sum(axis=1)

@@ -13,6 +13,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from netfem.geometry.hex8 import GAUSS_COORDINATE, NODE_XI
+
 #: Verdict's corner Jacobians: for corner i, the three edges (a, b, c) leaving it,
 #: as (from, to) node pairs, so that det[a b c] > 0 for a positively oriented hex.
 _CORNER_EDGES = np.array(
@@ -29,13 +31,6 @@ _CORNER_EDGES = np.array(
     dtype=np.int64,
 )
 
-#: Natural coordinates (-1/+1) of the 8 nodes, in node order.
-_NODE_SIGNS = np.array(
-    [[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1],
-     [-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, 1, 1]],
-    dtype=np.float64,
-)
-_G = 1.0 / np.sqrt(3.0)
 
 
 def _check(nodes, hexes) -> tuple[np.ndarray, np.ndarray]:
@@ -157,7 +152,7 @@ def gauss_jacobians(nodes, hexes) -> np.ndarray:
     The element volume is the sum over its 8 values (weights 1).
     """
     nodes, hexes = _check(nodes, hexes)
-    return _gauss_jacobians_kernel(nodes, hexes, _NODE_SIGNS, _G)
+    return _gauss_jacobians_kernel(nodes, hexes, NODE_XI, GAUSS_COORDINATE)
 
 
 def hex_volumes(nodes, hexes) -> np.ndarray:

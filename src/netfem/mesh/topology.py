@@ -8,13 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from netfem.geometry.hex8 import HEX_FACES
 from netfem.mesh.quality import gauss_jacobians
 
-#: Local faces: zeta=0, zeta=1, eta=0, eta=1, xi=0, xi=1 -- outward right-hand order.
-HEX_FACES = np.array(
-    [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [2, 3, 7, 6], [0, 4, 7, 3], [1, 2, 6, 5]],
-    dtype=np.int64,
-)
 #: Mirror permutation: reverses the orientation of a hex, keeping its topology.
 _MIRROR = np.array([0, 3, 2, 1, 4, 7, 6, 5], dtype=np.int64)
 

@@ -1,0 +1,1 @@
+"""Geometry of the elements, shared by the mesher and the finite elements (the lowest layer)."""
