@@ -30,7 +30,8 @@ cases:
   cell_equal_compressible: {matrix: network, cell: network, mesh: cell10, cell_pressure: none}
   cell_equal_incompressible: {matrix: network, cell: network, mesh: cell10, cell_pressure: incompressible}
   cell_equal_bulk: {matrix: network, cell: network, mesh: cell10, cell_pressure: bulk, K_cell_kPa: 1.0}
-  # the Eq. (5) correction, staggered (claims.md "Beyond the paper"; l = 5 um: at 20 um it does not settle)
+  # the Eq. (5) correction, staggered (claims.md "Beyond the paper"; l = 5 um: at 20 um it did not settle at
+  # phi = 0.04; with the calibrated phi the RVE edge is larger, so l/L is smaller)
   rigid_network_10_eq5: {matrix: network, cell: rigid, mesh: cell10, eq5_correction: true, eq5_macro_length_um: 5.0}
   # the mesh-refinement check (padded element dimension, refinement figure and claim)
   cell_equal_compressible_fine: {matrix: network, cell: network, mesh: cell10_fine, cell_pressure: none}

@@ -232,3 +232,18 @@ def test_figures_check_the_run_files_they_read(runs):
     shutil.copy(run_file(results, "net10", 2), target)
     with pytest.raises(ValueError, match=re.escape(f"{target} holds seed 2, not 1")):
         figure_run(study, results, "net10")
+
+
+def test_the_study_has_one_calibrated_phi(calibrated_runs, tmp_path):
+    """Every calibrated run must hold the calibration file's φ: runs left from another calibration (made under
+    another fiber_scale.json) are named, not aggregated beside the new ones."""
+    from netfem.study.calibration import write_fiber_scale
+
+    config, results = calibrated_runs
+    good = {"format": "netfem-fiber-scale-1", "fiber_volume_fraction": 0.05, "fiber_radius_nm": 100.0}
+    write_fiber_scale(good, results / "calibration" / "fiber_scale.json")
+    aggregate_runs(config, CASES, results)
+    write_fiber_scale({**good, "fiber_volume_fraction": 0.02}, results / "calibration" / "fiber_scale.json")
+    with pytest.raises(ValueError, match="not of one calibration"):
+        aggregate_runs(config, CASES, results)
+

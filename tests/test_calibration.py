@@ -191,6 +191,26 @@ def test_bad_calibration_is_rejected_naming_the_key(change, key):
         validate_config(_config(**change))
 
 
+def test_the_calibration_case_must_scale_with_phi():
+    """The Eq. (5) body force scales with l/L and L with φ^(-1/2): such a case's stresses are not ∝ φ."""
+    config = _config()
+    config["cases"]["rigid_network_00"].update(eq5_correction=True, eq5_macro_length_um=5.0)
+    with pytest.raises(ConfigError, match=r"cases\.rigid_network_00\.eq5_correction"):
+        validate_config(config)
+
+
+def test_the_config_and_calibrate_agree_on_what_a_load_step_is():
+    """One criterion: a strain the configuration accepts is one `netfem calibrate` finds (3 steps to 10 %)."""
+    config = _config(at_strain=0.03333333)
+    config["loading"] = {"final_stretch": 1.10, "n_steps": 3}
+    with pytest.raises(ConfigError, match=r"fiber\.calibration\.at_strain"):
+        validate_config(config)
+    config = _config(at_strain=0.1 / 3)
+    config["loading"] = {"final_stretch": 1.10, "n_steps": 3}
+    validate_config(config)
+    assert load_step_of_strain(np.arange(4) * (0.1 / 3), 0.1 / 3) == 1
+
+
 def test_calibration_needs_both_keys():
     config = _config()
     del config["fiber"]["calibration"]["at_strain"]

@@ -1,7 +1,8 @@
 rule aggregate:
-    """Every run of the study in one xarray dataset."""
+    """Every run of the study in one xarray dataset (calibrated runs checked against the calibration file)."""
     input:
         RUNS,
+        [FIBER_SCALE] if CALIBRATION_CASE else [],
     output:
         f"{RESULTS}/study.nc",
     params:

@@ -16,8 +16,9 @@ os.environ["PATH"] = os.path.dirname(sys.executable) + os.pathsep + os.environ.g
 
 RESULTS = config["results_dir"]
 CASES = requested_cases(config)
-# The validated configuration as one shell word, for rules that need all of it.
-CONFIG_JSON = shlex.quote(json.dumps(config, sort_keys=True))
+# The validated configuration as one shell word, for rules that need all of it — without `run` (how runs
+# are computed, e.g. the thread count, changes no number, so it must not rerun the analysis).
+CONFIG_JSON = shlex.quote(json.dumps({k: v for k, v in config.items() if k != "run"}, sort_keys=True))
 RUNS = [
     f"{RESULTS}/runs/{case}/seed-{seed}.nc" for case in CASES for seed in case_seeds(config, case)
 ]

@@ -248,22 +248,29 @@ def check_run(ds: xr.Dataset, path: str | Path, config: dict, case: str, seed: i
     return phi
 
 
-def _run_volume_fractions(phis: dict, cases: list[str], from_config: np.ndarray) -> np.ndarray:
+def _run_volume_fractions(phis: dict, cases: list[str], from_config: np.ndarray,
+                          calibration: Path | None = None) -> np.ndarray:
     """(case,) φ each case's runs used: the calibrated φ its runs recorded (``phis``: (case, seed) →
     (φ, path) from :func:`check_run`; a calibrated study's φ is known only to its runs), else the config's.
-    Raises ValueError naming the file when the seeds of one case disagree."""
+
+    The study has one calibrated φ: every calibrated run must hold the same, and the one of the calibration
+    file ``calibration`` where it exists. Raises ValueError naming the file that differs."""
     phi = np.array(from_config, dtype=np.float64)
-    first: dict[str, tuple[float, Path]] = {}
+    first: tuple[float, Path] | None = None
+    if calibration is not None and calibration.is_file():
+        from netfem.study.calibration import read_fiber_scale
+
+        first = (float(read_fiber_scale(calibration)["fiber_volume_fraction"]), calibration)
     for (case, seed), (value, path) in phis.items():
         if value is None:
             continue
-        if case not in first:
-            first[case] = (value, path)
-            phi[cases.index(case)] = value
-        elif value != first[case][0]:
+        if first is None:
+            first = (value, path)
+        elif value != first[0]:
             raise ValueError(f"{path}: calibrated fiber volume fraction {value!r} differs from the "
-                             f"{first[case][0]!r} of {first[case][1]}: the runs of case '{case}' are not of one "
-                             f"calibration; {REMEDY}")
+                             f"{first[0]!r} of {first[1]}: the runs are not of one calibration (the study has "
+                             f"one φ); {REMEDY}")
+        phi[cases.index(case)] = value
     return phi
 
 
@@ -401,7 +408,8 @@ def aggregate_runs(config: dict, cases: list[str], results: str | Path = "result
               "seed": ("seed", np.array(seeds), {"long_name": "network pool seed", "units": "1"}),
               "step": ("step", np.arange(n_steps + 1), {"long_name": "load step (0 = undeformed)", "units": "1"})}
     coords.update(_case_coordinates(config, cases))
-    coords["fiber_volume_fraction"] = ("case", _run_volume_fractions(phis, cases, coords["fiber_volume_fraction"][1]),
+    coords["fiber_volume_fraction"] = ("case", _run_volume_fractions(phis, cases, coords["fiber_volume_fraction"][1],
+                                                                     Path(results) / "calibration" / "fiber_scale.json"),
                                        coords["fiber_volume_fraction"][2])
     if n_elem:
         coords["element"] = ("element", np.arange(n_elem), {

@@ -14,6 +14,7 @@ from importlib import resources
 from pathlib import Path
 
 import jsonschema
+import numpy as np
 import yaml
 
 SCHEMA_NAME = "config.schema.yaml"
@@ -291,10 +292,14 @@ def check_calibration(config: dict, calibration: dict) -> None:
     n_steps = int(config["loading"]["n_steps"])
     if not math.isfinite(at) or not (0 < at <= final * (1 + 1e-12)):
         raise ConfigError(f"config key '{key}.at_strain': {at!r} is outside the loading path (0, {final:g}]")
-    k = at / final * n_steps
-    if abs(k - round(k)) > 1e-6:
+    from netfem.study.calibration import load_step_of_strain  # the criterion `netfem calibrate` applies
+
+    try:
+        load_step_of_strain(final * np.arange(n_steps + 1) / n_steps, at)
+    except ValueError:
         raise ConfigError(f"config key '{key}.at_strain': {at:g} is not the strain of a load step "
-                          f"(steps of {final / n_steps:g} up to {final:g}): the tangent needs the step ending there")
+                          f"(steps of {final / n_steps:g} up to {final:g}): the tangent needs the step ending "
+                          "there") from None
     case = calibration["case"]
     if case not in config["cases"]:
         raise ConfigError(f"config key '{key}.case': unknown case '{case}' (known: "
@@ -306,6 +311,10 @@ def check_calibration(config: dict, calibration: dict) -> None:
     if "fiber_volume_fraction" in c:
         raise ConfigError(f"config key 'cases.{case}.fiber_volume_fraction': the calibration case takes the "
                           "study's calibrated φ; remove the key or calibrate with another case")
+    if c.get("eq5_correction", False):
+        # the Eq. (5) force scales with l/L, and L with φ^(-1/2): its equilibrium is not proportional to φ
+        raise ConfigError(f"config key 'cases.{case}.eq5_correction': the calibration case must not use the Eq. (5) "
+                          "correction (its stresses would not scale with φ, which the calibration rests on)")
 
 
 def load_config(path: str | Path) -> dict:
