@@ -56,6 +56,7 @@ import scipy.sparse as sp
 
 from netfem.fem import hex8
 from netfem.fem.assembly import ConstraintLinearization, Kinematics
+from netfem.geometry.tensor3 import cofactor3
 from netfem.mesh.model import CELL
 
 MODES = ("incompressible", "bulk", "none")
@@ -86,17 +87,8 @@ def _volume_kernel(u, hexes, dndx, wdet, order, slot, vol_e, dV, hdata, p_scale)
                     for a in range(8):
                         s += u[hexes[e, a], i] * dndx[e, g, a, J]
                     F[i, J] = s
-            # cofactor cof = J F⁻ᵀ (polynomial in F)
-            cof[0, 0] = F[1, 1] * F[2, 2] - F[1, 2] * F[2, 1]
-            cof[0, 1] = F[1, 2] * F[2, 0] - F[1, 0] * F[2, 2]
-            cof[0, 2] = F[1, 0] * F[2, 1] - F[1, 1] * F[2, 0]
-            cof[1, 0] = F[0, 2] * F[2, 1] - F[0, 1] * F[2, 2]
-            cof[1, 1] = F[0, 0] * F[2, 2] - F[0, 2] * F[2, 0]
-            cof[1, 2] = F[0, 1] * F[2, 0] - F[0, 0] * F[2, 1]
-            cof[2, 0] = F[0, 1] * F[1, 2] - F[0, 2] * F[1, 1]
-            cof[2, 1] = F[0, 2] * F[1, 0] - F[0, 0] * F[1, 2]
-            cof[2, 2] = F[0, 0] * F[1, 1] - F[0, 1] * F[1, 0]
-            J = F[0, 0] * cof[0, 0] + F[0, 1] * cof[0, 1] + F[0, 2] * cof[0, 2]
+            # cofactor cof = J F⁻ᵀ (polynomial in F), J by the first row
+            J = cofactor3(F, cof)
             w = wdet[e, g]
             ve += J * w
             if order >= 1:

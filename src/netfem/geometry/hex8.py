@@ -20,6 +20,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from netfem.geometry.tensor3 import inv3
+
 #: Reference coordinates (ξ, η, ζ) of the 8 nodes, gmsh order.
 NODE_XI = np.array(
     [[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1],
@@ -69,6 +71,7 @@ N_GAUSS_VALUES = shape_functions(GAUSS_XI)
 def _reference_gradients(nodes, hexes, dndxi, weights, dndx, wdet, bad):
     n_el = hexes.shape[0]
     jac = np.empty((3, 3))
+    inv = np.empty((3, 3))
     for e in range(n_el):
         for g in range(dndxi.shape[0]):
             # J_ij = ∂X_i/∂ξ_j = Σ_a X_ai ∂N_a/∂ξ_j
@@ -78,22 +81,10 @@ def _reference_gradients(nodes, hexes, dndxi, weights, dndx, wdet, bad):
                     for a in range(8):
                         s += nodes[hexes[e, a], i] * dndxi[g, a, j]
                     jac[i, j] = s
-            det = (jac[0, 0] * (jac[1, 1] * jac[2, 2] - jac[1, 2] * jac[2, 1])
-                   - jac[0, 1] * (jac[1, 0] * jac[2, 2] - jac[1, 2] * jac[2, 0])
-                   + jac[0, 2] * (jac[1, 0] * jac[2, 1] - jac[1, 1] * jac[2, 0]))
+            # inverse through the adjugate: Jinv_ji = ∂ξ_j/∂X_i
+            det = inv3(jac, inv)
             if det <= 0.0 and bad[0] < 0:
                 bad[0] = e
-            # inverse through the adjugate: Jinv_ji = ∂ξ_j/∂X_i
-            inv = np.empty((3, 3))
-            inv[0, 0] = (jac[1, 1] * jac[2, 2] - jac[1, 2] * jac[2, 1]) / det
-            inv[0, 1] = (jac[0, 2] * jac[2, 1] - jac[0, 1] * jac[2, 2]) / det
-            inv[0, 2] = (jac[0, 1] * jac[1, 2] - jac[0, 2] * jac[1, 1]) / det
-            inv[1, 0] = (jac[1, 2] * jac[2, 0] - jac[1, 0] * jac[2, 2]) / det
-            inv[1, 1] = (jac[0, 0] * jac[2, 2] - jac[0, 2] * jac[2, 0]) / det
-            inv[1, 2] = (jac[0, 2] * jac[1, 0] - jac[0, 0] * jac[1, 2]) / det
-            inv[2, 0] = (jac[1, 0] * jac[2, 1] - jac[1, 1] * jac[2, 0]) / det
-            inv[2, 1] = (jac[0, 1] * jac[2, 0] - jac[0, 0] * jac[2, 1]) / det
-            inv[2, 2] = (jac[0, 0] * jac[1, 1] - jac[0, 1] * jac[1, 0]) / det
             # ∂N_a/∂X_i = Σ_j ∂N_a/∂ξ_j ∂ξ_j/∂X_i
             for a in range(8):
                 for i in range(3):

@@ -18,7 +18,7 @@ One RVE under uniaxial stress (σ22 = σ33 = 0; ``examples/one_rve.py``)::
 """
 
 from netfem.rve.batch import STATUS_NAMES, RVEBatchResult, RVESolveError, solve_rve_batch
-from netfem.rve.kinematics import first_piola
+from netfem.geometry.tensor3 import first_piola
 from netfem.rve.newton import FAILED, LOOSE, OK
 from netfem.rve.params import RVEParams, rve_edge_nm, stress_scale_kPa
 from netfem.rve.path import PathResult, solve_path

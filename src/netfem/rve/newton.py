@@ -42,6 +42,7 @@ import math
 import numba
 import numpy as np
 
+from netfem.geometry.tensor3 import inv3_reciprocal
 from netfem.rve.assembly import assemble, line_energy
 from netfem.rve.fiber import fiber_energy_change, fiber_force, fiber_force_dlam
 from netfem.rve.ldl import ldl_backsolve_unit, ldl_factor, ldl_solve
@@ -294,28 +295,9 @@ def _set_boundary(X_bnd, F, xb):
 
 
 @numba.njit(cache=True)
-def _inv3(A, out):
-    """out = A⁻¹ (3×3); returns det A."""
-    det = (A[0, 0] * (A[1, 1] * A[2, 2] - A[1, 2] * A[2, 1])
-           - A[0, 1] * (A[1, 0] * A[2, 2] - A[1, 2] * A[2, 0])
-           + A[0, 2] * (A[1, 0] * A[2, 1] - A[1, 1] * A[2, 0]))
-    idet = 1.0 / det
-    out[0, 0] = (A[1, 1] * A[2, 2] - A[1, 2] * A[2, 1]) * idet
-    out[0, 1] = (A[0, 2] * A[2, 1] - A[0, 1] * A[2, 2]) * idet
-    out[0, 2] = (A[0, 1] * A[1, 2] - A[0, 2] * A[1, 1]) * idet
-    out[1, 0] = (A[1, 2] * A[2, 0] - A[1, 0] * A[2, 2]) * idet
-    out[1, 1] = (A[0, 0] * A[2, 2] - A[0, 2] * A[2, 0]) * idet
-    out[1, 2] = (A[0, 2] * A[1, 0] - A[0, 0] * A[1, 2]) * idet
-    out[2, 0] = (A[1, 0] * A[2, 1] - A[1, 1] * A[2, 0]) * idet
-    out[2, 1] = (A[0, 1] * A[2, 0] - A[0, 0] * A[2, 1]) * idet
-    out[2, 2] = (A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]) * idet
-    return det
-
-
-@numba.njit(cache=True)
 def _affine_guess(x, n, Fold, Fnew, M, Minv):
     """x ← (Fnew Fold⁻¹) x in place (M, Minv are 3×3 scratch)."""
-    _inv3(Fold, Minv)
+    inv3_reciprocal(Fold, Minv)
     for i in range(3):
         for j in range(3):
             M[i, j] = Fnew[i, 0] * Minv[0, j] + Fnew[i, 1] * Minv[1, j] + Fnew[i, 2] * Minv[2, j]
@@ -399,7 +381,7 @@ def _tangent(n, net, x, F, fpar, want_tangent, ws, sens_out, sigma, dsig):
     nblk = colptr[n]
     # Kx, rb and xb are those of the last Newton assembly, at this very state.
     Finv = Fw[3]
-    J = _inv3(F, Finv)
+    J = inv3_reciprocal(F, Finv)
     # S = Σ_b x_b ⊗ r_b ; R = Σ_b X_b ⊗ r_b
     nb = X_bnd.shape[0]
     for i in range(3):

@@ -70,7 +70,7 @@ import numpy as np
 
 from netfem.fem import hex8
 from netfem.fem.assembly import ConstraintLinearization, Kinematics
-from netfem.fem.materials.conversion import _inv_det
+from netfem.geometry.tensor3 import inv3
 from netfem.rve.params import rve_edge_nm
 from netfem.study.cases import EQ5_MACRO_LENGTH_UM as MACRO_LENGTH_UM
 
@@ -90,7 +90,7 @@ def _q_kernel(ids, st_off, st_x, st_F, int_off, bnd_off, fib_off, X_bnd, fib_end
     for r in range(ids.shape[0]):
         k = ids[r]
         F = st_F[r]
-        det = _inv_det(F, Finv)
+        det = inv3(F, Finv)
         for i in range(3):
             for j in range(3):
                 H[i, j] = (1.0 if i == j else 0.0) - Finv[i, j]

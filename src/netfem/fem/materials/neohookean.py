@@ -19,14 +19,14 @@ import numba
 import numpy as np
 
 from netfem.fem.materials.base import MaterialError, MaterialResponse, StatelessMaterial, check_F
-from netfem.fem.materials.conversion import _cauchy_to_piola, _inv_det
+from netfem.geometry.tensor3 import _first_piola_kernel, inv3
 
 
 @numba.njit(cache=True)
 def _neohookean_cauchy(F, G, lam, with_tangent, sigma, dsigma, bad):
     Finv = np.empty((3, 3))
     for p in range(F.shape[0]):
-        J = _inv_det(F[p], Finv)
+        J = inv3(F[p], Finv)
         if not (J > 0.0):
             bad[p] = True
             J = 1.0  # placeholder; the caller raises before using the result
@@ -90,5 +90,5 @@ class NeoHookean(StatelessMaterial):
         n = F.shape[0]
         P = np.empty((n, 3, 3))
         A = np.empty((n, 3, 3, 3, 3)) if tangent else np.empty((0, 3, 3, 3, 3))
-        _cauchy_to_piola(F, sigma, dsigma if tangent else A, tangent, P, A)
+        _first_piola_kernel(F, sigma, dsigma if tangent else A, tangent, P, A)
         return MaterialResponse(P=P, dPdF=A if tangent else None, sigma=sigma)
