@@ -72,7 +72,7 @@ cases:
   # Beyond the paper, not in the default study: the Eq. (5) correction (docs/science.md), solved staggered.
   # Its size scales with the macroscopic length l in RVE edges; measured at phi = 0.04 (L ~ 5.9 um): at the
   # default l = 20 um (l/L ~ 3.4) the staggered force does not settle beyond a few percent strain
-  # (netfem.study.eq5), at 5 um it does (not yet re-measured at the calibrated L ~ 9.4 um, l/L ~ 0.53), at
+  # (netfem.fem.eq5), at 5 um it does (not yet re-measured at the calibrated L ~ 9.4 um, l/L ~ 0.53), at
   # ~3x the cost of a run (5-9 passes per step). Uncomment to add its effect to claims.md:
   # cell_equal_compressible_eq5: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 340.0, cell_pressure: none, eq5_correction: true, eq5_macro_length_um: 5.0}
 

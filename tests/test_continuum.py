@@ -5,7 +5,7 @@ import pytest
 from scipy.optimize import brentq
 
 from netfem.mesh.box import box_mesh
-from netfem.study import continuum
+from netfem.theory import uniaxial as continuum
 from netfem.study.cases import CaseSpec
 from netfem.study.run import run_case
 
@@ -46,7 +46,7 @@ def test_neohookean_uniaxial_fe_curve_equals_the_closed_form():
     strain = ds.engineering_strain.values[1:]
     for var in ("poisson_ratio_12", "poisson_ratio_13", "composite_poisson_ratio"):
         np.testing.assert_allclose(ds[var].values[1:], -(mu[1:] - 1) / strain, rtol=1e-8)
-    # and the constitutive-law 0 % case (scalar Newton in netfem.study.continuum) too
+    # and the constitutive-law 0 % case (scalar Newton in netfem.theory.uniaxial) too
     d0 = run_case(spec("nh_00", "neohookean"), seed=1)
     np.testing.assert_allclose(d0.composite_stress_11.values, sig, rtol=1e-13, atol=1e-15)
     np.testing.assert_allclose(continuum.uniaxial_neohookean(d0.applied_stretch.values, G, NU)["lateral_stretch"],

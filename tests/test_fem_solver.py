@@ -7,7 +7,7 @@ from netfem.fem.assembly import MechanicalProblem
 from netfem.fem.boundary import paper_bcs
 from netfem.fem.materials import Hooke, MaterialError, NeoHookean, Section
 from netfem.fem.materials.base import StatelessMaterial
-from netfem.fem.solver import ConvergenceError, NewtonOptions, solve_path
+from netfem.fem.solver import ConvergenceError, NewtonOptions, PathState, solve_path
 from netfem.mesh.box import box_mesh
 
 G, NU = 4.2, 0.3
@@ -152,7 +152,7 @@ def test_resume_from_a_step_repeats_the_uninterrupted_path_bit_for_bit():
     xs = {}
     solve_path(a, loads, on_step=lambda k, x, rec: xs.__setitem__(k, x.copy()))
     _, b = rigid_cell_problem(NeoHookean(G, NU), divisions=(3, 3, 3))
-    recs = solve_path(b, loads, x0=xs[2], resume_from=2, on_step=lambda k, x, rec: xs.__setitem__(("b", k), x.copy()))
+    recs = solve_path(b, loads, state=PathState(2, float(loads[2]), xs[2]), on_step=lambda k, x, rec: xs.__setitem__(("b", k), x.copy()))
     assert [r.step for r in recs] == [3, 4]
     np.testing.assert_array_equal(xs["b", 4], xs[4])
 
@@ -192,7 +192,7 @@ class _LaggedSpring:
 
 
 def test_staggered_solve_reaches_the_fixed_point_at_the_contraction_rate():
-    from netfem.study.continuation import solve_staggered
+    from netfem.fem.solver import solve_staggered
 
     k, c, load = 1.0, 0.5, 2.0
     spring = _LaggedSpring(k, c)
@@ -207,7 +207,7 @@ def test_staggered_solve_reaches_the_fixed_point_at_the_contraction_rate():
 
 
 def test_staggered_solve_fails_on_a_diverging_or_slow_fixed_point_and_reject_restores():
-    from netfem.study.continuation import solve_staggered
+    from netfem.fem.solver import solve_staggered
 
     spring = _LaggedSpring(1.0, 1.5)  # c > k: no stable fixed point, x grows by 1.5 per pass
     res = solve_staggered(spring, np.zeros(1), 1.0, NewtonOptions())

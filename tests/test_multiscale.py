@@ -22,10 +22,11 @@ from netfem.mesh.box import box_mesh
 from netfem.mesh.model import CELL
 from netfem.network import generate_pool, write_pool
 from netfem.network.orientation import orientation_tensors
+from netfem.fem.solver import PathState
+from netfem.fem.solver import solve_path as solve_fe_path
 from netfem.rve import RVEParams, prepare_networks, solve_path, solve_uniaxial
 from netfem.study import checkpoint as ckpt
 from netfem.study.cases import CaseSpec
-from netfem.study.continuation import PathState, follow_path
 from netfem.study.multiscale import NetworkRecorder, assign_networks, build_network_model, run_network
 from netfem.study.run import run_to_files
 
@@ -103,8 +104,8 @@ def test_patch_test_every_gauss_point_follows_the_single_rve_path(prepared):
     problem.accept()
     state = PathState(0, 0.0, x0)
     stresses = []
-    follow_path(problem, np.linspace(0.0, 1.0, 5), state, first_guess=lambda s: s * affine,
-                on_step=lambda k, x, rec, st: stresses.append(problem.gauss_cauchy().copy()))
+    solve_fe_path(problem, np.linspace(0.0, 1.0, 5), state=state, predictor=True, first_guess=lambda s: s * affine,
+                  on_step=lambda k, x, rec: stresses.append(problem.gauss_cauchy().copy()))
     np.testing.assert_allclose(state.x, affine, rtol=0, atol=1e-10)  # homogeneous solution
     ref = solve_path(prepared, [1], F, steps=4)
     scale = prepared.stress_scale_kPa()[1]  # A / L² of network 1 (default RVEParams)
@@ -129,9 +130,10 @@ def test_uniform_network_under_paper_bcs_is_close_to_the_single_rve_uniaxial_res
     model.problem.accept()
     rec = NetworkRecorder(model, pool, sp.n_steps)
     rec.record(0, x0, 0.0)
-    follow_path(model.problem, sp.stretches() - 1, PathState(0, 0.0, x0),
-                first_guess=lambda s: s * model.first_guess_unit,
-                on_step=lambda k, x, r, st: rec.record(k, x, st.load, r))
+    loads = sp.stretches() - 1
+    solve_fe_path(model.problem, loads, state=PathState(0, 0.0, x0), predictor=True,
+                  first_guess=lambda s: s * model.first_guess_unit,
+                  on_step=lambda k, x, r: rec.record(k, x, float(loads[k]), r))
     fe_s = rec.arrays["composite_stress_11"]
     fe_nu = rec.arrays["composite_poisson_ratio"]
     uni = solve_uniaxial(prepared, [2], 1.10, steps=10)
@@ -186,9 +188,10 @@ def test_pressure_forced_to_zero_is_the_compressible_cell_bit_for_bit(runs, cell
     problem.linearize(x0, 0.0)
     problem.accept()
     disp = []
-    follow_path(problem, sp.stretches() - 1, PathState(0, 0.0, x0),
-                first_guess=lambda s: s * model.first_guess_unit,
-                on_step=lambda k, x, r, st: disp.append(problem.displacement(x, st.load)))
+    loads = sp.stretches() - 1
+    solve_fe_path(problem, loads, state=PathState(0, 0.0, x0), predictor=True,
+                  first_guess=lambda s: s * model.first_guess_unit,
+                  on_step=lambda k, x, r: disp.append(problem.displacement(x, float(loads[k]))))
     np.testing.assert_array_equal(np.array(disp), runs["comp"]["displacement"].values[1:])
 
 

@@ -1,9 +1,9 @@
-"""The Eq. (5) correction (netfem.study.eq5): Q from the RVE boundary crossings, and one run with it.
+"""The Eq. (5) correction (netfem.fem.eq5): Q from the RVE boundary crossings, and one run with it.
 
 References: Q = 0 without deformation (H = 0); a fiber crossing two opposite faces contributes
 two cancelling terms; a single oblique fiber from the x- face to the y+ face, evaluated by hand
 from Q_j = (1/V) Σ_b (n · H n) F_b t_j sign(t · n) (the normal part of u_k,i n_k; the in-plane part
-is singular for fibers in a face, netfem.study.eq5 docstring); a fiber lying in a face; H = h I;
+is singular for fibers in a face, netfem.fem.eq5 docstring); a fiber lying in a face; H = h I;
 the physical scaling A/L² · ℓ/L.
 """
 
@@ -14,10 +14,16 @@ from netfem.fem.materials.network import NetworkMaterial
 from netfem.network import NetworkPool
 from netfem.network.model import Network
 from netfem.rve import RVEParams, prepare_networks
-from netfem.study.eq5 import Eq5BodyForce
+from netfem.fem.eq5 import Eq5BodyForce
+from netfem.rve.crossings import boundary_face_labels, crossing_q
 from rve_networks import fiber_chain
 
 F_TEST = np.array([[1.05, 0.02, -0.01], [0.01, 0.97, 0.015], [-0.02, 0.01, 0.99]])
+
+
+def _rve_q(mat, pool):
+    """Q per RVE of ``mat``'s trial states (netfem.rve.crossings)."""
+    return crossing_q(mat.prepared, mat.point_networks, mat.trial, boundary_face_labels(mat.prepared, pool), mat.params.B)
 
 
 def _q(net: Network, F):
@@ -25,7 +31,7 @@ def _q(net: Network, F):
     prep = prepare_networks(pool)
     mat = NetworkMaterial(prep, [0], RVEParams(), rescue_substeps=())
     mat.evaluate(np.repeat(np.asarray(F, dtype=float)[None], 8, axis=0))
-    return Eq5BodyForce([mat], pool).rve_q(mat), mat
+    return _rve_q(mat, pool), mat
 
 
 def test_q_vanishes_without_deformation_and_for_opposite_crossings():
@@ -85,7 +91,7 @@ def test_a_crosslink_on_a_face_plane_adds_nothing():
     st = mat.trial
     for r in range(8):
         st.x[st.offset[r]] = F_TEST @ np.array([0.1, 0.5, 0.0])
-    assert np.all(Eq5BodyForce([mat], pool).rve_q(mat) == 0.0)
+    assert np.all(_rve_q(mat, pool) == 0.0)
 
 
 def test_q_vanishes_under_isotropic_stretch_of_an_equilibrated_network():
@@ -98,7 +104,7 @@ def test_q_vanishes_under_isotropic_stretch_of_an_equilibrated_network():
     prep = prepare_networks(pool)
     mat = NetworkMaterial(prep, [0, 1], RVEParams(), rescue_substeps=())
     mat.evaluate(np.repeat((1.03 * np.eye(3))[None], 16, axis=0))
-    q = Eq5BodyForce([mat], pool).rve_q(mat)
+    q = _rve_q(mat, pool)
     assert np.abs(q).max() <= 1e-9 * np.abs(mat.last.sigma).max()
 
 
@@ -181,7 +187,7 @@ def test_the_staggered_correction_converges_in_the_step_size():
     # one answer, as without the correction (measured on this case: uncorrected 0.41421 / 0.41385 /
     # 0.41373 / 0.41373 kPa with 2 / 4 / 8 / 16 steps; the networks' own path dependence). The lagged
     # force it replaces drifted instead (3.98 / 3.91 / 3.65 kPa with 4 / 8 / 16 steps on the reduced
-    # cell10 mesh: netfem.study.eq5). The correction itself must move sigma11 by far more than that.
+    # cell10 mesh: netfem.fem.eq5). The correction itself must move sigma11 by far more than that.
     import dataclasses
 
     from netfem.study.multiscale import run_network

@@ -1255,7 +1255,7 @@ def eq5_markdown(rows: list[dict]) -> str:
         return ""
     lines = ["", "## Beyond the paper: the Eq. (5) volume-averaging correction", "",
              "The paper drops the right-hand side of Eq. (5); these cases apply it as a body force "
-             "(`eq5_correction: true`, `netfem.study.eq5`). Final-step values, mean over the seeds both cases ran; "
+             "(`eq5_correction: true`, `netfem.fem.eq5`). Final-step values, mean over the seeds both cases ran; "
              "the relative change is the mean over those seeds of (with − without) / |without|.", "",
              "| case | ℓ (μm) | without (reference) | seeds | σ11 with / without (kPa) | Δσ11 | ν* with / without | Δν* |",
              "|---|---|---|---|---|---|---|---|"]

@@ -11,6 +11,16 @@ Definitions (per step; L_i are the box edge lengths, unit cube in the paper):
   (∫ u dA / A; equal to the nodal mean on a uniform face mesh);
 - ν12 = -ε22/ε11, ν13 = -ε33/ε11, composite ν* = (ν12 + ν13)/2 (undefined,
   NaN, at ε11 = 0).
+
+Cell shape (paper Fig. 9): the cell's extent along the x1 and x3 axes over the composite's,
+
+    r1 = (X1_a + u1_a) / X1_a  /  (1 + ε11),       ε11 = u1 of the x1 face / L1
+    r3 = (X3_c + u3_c) / X3_c  /  (1 + ε33),       ε33 = area-mean u3 of the z1 face / L3
+
+with a the cell-surface node on the x1 axis (X2 = X3 = 0) and c the one on the x3 axis
+(X1 = X2 = 0): the cell's stretch along an axis over the composite's stretch along it. r > 1: the
+cell stretches more (direction 1) or contracts less (direction 3) than the composite
+(:func:`cell_axis_nodes`, :func:`cell_dimension_ratios`).
 """
 
 from __future__ import annotations
@@ -75,3 +85,28 @@ def moduli(strain: np.ndarray, stress: np.ndarray) -> tuple[float, float]:
     tangent = (stress[-1] - stress[-2]) / (strain[-1] - strain[-2])
     secant = stress[-1] / strain[-1] if strain[-1] != 0 else np.nan
     return float(tangent), float(secant)
+
+
+def cell_axis_nodes(mesh, tol: float = 1e-9) -> tuple[int, int]:
+    """(a, c): the cell-surface nodes on the x1 axis and on the x3 axis (-1 where there is none)."""
+    quads = np.asarray(mesh.cell_surface_quads)
+    if quads.size == 0:
+        return -1, -1
+    nodes = np.unique(quads)
+    X = mesh.nodes[nodes]
+    scale = tol * max(1.0, float(np.abs(mesh.nodes).max()))
+    out = []
+    for axis in (0, 2):
+        others = [i for i in range(3) if i != axis]
+        on = np.all(np.abs(X[:, others]) <= scale, axis=1) & (X[:, axis] > scale)
+        out.append(int(nodes[on][np.argmax(X[on, axis])]) if on.any() else -1)
+    return out[0], out[1]
+
+
+def cell_dimension_ratios(mesh, u: np.ndarray, axis_nodes: tuple[int, int], strain_11: float,
+                          strain_33: float) -> tuple[float, float]:
+    """(r1, r3) of the module docstring for displacements ``u`` (n_nodes, 3)."""
+    a, c = axis_nodes
+    r1 = ((mesh.nodes[a, 0] + u[a, 0]) / mesh.nodes[a, 0]) / (1.0 + strain_11) if a >= 0 else np.nan
+    r3 = ((mesh.nodes[c, 2] + u[c, 2]) / mesh.nodes[c, 2]) / (1.0 + strain_33) if c >= 0 else np.nan
+    return float(r1), float(r3)

@@ -1,4 +1,4 @@
-"""Newton's method with load-step cut-back: the one nonlinear loop of the finite-element code.
+"""Newton's method with load-step cut-back, predictor and staggered passes: the one nonlinear loop.
 
 The loop works on any *system* with the small interface of
 :class:`NonlinearSystem` (``MechanicalProblem`` implements it; a problem with
@@ -25,11 +25,31 @@ the case, step, load and residual. After a successful sub-step the increment
 doubles again (never past the step's target). The sub-step loads are part of
 the loading path and recorded.
 
-Staggered forces (``system.update_lagged``, e.g. the Eq. (5) body force of
-``netfem.study.eq5``, frozen during a solve): ``netfem.study.continuation``
-re-solves a converged (sub-)step with the force of its converged state until
-the force changes by ≤ ``lagged_rtol``; more than ``max_lagged_passes`` passes,
-or a change that keeps growing, fail the (sub-)step like a Newton failure.
+Predictor (``solve_path(..., predictor=True)``, the FE² runs): each (sub-)step starts from the
+secant prediction
+
+    x⁰(s) = x_a + (s - s_a) / (s_a - s_b) · (x_a - x_b)
+
+of the last two accepted (sub-)step solutions (x_a at load s_a, x_b at s_b; :class:`PathState`), not
+from the last solution. For the multiscale runs the start shapes the result as well as the cost:
+every macroscopic iterate is a point of each RVE's loading path (the RVEs warm-start from the
+previous iterate, the "sticky" branch of docs/science.md, "FE² coupling"), and a first iterate from
+the old unknowns jumps the elements next to the loaded face by Δu/h (several % of strain) while
+leaving the interior unchanged; from the prediction every RVE sees a small, nearly monotone increment
+(the paper's 20 steps of 0.5 % are the path: docs/facts.md, "FE² coupling and the loading path").
+Before two accepted states exist, ``first_guess(s)`` (e.g. the affine field of the boundary
+conditions) or the last solution is used. The prediction is made for the load actually tried.
+
+Staggered forces (``system.update_lagged`` returning a change, e.g. the Eq. (5) body force of
+:mod:`netfem.fem.eq5`, frozen during a solve): :func:`solve_staggered` re-solves a converged
+(sub-)step with the force of its converged state until the force changes by ≤ ``lagged_rtol``; more
+than ``max_lagged_passes`` passes, or a change that keeps growing, fail the (sub-)step like a Newton
+failure. A system without staggered forces (``update_lagged`` absent or returning None) is solved by
+one Newton solve.
+
+Resume: the whole state between two output steps is :class:`PathState`; a checkpoint that stores it
+(and the materials' accepted states) restarts the path bit for bit
+(``solve_path(system, loads, state=restored)``).
 """
 
 from __future__ import annotations
@@ -120,6 +140,33 @@ class StepRecord:
     time_s: float = 0.0
 
 
+@dataclass
+class PathState:
+    """Where the path stands after output step ``step`` converged.
+
+    x : (n_unknowns,) unknowns at load ``load``.
+    x_prev, load_prev : the accepted (sub-)step before it (None at the start).
+    """
+
+    step: int
+    load: float
+    x: np.ndarray
+    x_prev: np.ndarray | None = None
+    load_prev: float | None = None
+
+    def predict(self, load: float, first_guess: Callable[[float], np.ndarray] | None) -> np.ndarray:
+        """First Newton iterate for ``load`` (see the module docstring)."""
+        if self.x_prev is not None and self.load_prev is not None and self.load != self.load_prev:
+            return self.x + ((load - self.load) / (self.load - self.load_prev)) * (self.x - self.x_prev)
+        if first_guess is not None:
+            return np.asarray(first_guess(load), dtype=np.float64)
+        return self.x.copy()
+
+    def advance(self, x: np.ndarray, load: float) -> None:
+        self.x_prev, self.load_prev = self.x, self.load
+        self.x, self.load = x, float(load)
+
+
 def linear_solve(K, b: np.ndarray) -> np.ndarray:
     """Solve K x = b with SuperLU.
 
@@ -194,22 +241,63 @@ def _validated(system, res: NewtonResult) -> NewtonResult:
     return res
 
 
+#: A staggered pass whose relative force change is above _CONTRACTION × the previous one has stalled;
+#: _STALLED_PASSES in a row fail the solve. (Measured contraction per pass of the Eq. (5) force: ~0.4 at
+#: l = 5 um, ~0.6 at the slowest steps of l = 10 um; 1 and above where it diverges.)
+_CONTRACTION = 0.95
+_STALLED_PASSES = 4
+
+
+def solve_staggered(system, x0: np.ndarray, load: float, options: NewtonOptions) -> NewtonResult:
+    """Newton at ``load``, then, for a system with staggered forces (``update_lagged`` returning a
+    change, e.g. the Eq. (5) body force), re-solve from the converged state with the force of that
+    state until it changes by ≤ ``options.lagged_rtol`` (a fixed-point iteration on the force; each
+    pass is a Newton solve with a dead load). Iterations add up over the passes; more than
+    ``options.max_lagged_passes`` passes, or ``_STALLED_PASSES`` passes in a row whose relative change
+    does not shrink below ``_CONTRACTION`` × the previous one (a fixed point that does not contract:
+    the force's feedback outruns the equilibrium; diverging geometrically the relative change stays
+    constant), fail the solve."""
+    res = newton(system, x0, load, options)
+    update = getattr(system, "update_lagged", None)
+    if update is None:
+        return res
+    iterations, passes, stalled, last = res.iterations, 0, 0, float("inf")
+    while res.converged:
+        change = update()
+        if change is None or change <= options.lagged_rtol:
+            if passes:
+                log.debug("load %.6g: staggered force settled after %d pass(es) (change %.2e)", load, passes, change)
+            res.iterations = iterations
+            return res
+        stalled = stalled + 1 if change > _CONTRACTION * last else 0
+        last = change
+        if passes >= options.max_lagged_passes or stalled >= _STALLED_PASSES:
+            why = "does not contract" if stalled >= _STALLED_PASSES else "did not settle"
+            return NewtonResult(False, res.x, iterations, res.residuals, res.increments,
+                                f"staggered force {why} after {passes} passes (relative change "
+                                f"{change:.2e} > {options.lagged_rtol:g})")
+        res = newton(system, res.x, load, options)
+        iterations += res.iterations
+        passes += 1
+    res.iterations = iterations
+    return res
+
+
 def solve_path(system: NonlinearSystem, loads, options: NewtonOptions | None = None,
                x0: np.ndarray | None = None, label: str = "",
                on_step: Callable[[int, np.ndarray, StepRecord], None] | None = None,
-               resume_from: int | None = None) -> list[StepRecord]:
-    """Follow the loading path ``loads`` (step 0 first); return one record per step.
+               state: PathState | None = None, predictor: bool = False,
+               first_guess: Callable[[float], np.ndarray] | None = None) -> list[StepRecord]:
+    """Follow the loading path ``loads`` (step 0 first); return one record per step solved here.
 
-    Step 0 is solved at ``loads[0]`` from ``x0`` (zeros by default) without
-    cut-back; each later step goes from the previous load to its own, cutting
-    back on failure. ``on_step(step, x, record)`` is called after every
-    accepted step (output, checkpoints), while the system still holds the
-    converged state.
-
-    Resuming from a checkpoint of step k (netfem.study.checkpoint): restore the system's state
-    (material states), then ``solve_path(system, loads, x0=x_k, resume_from=k)``
-    solves steps k+1, ... exactly as the uninterrupted run would (same start
-    state, same increments) and returns their records only.
+    Without ``state``, step 0 is solved at ``loads[0]`` from ``x0`` (zeros by default) without
+    cut-back. With ``state`` (a :class:`PathState`, modified in place: the converged step
+    ``state.step`` at ``loads[state.step]``, whose accepted state the system's materials hold — a
+    step 0 set up by the caller, or a restored checkpoint), the path goes on from there exactly as
+    the uninterrupted run would (same start, same increments). Every later step goes from the
+    previous load to its own by :func:`solve_step` (cut-back, ``predictor``, staggered passes).
+    ``on_step(step, x, record)`` is called after every accepted step (output, checkpoints), while
+    the system still holds the converged state.
 
     Raises
     ------
@@ -220,55 +308,54 @@ def solve_path(system: NonlinearSystem, loads, options: NewtonOptions | None = N
     loads = np.asarray(loads, dtype=np.float64)
     if loads.ndim != 1 or loads.size < 1:
         raise ValueError("loads must be a non-empty 1-D sequence")
-    x = np.zeros(system.n_unknowns) if x0 is None else np.asarray(x0, dtype=np.float64).copy()
+    if state is not None and x0 is not None:
+        raise ValueError("give x0 (a path from step 0) or state (a path going on from state.step), not both")
     records: list[StepRecord] = []
-    if resume_from is not None and not (0 <= resume_from < loads.size):
-        raise ValueError(f"resume_from must lie in [0, {loads.size - 1}], got {resume_from}")
-    first = 0 if resume_from is None else resume_from + 1
-    for k in range(first, loads.size):
-        target = loads[k]
+    if state is None:
         t_start = time.perf_counter()
-        rec = StepRecord(step=k, load=float(target))
-        if k == 0:
-            res = newton(system, x, float(target), options)
-            rec.iterations_total += res.iterations
-            if not res.converged:
-                system.reject()
-                raise ConvergenceError(_message(label, k, float(target), float(target), res))
-            system.accept()
-            x = res.x
-            rec.iterations += res.iterations
-            rec.substep_loads.append(float(target))
-            rec.residuals.append(res.residuals)
-        else:
-            x_box = [x]
-
-            def accepted(x_new, trial):
-                x_box[0] = x_new
-
-            rec = solve_step(system, k, float(loads[k - 1]), float(target), options, label,
-                             lambda trial: x_box[0], accepted)
-            x = x_box[0]
+        x = np.zeros(system.n_unknowns) if x0 is None else np.asarray(x0, dtype=np.float64).copy()
+        target = float(loads[0])
+        rec = StepRecord(step=0, load=target)
+        res = newton(system, x, target, options)
+        rec.iterations_total += res.iterations
+        if not res.converged:
+            system.reject()
+            raise ConvergenceError(_message(label, 0, target, target, res))
+        system.accept()
+        rec.iterations += res.iterations
+        rec.substep_loads.append(target)
+        rec.residuals.append(res.residuals)
+        state = PathState(step=0, load=target, x=res.x)
         rec.time_s = time.perf_counter() - t_start
         records.append(rec)
         if on_step is not None:
-            on_step(k, x, rec)
+            on_step(0, state.x, rec)
+    else:
+        if not (0 <= state.step < loads.size):
+            raise ValueError(f"state.step must lie in [0, {loads.size - 1}], got {state.step}")
+        if float(loads[state.step]) != state.load:
+            raise ValueError(f"state.load {state.load} differs from loads[{state.step}] = {loads[state.step]}")
+    for k in range(state.step + 1, loads.size):
+        t_start = time.perf_counter()
+        rec = solve_step(system, k, float(loads[k - 1]), float(loads[k]), state, options, label,
+                         predictor, first_guess)
+        state.step = k
+        rec.time_s = time.perf_counter() - t_start
+        records.append(rec)
+        if on_step is not None:
+            on_step(k, state.x, rec)
     return records
 
 
-def solve_step(system: NonlinearSystem, k: int, start: float, target: float, options: NewtonOptions,
-               label: str, initial_guess: Callable[[float], np.ndarray],
-               accepted: Callable[[np.ndarray, float], None], solve=None) -> StepRecord:
-    """Output step ``k`` from load ``start`` (converged, accepted) to ``target`` with cut-back (module
-    docstring): the one load-increment loop, shared by :func:`solve_path` and
-    ``netfem.study.continuation.follow_path``.
-
-    ``initial_guess(trial)`` gives the first iterate of the solve at load ``trial``;
-    ``accepted(x, trial)`` is told of every converged (sub-)step after ``system.accept()``;
-    ``solve(system, x0, load, options)`` is the (sub-)step solver (default :func:`newton`).
-    Raises :class:`ConvergenceError` below the minimum increment ``2**-max_cutbacks``.
+def solve_step(system: NonlinearSystem, k: int, start: float, target: float, state: PathState,
+               options: NewtonOptions, label: str = "", predictor: bool = False,
+               first_guess: Callable[[float], np.ndarray] | None = None) -> StepRecord:
+    """Output step ``k`` from load ``start`` (converged, accepted, held by ``state``) to ``target``:
+    the load-increment loop with cut-back (module docstring). Each (sub-)step is solved by
+    :func:`solve_staggered` from the secant prediction (``predictor``) or the last solution;
+    ``state`` advances with every accepted (sub-)step. Raises :class:`ConvergenceError` below the
+    minimum increment ``2**-max_cutbacks``.
     """
-    solve = newton if solve is None else solve
     rec = StepRecord(step=k, load=float(target))
     span = target - start
     t, dt = 0.0, 1.0
@@ -276,11 +363,12 @@ def solve_step(system: NonlinearSystem, k: int, start: float, target: float, opt
     while t < 1.0:
         dt = min(dt, 1.0 - t)
         trial = target if t + dt >= 1.0 else start + (t + dt) * span
-        res = solve(system, initial_guess(trial), trial, options)
+        x_start = state.predict(trial, first_guess) if predictor else state.x.copy()
+        res = solve_staggered(system, x_start, trial, options)
         rec.iterations_total += res.iterations
         if res.converged:
             system.accept()
-            accepted(res.x, trial)
+            state.advance(res.x, trial)
             t = 1.0 if trial == target else t + dt
             rec.iterations += res.iterations
             rec.substep_loads.append(trial)

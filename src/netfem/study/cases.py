@@ -14,7 +14,7 @@ from dataclasses import asdict, dataclass, replace
 from netfem.study.config import ConfigError
 
 #: Default physical edge ℓ of the macroscopic unit cube for the Eq. (5) body force, μm (why 20:
-#: netfem.study.eq5 docstring; that module reads it from here, so the default lives in one place).
+#: netfem.fem.eq5 docstring; the force takes ℓ from the case, so the default lives here only).
 EQ5_MACRO_LENGTH_UM = 20.0
 
 MATRIX_MODELS = ("linear", "neohookean", "network")

@@ -7,7 +7,7 @@ fsync, rename, fsync of the directory) after every converged load step. It holds
 * ``meta`` — JSON: format version, the case spec JSON, the seed, fingerprints
   (SHA-256) of the mesh and of the pool arrays, the step index;
 * the path state (unknowns at the step and at the accepted sub-step before it,
-  their loads: the predictor's history) — see ``netfem.study.continuation``;
+  their loads: the predictor's history) — see ``netfem.fem.solver.PathState``;
 * every network material's *accepted* RVE states (interior positions, F,
   sensitivities ∂x/∂F and their flags: everything the next warm start reads);
 * the per-step records written so far (the run's output arrays).

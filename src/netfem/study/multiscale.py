@@ -30,14 +30,14 @@ from a reshuffle of the networks. Different seeds remain independent samples
 Solver (docs/science.md, "FE² coupling" and "Newton and the loading path"): every RVE warm-starts from its state
 at the previous macroscopic iterate (``NetworkMaterial``); full Newton steps
 on the macroscopic problem with the RVEs' consistent tangents; each step
-starts from a secant prediction (``netfem.study.continuation``); load
+starts from a secant prediction (``netfem.fem.solver.solve_path``); load
 cut-back on any failure, including a converged state with an RVE at a saddle
 point. The undeformed state (step 0) is not solved: at F = I every RVE is
 stress free (its reference state is its equilibrium), the materials are only
 evaluated there once to store their tangents (the RVE predictor's ∂x/∂F).
 
 Option ``eq5_correction``: the right-hand side of Eq. (5) as a lagged dead body
-force (``netfem.study.eq5``; off in the paper's cases).
+force (``netfem.fem.eq5``; off in the paper's cases).
 
 Resume: after every converged step a checkpoint (``netfem.study.checkpoint``)
 is written; a run given a ``checkpoint`` path restarts from a matching one. One
@@ -60,21 +60,19 @@ import numpy as np
 
 from netfem.fem.assembly import MechanicalProblem
 from netfem.fem.boundary import paper_bcs
-from netfem.fem.composite import CompositeProbe, moduli
+from netfem.fem.composite import CompositeProbe, cell_axis_nodes, cell_dimension_ratios, moduli
+from netfem.fem.eq5 import Eq5BodyForce
 from netfem.fem.materials import Section
 from netfem.fem.materials.network import COUNTERS, NetworkMaterial
-from netfem.fem.solver import NewtonOptions
+from netfem.fem.solver import NewtonOptions, PathState, solve_path
 from netfem.mesh.model import CELL, MATRIX, HexMesh
 from netfem.network.pool import NetworkPool
 from netfem.rve import RVEParams, prepare_networks, rve_edge_nm
+from netfem.rve.deformed import DeformedNetworks, fiber_stretches
 from netfem.rve.prepare import PreparedNetworks
 from netfem.provenance import source_revision
 from netfem.study import checkpoint as ckpt
 from netfem.study.cases import CaseSpec
-from netfem.study.continuation import PathState, follow_path
-from netfem.study.eq5 import Eq5BodyForce
-from netfem.study.network_fields import (DeformedNetworks, cell_axis_nodes, cell_dimension_ratios,
-                                         fiber_stretches)
 
 log = logging.getLogger("netfem.run")
 
@@ -129,7 +127,7 @@ def build_network_model(spec: CaseSpec, mesh: HexMesh, prepared: PreparedNetwork
 
     ``element_networks`` (n_elements,) overrides the seeded assignment (tests: one network everywhere).
     ``pool`` (the networks of ``prepared``) is needed for ``spec.eq5_correction``
-    (:mod:`netfem.study.eq5`: a dead body force from the RVEs' boundary crossings).
+    (:mod:`netfem.fem.eq5`: a dead body force from the RVEs' boundary crossings).
     """
     if spec.matrix != "network":
         raise ValueError(f"case '{spec.name}': build_network_model needs a network matrix, got '{spec.matrix}'")
@@ -364,7 +362,7 @@ def run_network(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool,
     from it if it matches this run, rewrite it after every converged step
     (removing it is the caller's job, after the output is written).
     ``after_step(k)``: called after step k is recorded and checkpointed (tests).
-    ``predictor``: the secant predictor of ``netfem.study.continuation``.
+    ``predictor``: the secant predictor of :func:`netfem.fem.solver.solve_path`.
     """
     from netfem.study.output import run_dataset
 
@@ -429,7 +427,8 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
 
     first_step = state.step  # the step this process started from (a resumed run: the checkpoint's)
 
-    def on_step(k, x, rec, st):
+    def on_step(k, x, rec):
+        st = state  # solve_path advances the same PathState
         counters = _take_counters(model)
         recorder.record(k, x, st.load, rec, counters)
         a = recorder.arrays
@@ -445,8 +444,8 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
             after_step(k)
 
     first_guess = (lambda s: s * model.first_guess_unit) if predictor else None
-    follow_path(problem, loads, state, options=options, label=spec.name, on_step=on_step,
-                first_guess=first_guess, predictor=predictor)
+    solve_path(problem, loads, options=options, label=spec.name, on_step=on_step, state=state,
+               predictor=predictor, first_guess=first_guess)
     a = recorder.arrays
     E_t, E_s = moduli(a["engineering_strain"], a["composite_stress_11"])
     per_step = {k: a[k] for k in ("engineering_strain", "composite_stress_11", "reaction_force_1", "x1_face_area",
@@ -491,7 +490,7 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
         "network_assignment": f"numpy.random.default_rng(SeedSequence([seed, {ASSIGNMENT_KEY:#x}])).integers("
                               f"0, pool_size, n_elements); element e uses pool network element_network[e] "
                               "at its 8 Gauss points",
-        "predictor": "secant (netfem.study.continuation)" if predictor else "none",
+        "predictor": "secant (netfem.fem.solver.PathState)" if predictor else "none",
         "rve_params": {s.region: m.params.__dict__ for s, m in zip(problem.sections, model.materials)},
         "threads": model.materials[0].threads,
         "representative_rve": json.dumps({"element": recorder.rep_element, "gauss_point": 0,
@@ -502,7 +501,7 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
         "cell_dimension_definition": "r1 = (X1_a + u1_a)/X1_a / (1 + strain_11), r3 = (X3_c + u3_c)/X3_c / "
                                      "(1 + lateral_strain_33); a, c the cell-surface nodes on the x1, x3 axes",
         "resumed": restored is not None,
-        "eq5_correction": (f"staggered body force from the RVE boundary crossings (netfem.study.eq5), macroscopic "
+        "eq5_correction": (f"staggered body force from the RVE boundary crossings (netfem.fem.eq5), macroscopic "
                            f"unit length {spec.eq5_macro_length_um:g} um" if spec.eq5_correction else "off"),
     }
     # the physical RVE edge L = sqrt(l_tot pi r_f^2 / phi) of the seed's networks (mean over the pool)

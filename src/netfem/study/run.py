@@ -3,7 +3,7 @@
 ``run_case(spec, seed, mesh)`` picks the model from the ``CaseSpec``:
 
 - continuum matrix, ``cell: none``, no mesh → the constitutive law under
-  uniaxial stress (:mod:`netfem.study.continuum`, paper §2.2.1);
+  uniaxial stress (:mod:`netfem.theory.uniaxial`, paper §2.2.1);
 - continuum matrix with a mesh → hex8 finite elements with the boundary
   conditions of Fig. 1b (``cell: rigid``: cell elements carry no material and
   all their nodes are fixed; ``cell: none``: every element is matrix);
@@ -27,7 +27,7 @@ from netfem.fem.composite import CompositeProbe, moduli
 from netfem.fem.materials import Hooke, NeoHookean, Section
 from netfem.fem.solver import NewtonOptions, solve_path
 from netfem.mesh.model import CELL, MATRIX, HexMesh
-from netfem.study import continuum
+from netfem.theory import uniaxial
 from netfem.study.cases import CaseSpec
 from netfem.study.output import run_dataset, write_run
 
@@ -108,7 +108,7 @@ def run_constitutive(spec: CaseSpec, seed: int):
            "iterations": np.zeros(stretches.size, dtype=np.int64)}
     for k, lam in enumerate(stretches):
         ts = time.perf_counter()
-        r = continuum.uniaxial(spec.matrix, [lam], spec.G_m_kPa, spec.nu_m)
+        r = uniaxial.uniaxial(spec.matrix, [lam], spec.G_m_kPa, spec.nu_m)
         for key in per:
             per[key][k] = r[key][0]
         times[k] = time.perf_counter() - ts

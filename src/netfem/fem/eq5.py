@@ -47,7 +47,7 @@ f_a = ∫ N_a Q ℓ A/L³ dv (current volume, 2×2×2 Gauss). Each load (sub-)st
 convergence; evaluating the force at every iterate without its tangent made Newton converge
 linearly and stall at 1e-10), then the force is re-evaluated from the converged state and the step
 re-solved, until the force changes by ≤ ``NewtonOptions.lagged_rtol`` (``update_lagged``;
-``netfem.study.continuation``). A state is accepted only when it is in equilibrium with its own
+``netfem.fem.solver.solve_staggered``). A state is accepted only when it is in equilibrium with its own
 body force. (Lagging the force by one step instead gave answers that depend on the step size:
 rigid_network_10 on the reduced cell10 mesh, ℓ = 20 μm, σ11 3.98 / 3.91 / 3.65 kPa with
 4 / 8 / 16 steps.)
@@ -58,101 +58,19 @@ uncorrected 3.999 kPa / 0.825): ℓ = 5 μm (ℓ/L ≈ 0.85): 5-9 passes per ste
 passes, 3.904 kPa, ν* 0.928; ℓ = 20 μm (ℓ/L ≈ 3.4): the fixed point contracts at 1.25-2.5 %
 (15 passes), stops contracting at 3.75 % and then diverges until an element inverts. The force
 grows with the deformation it causes about ℓ/L times faster than the equilibrium resists it: at
-ℓ = 20 μm (the library default; a study config must set ℓ) the correction has no stable
+ℓ = 20 μm (the study's default ``EQ5_MACRO_LENGTH_UM``; a study config must set ℓ) the correction has no stable
 self-consistent state beyond a few percent: a run stops with a
 :class:`~netfem.fem.solver.ConvergenceError` (the passes grow, or an element inverts).
 """
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
 from netfem.fem import hex8
 from netfem.fem.assembly import ConstraintLinearization, Kinematics
-from netfem.geometry.tensor3 import inv3
+from netfem.rve.crossings import boundary_face_labels, crossing_q
 from netfem.rve.params import rve_edge_nm
-from netfem.study.cases import EQ5_MACRO_LENGTH_UM as MACRO_LENGTH_UM
-
-#: |t · n| below which a fiber lies in the face plane (crosses nothing); float noise is ~1e-16.
-TN_IN_FACE = 1e-9
-
-
-@numba.njit(cache=True)
-def _q_kernel(ids, st_off, st_x, st_F, int_off, bnd_off, fib_off, X_bnd, fib_end, fib_L0, bnd_face, B, out):
-    """Q (n, 3) of Eq. (5)'s right-hand side per RVE, RVE units (module docstring)."""
-    Finv = np.empty((3, 3))
-    H = np.empty((3, 3))
-    xa = np.empty(3)
-    xb = np.empty(3)
-    N = np.zeros(3)
-    nrm = np.empty(3)
-    for r in range(ids.shape[0]):
-        k = ids[r]
-        F = st_F[r]
-        det = inv3(F, Finv)
-        for i in range(3):
-            for j in range(3):
-                H[i, j] = (1.0 if i == j else 0.0) - Finv[i, j]
-        q0 = q1 = q2 = 0.0
-        x = st_x[st_off[r]:st_off[r + 1]]
-        for f in range(fib_off[k], fib_off[k + 1]):
-            for end in range(2):
-                eb = fib_end[f, end]
-                if eb >= 0:
-                    continue  # not a boundary crossing
-                ea = fib_end[f, 1 - end]
-                b = bnd_off[k] + (-1 - eb)
-                for i in range(3):
-                    xb[i] = F[i, 0] * X_bnd[b, 0] + F[i, 1] * X_bnd[b, 1] + F[i, 2] * X_bnd[b, 2]
-                face = bnd_face[b]
-                if ea >= 0:
-                    for i in range(3):
-                        xa[i] = x[ea, i]
-                else:
-                    a = bnd_off[k] + (-1 - ea)
-                    if bnd_face[a] == face:
-                        # the fiber lies in the face (t · n = 0 exactly, but ~1e-17 in floating point:
-                        # 1/|t · n| made Q ~ 1e15); it crosses no face, its patch is not a/|t · n|
-                        continue
-                    for i in range(3):
-                        xa[i] = F[i, 0] * X_bnd[a, 0] + F[i, 1] * X_bnd[a, 1] + F[i, 2] * X_bnd[a, 2]
-                d0 = xb[0] - xa[0]
-                d1 = xb[1] - xa[1]
-                d2 = xb[2] - xa[2]
-                length = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-                if length == 0.0:
-                    continue
-                t0, t1, t2 = d0 / length, d1 / length, d2 / length
-                lam = length / fib_L0[f]
-                force = np.expm1(B * 0.5 * (lam * lam - 1.0)) / B  # Eqs. (3)-(4), units of A
-                N[0] = N[1] = N[2] = 0.0
-                N[face // 2] = 1.0 if face % 2 == 1 else -1.0
-                # current normal ∝ F⁻ᵀ N
-                for i in range(3):
-                    nrm[i] = Finv[0, i] * N[0] + Finv[1, i] * N[1] + Finv[2, i] * N[2]
-                nn = np.sqrt(nrm[0] ** 2 + nrm[1] ** 2 + nrm[2] ** 2)
-                for i in range(3):
-                    nrm[i] /= nn
-                tn = t0 * nrm[0] + t1 * nrm[1] + t2 * nrm[2]
-                if abs(tn) <= TN_IN_FACE:
-                    # the fiber lies in the face plane (a crosslink pulled onto the face by fibers to
-                    # that face's crosslinks): it crosses nothing, and the forces of such a crosslink's
-                    # fibers sum to zero anyway (its equilibrium)
-                    continue
-                # normal part of u_k,i n_k only: n_k H_ki n_i (module docstring, "in-plane part")
-                nHn = 0.0
-                for i in range(3):
-                    for kk in range(3):
-                        nHn += nrm[kk] * H[kk, i] * nrm[i]
-                # Eq. (2): the fiber's micro stress over its crossing patch integrates to F_b t (module docstring)
-                c = force * nHn * (1.0 if tn > 0.0 else -1.0)  # F_b t sign(t · n): the force through the face
-                q0 += c * t0
-                q1 += c * t1
-                q2 += c * t2
-        out[r, 0] = q0 / det
-        out[r, 1] = q1 / det
-        out[r, 2] = q2 / det
 
 
 class Eq5BodyForce:
@@ -167,20 +85,12 @@ class Eq5BodyForce:
 
     n_unknowns = 0
 
-    def __init__(self, materials, pool, macro_length_um: float = MACRO_LENGTH_UM):
+    def __init__(self, materials, pool, macro_length_um: float):
         if not (np.isfinite(macro_length_um) and macro_length_um > 0):
             raise ValueError(f"macro_length_um must be a positive number, got {macro_length_um!r}")
         self.materials = list(materials)
         self.macro_length_nm = 1e3 * float(macro_length_um)
-        prep = self.materials[0].prepared
-        # face label of every boundary crosslink, in the prepared (bnd_node) order
-        faces = np.empty(prep.X_bnd.shape[0], dtype=np.int64)
-        for k in range(prep.n_networks):
-            a, b = prep.bnd_off[k], prep.bnd_off[k + 1]
-            faces[a:b] = pool.boundary_face[pool.node_offset[k] + prep.bnd_node[a:b]]
-        if np.any(faces < 0):
-            raise ValueError("a boundary crosslink of the pool has no face label")
-        self._faces = faces
+        self._faces = boundary_face_labels(self.materials[0].prepared, pool)
         self.last_Q = [None] * len(self.materials)  # (n_points, 3) per material, mesh units [kPa / length]
         self._frozen = None     # the force of the current solve (3 n_nodes,)
         self._frozen_at = None  # the Kinematics update_lagged evaluated it at
@@ -189,11 +99,7 @@ class Eq5BodyForce:
 
     def rve_q(self, mat) -> np.ndarray:
         """(n_points, 3) Q of the module docstring in RVE units (force unit A, RVE edge 1), trial state."""
-        prep, st = mat.prepared, mat.trial
-        Q = np.empty((mat.n_points, 3))
-        _q_kernel(mat.point_networks, st.offset, st.x, st.F, prep.int_off, prep.bnd_off, prep.fib_off,
-                  prep.X_bnd, prep.fib_end, prep.fib_L0, self._faces, float(mat.params.B), Q)
-        return Q
+        return crossing_q(mat.prepared, mat.point_networks, mat.trial, self._faces, mat.params.B)
 
     def body_force_density(self, mat) -> np.ndarray:
         """(n_points, 3) ℓ Q A / L³ at the material's Gauss points [kPa per mesh length], trial state."""

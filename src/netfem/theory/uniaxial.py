@@ -1,4 +1,4 @@
-"""The 0 %-cell continuum cases straight from the constitutive law (paper §2.2.1).
+"""Closed forms of the continuum matrices under uniaxial stress: Eqs. (8)-(9) (the 0 %-cell cases, §2.2.1).
 
 Uniaxial stress σ11 = σ(λ1), σ22 = σ33 = 0, F = diag(λ1, μ, μ):
 
@@ -8,7 +8,7 @@ Uniaxial stress σ11 = σ(λ1), σ22 = σ33 = 0, F = diag(λ1, μ, μ):
   g(1) = λ ln λ1, so the root is unique; a scalar Newton iteration from the
   previous step's μ finds it. Then σ11 = (G/J)(λ1² - μ²), J = λ1 μ².
 
-The meshed rigid-cell runs are in :mod:`netfem.study.run`.
+The study's 0 % continuum runs use these (:mod:`netfem.study.run`); the meshed runs are finite elements.
 """
 
 from __future__ import annotations
