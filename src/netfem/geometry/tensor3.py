@@ -122,18 +122,28 @@ def first_piola(F: np.ndarray, sigma: np.ndarray, dsigma_dF: np.ndarray | None =
     P : (n, 3, 3)
     A : (n, 3, 3, 3, 3) or None
     """
+    F, sigma = stress_and_deformation(F, sigma)
+    bad = nonpositive_det(F)
+    if bad.size:
+        raise ValueError(f"det F <= 0 at {len(bad)} point(s) (first: {bad[0]})")
+    return _first_piola_unchecked(F, sigma, dsigma_dF)
+
+
+def stress_and_deformation(F, sigma) -> tuple[np.ndarray, np.ndarray]:
+    """F and σ as contiguous float64 (n, 3, 3) arrays of one shape, else ``ValueError`` naming the bad one."""
     F = np.ascontiguousarray(F, dtype=np.float64)
     sigma = np.ascontiguousarray(sigma, dtype=np.float64)
     if F.ndim != 3 or F.shape[1:] != (3, 3):
         raise ValueError(f"F must have shape (n, 3, 3), got {F.shape}")
     if sigma.shape != F.shape:
         raise ValueError(f"sigma must have the shape of F {F.shape}, got {sigma.shape}")
-    n = F.shape[0]
-    J = np.linalg.det(F) if n else np.empty(0)
-    if np.any(~(J > 0.0)):
-        bad = np.nonzero(~(J > 0.0))[0]
-        raise ValueError(f"det F <= 0 at {len(bad)} point(s) (first: {bad[0]})")
-    return _first_piola_unchecked(F, sigma, dsigma_dF)
+    return F, sigma
+
+
+def nonpositive_det(F: np.ndarray) -> np.ndarray:
+    """Indices of the (n, 3, 3) F whose determinant is not > 0 (NaN included)."""
+    J = np.linalg.det(F) if F.shape[0] else np.empty(0)
+    return np.nonzero(~(J > 0.0))[0]
 
 
 def _first_piola_unchecked(F, sigma, dsigma_dF):

@@ -153,3 +153,14 @@ def check_F(F: np.ndarray) -> np.ndarray:
     if not np.all(np.isfinite(F)):
         raise MaterialError("F contains non-finite values", np.nonzero(~np.isfinite(F).all(axis=(1, 2)))[0])
     return F
+
+
+def isotropic_constants(G_kPa: float, nu: float) -> tuple[float, float, float]:
+    """(G, ν, λ) of an isotropic law given its shear modulus G [kPa] and Poisson's ratio ν, with
+    λ = 2Gν/(1 - 2ν) [kPa]; ``ValueError`` unless G > 0 and -1 < ν < 1/2."""
+    if not G_kPa > 0:
+        raise ValueError(f"G_kPa must be > 0, got {G_kPa}")
+    if not -1.0 < nu < 0.5:
+        raise ValueError(f"nu must lie in (-1, 0.5), got {nu}")
+    G, nu = float(G_kPa), float(nu)
+    return G, nu, 2.0 * G * nu / (1.0 - 2.0 * nu)

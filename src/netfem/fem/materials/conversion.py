@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from netfem.fem.materials.base import MaterialError
-from netfem.geometry.tensor3 import _first_piola_unchecked
+from netfem.geometry.tensor3 import _first_piola_unchecked, nonpositive_det, stress_and_deformation
 
 
 def cauchy_to_first_piola(F: np.ndarray, sigma: np.ndarray, dsigma_dF: np.ndarray | None = None):
@@ -33,15 +33,8 @@ def cauchy_to_first_piola(F: np.ndarray, sigma: np.ndarray, dsigma_dF: np.ndarra
     P : (n, 3, 3) [kPa]
     A : (n, 3, 3, 3, 3) [kPa] or None
     """
-    F = np.ascontiguousarray(F, dtype=np.float64)
-    sigma = np.ascontiguousarray(sigma, dtype=np.float64)
-    if F.ndim != 3 or F.shape[1:] != (3, 3):
-        raise ValueError(f"F must have shape (n, 3, 3), got {F.shape}")
-    if sigma.shape != F.shape:
-        raise ValueError(f"sigma must have the shape of F {F.shape}, got {sigma.shape}")
-    n = F.shape[0]
-    J = np.linalg.det(F) if n else np.empty(0)
-    if np.any(~(J > 0.0)):
-        bad = np.nonzero(~(J > 0.0))[0]
+    F, sigma = stress_and_deformation(F, sigma)
+    bad = nonpositive_det(F)
+    if bad.size:
         raise MaterialError(f"det F <= 0 at {len(bad)} point(s) (first: {bad[0]})", bad)
     return _first_piola_unchecked(F, sigma, dsigma_dF)

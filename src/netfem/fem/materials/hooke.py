@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from netfem.fem.materials.base import MaterialResponse, StatelessMaterial, check_F
+from netfem.fem.materials.base import MaterialResponse, StatelessMaterial, check_F, isotropic_constants
 
 
 class Hooke(StatelessMaterial):
@@ -22,13 +22,7 @@ class Hooke(StatelessMaterial):
     small_strain = True
 
     def __init__(self, G_kPa: float, nu: float):
-        if not G_kPa > 0:
-            raise ValueError(f"G_kPa must be > 0, got {G_kPa}")
-        if not -1.0 < nu < 0.5:
-            raise ValueError(f"nu must lie in (-1, 0.5), got {nu}")
-        self.G = float(G_kPa)
-        self.nu = float(nu)
-        self.lam = 2.0 * self.G * self.nu / (1.0 - 2.0 * self.nu)
+        self.G, self.nu, self.lam = isotropic_constants(G_kPa, nu)
         self.name = f"hooke(G={self.G:g} kPa, nu={self.nu:g})"
         d = np.eye(3)
         self.C = (self.G * (np.einsum("ik,jl->ijkl", d, d) + np.einsum("il,jk->ijkl", d, d))

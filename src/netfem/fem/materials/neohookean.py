@@ -18,7 +18,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from netfem.fem.materials.base import MaterialError, MaterialResponse, StatelessMaterial, check_F
+from netfem.fem.materials.base import MaterialError, MaterialResponse, StatelessMaterial, check_F, isotropic_constants
 from netfem.geometry.tensor3 import _first_piola_kernel, inv3
 
 
@@ -62,13 +62,7 @@ class NeoHookean(StatelessMaterial):
     small_strain = False
 
     def __init__(self, G_kPa: float, nu: float):
-        if not G_kPa > 0:
-            raise ValueError(f"G_kPa must be > 0, got {G_kPa}")
-        if not -1.0 < nu < 0.5:
-            raise ValueError(f"nu must lie in (-1, 0.5), got {nu}")
-        self.G = float(G_kPa)
-        self.nu = float(nu)
-        self.lam = 2.0 * self.G * self.nu / (1.0 - 2.0 * self.nu)
+        self.G, self.nu, self.lam = isotropic_constants(G_kPa, nu)
         self.name = f"neohookean(G={self.G:g} kPa, nu={self.nu:g})"
 
     def cauchy(self, F: np.ndarray, tangent: bool = True):
