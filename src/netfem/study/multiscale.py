@@ -383,13 +383,42 @@ def run_network(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool,
 
 
 def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predictor, t0):
-    from netfem.study.output import run_dataset
-
     problem = model.problem
     stretches = spec.stretches()
     loads = stretches - 1.0  # paper_bcs: u1 = load · L1 on the x1 face
     recorder = NetworkRecorder(model, pool, spec.n_steps)
     meta = _meta(spec, seed, mesh, pool, options)
+    state, restored, elapsed_before = _start(spec, seed, mesh, model, recorder, meta, checkpoint, after_step, t0)
+
+    first_step = state.step  # the step this process started from (a resumed run: the checkpoint's)
+
+    def on_step(k, x, rec):  # solve_path advances ``state`` in place
+        counters = _take_counters(model)
+        recorder.record(k, x, state.load, rec, counters)
+        a = recorder.arrays
+        log.info("%s step %2d/%d: stretch %.4f  sigma11 %.6g kPa  nu* %.4f  Newton %d%s  RVE fact/solve %.2f  "
+                 "%.1f s%s", spec.name, k, spec.n_steps, stretches[k], a["composite_stress_11"][k],
+                 a["composite_poisson_ratio"][k], rec.iterations,
+                 f" (cut-backs {rec.cutbacks})" if rec.cutbacks else "",
+                 counters["factorizations"] / max(counters["rve_solves"], 1), rec.time_s,
+                 _progress(k, spec.n_steps, time.perf_counter() - t0, k - first_step))
+        if checkpoint is not None:
+            _write_checkpoint(checkpoint, meta, model, recorder, state, elapsed_before + time.perf_counter() - t0)
+        if after_step is not None:
+            after_step(k)
+
+    first_guess = (lambda s: s * model.first_guess_unit) if predictor else None
+    solve_path(problem, loads, options=options, label=spec.name, on_step=on_step, state=state,
+               predictor=predictor, first_guess=first_guess)
+    return _dataset(spec, seed, mesh, pool, model, recorder, options, predictor, restored is not None,
+                    elapsed_before, t0)
+
+
+def _start(spec, seed, mesh, model, recorder, meta, checkpoint, after_step, t0):
+    """The path's first state: a matching checkpoint restored (its step, the Eq. (5) force of that state),
+    else step 0 (the undeformed, stress-free state; module docstring) recorded and checkpointed.
+    Returns (PathState, the checkpoint read or None, the restored run's elapsed seconds)."""
+    problem = model.problem
     restored = ckpt.read_checkpoint(checkpoint, meta) if checkpoint is not None else None
     elapsed_before = 0.0
     if restored is not None:
@@ -425,27 +454,15 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
         if after_step is not None:
             after_step(0)
 
-    first_step = state.step  # the step this process started from (a resumed run: the checkpoint's)
+    return state, restored, elapsed_before
 
-    def on_step(k, x, rec):
-        st = state  # solve_path advances the same PathState
-        counters = _take_counters(model)
-        recorder.record(k, x, st.load, rec, counters)
-        a = recorder.arrays
-        log.info("%s step %2d/%d: stretch %.4f  sigma11 %.6g kPa  nu* %.4f  Newton %d%s  RVE fact/solve %.2f  "
-                 "%.1f s%s", spec.name, k, spec.n_steps, stretches[k], a["composite_stress_11"][k],
-                 a["composite_poisson_ratio"][k], rec.iterations,
-                 f" (cut-backs {rec.cutbacks})" if rec.cutbacks else "",
-                 counters["factorizations"] / max(counters["rve_solves"], 1), rec.time_s,
-                 _progress(k, spec.n_steps, time.perf_counter() - t0, k - first_step))
-        if checkpoint is not None:
-            _write_checkpoint(checkpoint, meta, model, recorder, st, elapsed_before + time.perf_counter() - t0)
-        if after_step is not None:
-            after_step(k)
 
-    first_guess = (lambda s: s * model.first_guess_unit) if predictor else None
-    solve_path(problem, loads, options=options, label=spec.name, on_step=on_step, state=state,
-               predictor=predictor, first_guess=first_guess)
+def _dataset(spec, seed, mesh, pool, model, recorder, options, predictor, resumed, elapsed_before, t0):
+    """The run file's dataset from the recorded path (variables, fields, attributes, scalars)."""
+    from netfem.study.output import run_dataset
+
+    problem = model.problem
+    stretches = spec.stretches()
     a = recorder.arrays
     E_t, E_s = moduli(a["engineering_strain"], a["composite_stress_11"])
     per_step = {k: a[k] for k in ("engineering_strain", "composite_stress_11", "reaction_force_1", "x1_face_area",
@@ -500,7 +517,7 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
                               "pressurised cell the total stress is gauss_stress - cell_pressure I (Eq. 10)"),
         "cell_dimension_definition": "r1 = (X1_a + u1_a)/X1_a / (1 + strain_11), r3 = (X3_c + u3_c)/X3_c / "
                                      "(1 + lateral_strain_33); a, c the cell-surface nodes on the x1, x3 axes",
-        "resumed": restored is not None,
+        "resumed": resumed,
         "eq5_correction": (f"staggered body force from the RVE boundary crossings (netfem.fem.eq5), macroscopic "
                            f"unit length {spec.eq5_macro_length_um:g} um" if spec.eq5_correction else "off"),
     }
@@ -511,6 +528,8 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
                "rve_edge_mean_um": float(np.mean(edge_um)),
                "run_time_s": elapsed_before + time.perf_counter() - t0}
     return run_dataset(spec, seed, per_step, scalars, fields, attrs, extra=extra)
+
+
 
 
 def _progress(step: int, n_steps: int, elapsed_s: float, steps_done: int) -> str:
