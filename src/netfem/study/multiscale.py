@@ -507,7 +507,7 @@ def _dataset(spec, seed, mesh, pool, model, recorder, options, predictor, resume
         "network_assignment": f"numpy.random.default_rng(SeedSequence([seed, {ASSIGNMENT_KEY:#x}])).integers("
                               f"0, pool_size, n_elements); element e uses pool network element_network[e] "
                               "at its 8 Gauss points",
-        "predictor": "secant (netfem.fem.solver.PathState)" if predictor else "none",
+        "predictor": "secant (from the last two accepted states)" if predictor else "none",
         "rve_params": {s.region: m.params.__dict__ for s, m in zip(problem.sections, model.materials)},
         "threads": model.materials[0].threads,
         "representative_rve": json.dumps({"element": recorder.rep_element, "gauss_point": 0,
@@ -518,7 +518,7 @@ def _dataset(spec, seed, mesh, pool, model, recorder, options, predictor, resume
         "cell_dimension_definition": "r1 = (X1_a + u1_a)/X1_a / (1 + strain_11), r3 = (X3_c + u3_c)/X3_c / "
                                      "(1 + lateral_strain_33); a, c the cell-surface nodes on the x1, x3 axes",
         "resumed": resumed,
-        "eq5_correction": (f"staggered body force from the RVE boundary crossings (netfem.fem.eq5), macroscopic "
+        "eq5_correction": (f"staggered body force from the RVE boundary crossings, macroscopic "
                            f"unit length {spec.eq5_macro_length_um:g} um" if spec.eq5_correction else "off"),
     }
     # the physical RVE edge L = sqrt(l_tot pi r_f^2 / phi) of the seed's networks (mean over the pool)
