@@ -41,6 +41,7 @@ import numpy as np
 import xarray as xr
 
 from netfem.provenance import cf_global_attributes, config_sha256
+from netfem.study import layout
 from netfem.study.cases import CaseSpec, case_seeds, case_spec, mesh_spec
 
 log = logging.getLogger(__name__)
@@ -91,7 +92,8 @@ def network_cell_pairs(ds: xr.Dataset, runs_only: bool = True) -> dict[float, di
 
 
 def run_file(results: Path, case: str, seed: int) -> Path:
-    return Path(results) / "runs" / case / f"seed-{seed}.nc"
+    """The run file of ``case`` and ``seed`` in the results directory ``results`` (netfem.study.layout.run)."""
+    return Path(results) / layout.run(case, seed)
 
 
 def _case_coordinates(config: dict, cases: list[str]) -> dict[str, tuple]:
@@ -409,7 +411,7 @@ def aggregate_runs(config: dict, cases: list[str], results: str | Path = "result
               "step": ("step", np.arange(n_steps + 1), {"long_name": "load step (0 = undeformed)", "units": "1"})}
     coords.update(_case_coordinates(config, cases))
     coords["fiber_volume_fraction"] = ("case", _run_volume_fractions(phis, cases, coords["fiber_volume_fraction"][1],
-                                                                     Path(results) / "calibration" / "fiber_scale.json"),
+                                                                     Path(results) / layout.fiber_scale()),
                                        coords["fiber_volume_fraction"][2])
     if n_elem:
         coords["element"] = ("element", np.arange(n_elem), {

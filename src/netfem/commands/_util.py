@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 import sys
 
+from netfem.study import layout
+
 
 def print_json(obj) -> None:
     json.dump(obj, sys.stdout, indent=2, sort_keys=True)
@@ -12,7 +14,8 @@ def print_json(obj) -> None:
 
 
 def add_study_argument(parser) -> None:
-    parser.add_argument("--study", default="results/study.nc", help="study dataset from `netfem aggregate`")
+    parser.add_argument("--study", default=layout.under(layout.DEFAULT_RESULTS, layout.study()),
+                        help="study dataset from `netfem aggregate`")
 
 
 def load_study(path):

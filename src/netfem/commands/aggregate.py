@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 import logging
 
+from netfem.study import layout
+
 # heavy modules (xarray, scipy, numba) are imported inside the commands: `netfem --help` stays light
 
 log = logging.getLogger("netfem.aggregate")
@@ -31,8 +33,8 @@ def add_config_arguments(p) -> None:
 def register(sub) -> None:
     p = sub.add_parser("aggregate", help="combine every run into one xarray dataset")
     add_config_arguments(p)
-    p.add_argument("--results", default="results", help="results directory holding runs/")
-    p.add_argument("--out", default="results/study.nc", help="output netCDF file")
+    p.add_argument("--results", default=layout.DEFAULT_RESULTS, help=f"results directory holding {layout.RUNS}/")
+    p.add_argument("--out", default=layout.under(layout.DEFAULT_RESULTS, layout.study()), help="output netCDF file")
     p.set_defaults(func=run)
 
 

@@ -28,11 +28,11 @@ def register(subparsers) -> None:
 
 
 def main(args) -> int:
-    import re
     from pathlib import Path
 
     import xarray as xr
 
+    from netfem.study import layout
     from netfem.study.calibration import calibrate, write_fiber_scale
 
     runs = []
@@ -43,9 +43,9 @@ def main(args) -> int:
             run = xr.load_dataset(path)
         except (OSError, ValueError) as err:
             raise ValueError(f"{path}: cannot read the reference run ({err}); delete it and rerun it") from err
-        named = re.fullmatch(r"seed-(\d+)\.nc", Path(path).name)  # the workflow's name: the file holds that seed
-        if named and str(run.attrs.get("seed")) != named.group(1):
-            raise ValueError(f"{path} holds seed {run.attrs.get('seed')}, not {named.group(1)} (a copied or renamed "
+        named = layout.run_seed(path)  # the workflow's name: the file holds that seed
+        if named is not None and str(run.attrs.get("seed")) != str(named):
+            raise ValueError(f"{path} holds seed {run.attrs.get('seed')}, not {named} (a copied or renamed "
                              "run file); delete it and rerun it")
         runs.append(run)
     lengths = {}

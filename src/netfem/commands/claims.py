@@ -6,6 +6,7 @@ import logging
 from pathlib import Path
 
 from netfem.commands._util import add_study_argument, load_study
+from netfem.study import layout
 
 log = logging.getLogger("netfem.claims")
 
@@ -13,7 +14,7 @@ log = logging.getLogger("netfem.claims")
 def register(sub) -> None:
     p = sub.add_parser("claims", help="check each finding of the paper against the study")
     add_study_argument(p)
-    p.add_argument("--out", default="results/claims.md")
+    p.add_argument("--out", default=layout.under(layout.DEFAULT_RESULTS, layout.claims()))
     p.set_defaults(func=run)
 
 

@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 from netfem.commands._util import print_json
+from netfem.study import layout
 
 log = logging.getLogger("netfem.mesh")
 
@@ -18,8 +19,8 @@ def register(subparsers) -> None:
         help="all-hex mesh of the cell (eighth sphere) in the unit cube",
         description=(
             "Build the all-hexahedral cell-in-box mesh (7 transfinite blocks) and write "
-            "OUT_DIR/NAME.msh (MSH 4.1, physical groups cell, matrix, x0..z1, cell_surface) "
-            "and OUT_DIR/NAME.vtu (ParaView). Paper meshes: cell05/cell10/cell15 with "
+            f"OUT_DIR/{layout.mesh_file('NAME', 'msh')} (MSH 4.1, physical groups cell, matrix, x0..z1, cell_surface) "
+            f"and OUT_DIR/{layout.mesh_file('NAME', 'vtu')} (ParaView). Paper meshes: cell05/cell10/cell15 with "
             "--n 4 --m 1 --k 10 (592 hexes), cell10_fine with --n 6 --m 1 --k 14 (1836)."
         ),
     )
@@ -28,7 +29,7 @@ def register(subparsers) -> None:
     p.add_argument("--n", type=int, required=True, help="divisions along block edges")
     p.add_argument("--m", type=int, required=True, help="radial divisions inside the cell")
     p.add_argument("--k", type=int, required=True, help="radial divisions in the matrix")
-    p.add_argument("--out-dir", type=Path, default=Path("results/meshes"), help="output directory")
+    p.add_argument("--out-dir", type=Path, default=Path(layout.DEFAULT_RESULTS, layout.MESHES), help="output directory")
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
     p.set_defaults(func=run)
 
@@ -40,8 +41,8 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     mesh = build_cell_mesh(args.name, args.cell_fraction, args.n, args.m, args.k)
     seconds = time.perf_counter() - t0
-    msh = args.out_dir / f"{args.name}.msh"
-    vtu = args.out_dir / f"{args.name}.vtu"
+    msh = args.out_dir / layout.mesh_file(args.name, "msh")
+    vtu = args.out_dir / layout.mesh_file(args.name, "vtu")
     write_mesh(mesh, msh, vtu)
     md = mesh.metadata
     log.info(

@@ -7,6 +7,7 @@ import time
 
 from netfem.commands._util import print_json
 from netfem.network.defaults import DEFAULT_BOX_HALF, DEFAULT_SEED_DENSITY, DEFAULT_SHORT_FIBER_TOL
+from netfem.study import layout
 
 log = logging.getLogger("netfem.pool")
 
@@ -25,7 +26,7 @@ def register(subparsers) -> None:
                    help=f"half edge of the seed box (default {DEFAULT_BOX_HALF})")
     p.add_argument("--short-fiber-tol", type=float, default=DEFAULT_SHORT_FIBER_TOL,
                    help=f"fibers shorter than this are collapsed (default {DEFAULT_SHORT_FIBER_TOL})")
-    p.add_argument("--out", default=None, help="output file (default results/networks/pool-SEED.nc)")
+    p.add_argument("--out", default=None, help=f"output file (default {layout.under(layout.DEFAULT_RESULTS, layout.pool('SEED'))})")
     p.set_defaults(func=run)
 
 
@@ -33,7 +34,7 @@ def run(args) -> int:
     from netfem.network.pool import generate_pool, write_pool
     from netfem.network.stats import interior_connectivity_histogram
 
-    out = args.out or f"results/networks/pool-{args.seed}.nc"
+    out = args.out or layout.under(layout.DEFAULT_RESULTS, layout.pool(args.seed))
     t0 = time.perf_counter()
     pool = generate_pool(args.seed, args.size, seed_density=args.seed_density, box_half=args.box_half,
                          short_fiber_tol=args.short_fiber_tol)

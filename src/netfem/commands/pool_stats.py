@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from netfem.commands._util import print_json
+from netfem.study import layout
 
 log = logging.getLogger("netfem.pool_stats")
 
@@ -20,7 +21,7 @@ def register(subparsers) -> None:
                     "(Eq. 11) of each pool, plus a 3-D picture of one network.",
     )
     p.add_argument("pools", nargs="+", metavar="POOL", help="pool files written by `netfem pool`")
-    p.add_argument("--out", default="results/figures/network_pools.png", help="figure (PNG)")
+    p.add_argument("--out", default=layout.under(layout.DEFAULT_RESULTS, layout.pool_stats("png")), help="figure (PNG)")
     p.add_argument("--json", default=None, help="summary file (default: the figure's path with .json)")
     p.add_argument("--network", type=int, default=0, help="index of the network drawn in 3-D (first pool)")
     p.set_defaults(func=run)

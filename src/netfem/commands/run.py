@@ -15,6 +15,7 @@ import dataclasses
 import logging
 from pathlib import Path
 
+from netfem.study import layout
 
 log = logging.getLogger("netfem.run")
 
@@ -28,14 +29,14 @@ def register(subparsers) -> None:
     p.add_argument("--case", help="case name in --config")
     p.add_argument("--seed", type=int, required=True, help="pool seed (continuum cases ignore it)")
     p.add_argument("--mesh-file", help="gmsh mesh (.msh) of the case's mesh; default with --config: "
-                                       "results/meshes/{mesh}.msh")
+                                       f"RESULTS/{layout.mesh()}")
     p.add_argument("--pool", help="network pool (.nc) of the seed, for network cases (default with --config: "
-                                  "results/networks/pool-{seed}.nc; the continuum cases ignore it)")
+                                  f"RESULTS/{layout.pool()}; the continuum cases ignore it)")
     p.add_argument("--fiber-scale", help="fiber-scale calibration (.json of `netfem calibrate`) for network cases "
-                                         "of a calibrated study (default with --config: "
-                                         "results/calibration/fiber_scale.json)")
-    p.add_argument("--out", help="output .nc (default results/runs/{case}/seed-{seed}.nc)")
-    p.add_argument("--results", default=None, help="results directory for the defaults (default: the config's results_dir, or results)")
+                                         f"of a calibrated study (default with --config: RESULTS/{layout.fiber_scale()})")
+    p.add_argument("--out", help=f"output .nc (default RESULTS/{layout.run()})")
+    p.add_argument("--results", default=None, help="results directory RESULTS for the defaults (default: the config's "
+                                                   f"results_dir, or {layout.DEFAULT_RESULTS})")
     p.add_argument("--no-paraview", action="store_true", help="do not write the .xdmf time series")
     p.add_argument("--mem-mb", type=float, default=None,
                    help="the job's memory, MB: a run estimated to need more (or more than the machine has) is "
@@ -43,7 +44,7 @@ def register(subparsers) -> None:
     p.add_argument("--threads", type=int, default=None,
                    help="numba threads of a network run (default: the config's run.threads, or 1); changes no number")
     p.add_argument("--restart", action="store_true",
-                   help="network cases: ignore a checkpoint {out}.checkpoint.npz and start over (by default "
+                   help=f"network cases: ignore a checkpoint {layout.checkpoint('{out}')} and start over (by default "
                         "a killed run resumes from its last converged step when the checkpoint matches)")
     p.set_defaults(func=main)
 
@@ -69,22 +70,22 @@ def main(args) -> int:
         spec = dataclasses.replace(spec, threads=args.threads)
     check_runnable(spec)
     # defaults beside the study's other outputs: the config's results_dir (results/ci for the reduced study)
-    results = Path(args.results or (config["results_dir"] if args.spec is None else "results"))
+    results = Path(args.results or (config["results_dir"] if args.spec is None else layout.DEFAULT_RESULTS))
     mesh_file = args.mesh_file
     if mesh_file is None and spec.mesh is not None and args.config is not None:
-        mesh_file = results / "meshes" / f"{spec.mesh}.msh"
+        mesh_file = results / layout.mesh(spec.mesh)
     if spec.mesh is not None and mesh_file is None:
         raise ValueError(f"case '{spec.name}' needs mesh '{spec.mesh}': give --mesh-file")
-    out = Path(args.out) if args.out else results / "runs" / spec.name / f"seed-{args.seed}.nc"
+    out = Path(args.out) if args.out else results / layout.run(spec.name, args.seed)
     log.info("case %s seed %d: matrix %s, cell %s, mesh %s → %s", spec.name, args.seed, spec.matrix,
              spec.cell, mesh_file or "none (constitutive law)", out)
     try:
         pool_file = args.pool
         if pool_file is None and spec.is_network and args.config is not None:
-            pool_file = results / "networks" / f"pool-{args.seed}.nc"
+            pool_file = results / layout.pool(args.seed)
         fiber_scale = args.fiber_scale
         if fiber_scale is None and spec.calibrated and args.config is not None:
-            fiber_scale = results / "calibration" / "fiber_scale.json"
+            fiber_scale = results / layout.fiber_scale()
         written = run_to_files(spec, args.seed, out, mesh_file=mesh_file, paraview=not args.no_paraview,
                                pool_file=pool_file, resume=not args.restart, fiber_scale=fiber_scale,
                                mem_mb=args.mem_mb)

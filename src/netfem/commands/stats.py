@@ -6,6 +6,7 @@ import logging
 from pathlib import Path
 
 from netfem.commands._util import add_study_argument, load_study
+from netfem.study import layout
 
 log = logging.getLogger("netfem.stats")
 
@@ -19,7 +20,7 @@ TITLES = {
 def register(sub) -> None:
     p = sub.add_parser("stats", help="statistics of the study (t-tests, ANOVA, Bonferroni, 95 %% CIs)")
     add_study_argument(p)
-    p.add_argument("--out-dir", default="results/statistics", help="directory for CSV and Markdown tables")
+    p.add_argument("--out-dir", default=layout.under(layout.DEFAULT_RESULTS, layout.STATISTICS), help="directory for CSV and Markdown tables")
     p.set_defaults(func=run)
 
 
@@ -31,10 +32,10 @@ def run(args) -> int:
     tables = study_tables(load_study(args.study))
     out = Path(args.out_dir)
     summary = tables.pop("summary")
-    write_table_csv(summary, out / "summary.csv")
+    write_table_csv(summary, out / layout.STATISTICS_FILES["summary"])
     tests = [row for rows in tables.values() for row in rows]
     write_table_csv(tests or [{"test": "none", "reason": "no comparison possible with these cases"}],
-                    out / "tests.csv")
+                    out / layout.STATISTICS_FILES["tests"])
     parts = ["# Statistics of the study\n",
              "Means ± 95 % confidence intervals (t distribution); tests two-tailed. Each comparison is "
              "tested twice: the row with role \"verdict\" respects the design (the cases of one seed draw "
@@ -45,7 +46,7 @@ def run(args) -> int:
         parts += [f"\n## {TITLES[name]}\n", markdown_table(rows)]
     parts.append("\n\\* p < 0.05; pairwise p after an ANOVA are Bonferroni-adjusted (the paper's: pooled MSE; "
                  "the verdict's: paired t-tests by seed).\n")
-    with atomic_path(out / "statistics.md") as tmp:
+    with atomic_path(out / layout.STATISTICS_FILES["markdown"]) as tmp:
         tmp.write_text("\n".join(parts), encoding="utf-8")
-    log.info("wrote %s (summary.csv, tests.csv, statistics.md): %d tests", out, len(tests))
+    log.info("wrote %s (%s): %d tests", out, ", ".join(layout.STATISTICS_FILES.values()), len(tests))
     return 0

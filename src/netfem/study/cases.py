@@ -211,7 +211,9 @@ def runnable_spec(config: dict, name: str, results: str | None = None) -> CaseSp
     spec = case_spec(config, name)
     if not spec.calibrated:
         return spec
-    path = Path(results or config["results_dir"]) / "calibration" / "fiber_scale.json"
+    from netfem.study import layout
+
+    path = Path(results or config["results_dir"]) / layout.fiber_scale()
     if path.is_file():
         from netfem.study.calibration import read_fiber_scale
 

@@ -41,6 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from netfem.io import atomic_path, fsync_dir, remove_stale_temporaries
+from netfem.study import layout
 
 log = logging.getLogger(__name__)
 
@@ -50,9 +51,8 @@ UNREADABLE = "unreadable"
 
 
 def checkpoint_path(out: str | Path) -> Path:
-    """``{out}.checkpoint.npz`` beside the output ``out``."""
-    out = Path(out)
-    return out.with_name(out.name + ".checkpoint.npz")
+    """``{out}.checkpoint.npz`` beside the output ``out`` (netfem.study.layout.checkpoint)."""
+    return layout.checkpoint(out)
 
 
 def fingerprint(*arrays) -> str:

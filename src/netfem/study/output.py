@@ -69,6 +69,7 @@ import netfem
 from netfem.provenance import source_revision
 from netfem.io import atomic_path, commit_temporary, discard_temporary, fault_point, fsync_dir, fsync_file, \
     new_temporary
+from netfem.study import layout
 
 log = logging.getLogger(__name__)
 
@@ -287,7 +288,7 @@ def write_run(ds: xr.Dataset, out: str | Path, paraview: bool = True) -> list[Pa
     out = Path(out)
     if out.suffix != ".nc":
         raise ValueError(f"--out must end in .nc, got {out}")
-    xdmf = out.with_suffix(".xdmf")
+    xdmf = layout.paraview_series(out)
     with_xdmf = paraview and "displacement" in ds
     _remove_orphan_xdmf(out, xdmf)
     tmps: dict[str, Path] = {}

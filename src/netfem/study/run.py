@@ -27,7 +27,7 @@ from netfem.fem.composite import CompositeProbe, moduli
 from netfem.fem.materials import Hooke, NeoHookean, Section
 from netfem.fem.solver import NewtonOptions, solve_path
 from netfem.mesh.model import CELL, MATRIX, HexMesh
-from netfem.study import continuum
+from netfem.study import continuum, layout
 from netfem.study.cases import CaseSpec
 from netfem.study.output import run_dataset, write_run
 
@@ -205,7 +205,7 @@ def run_case(spec: CaseSpec, seed: int, mesh: HexMesh | None = None, options: Ne
         raise ValueError(f"case '{spec.name}' takes the study's calibrated fiber volume fraction "
                          "(fiber_volume_fraction=None): give the spec its φ, spec.with_fiber_scale(read_fiber_scale("
                          "path)) (netfem.study.calibration) or fiber_volume_fraction=..., or call run_to_files with "
-                         "fiber_scale=path (netfem run: --fiber-scale results/calibration/fiber_scale.json)")
+                         f"fiber_scale=path (netfem run: --fiber-scale RESULTS/{layout.fiber_scale()})")
     if spec.is_network:
         if mesh is None:
             raise ValueError(f"case '{spec.name}' needs mesh '{spec.mesh}': pass mesh= (a HexMesh: "
@@ -280,7 +280,7 @@ def run_to_files(spec: CaseSpec, seed: int, out: str | Path, mesh: HexMesh | Non
         if fiber_scale is None:
             raise ValueError(f"case '{spec.name}' takes the study's calibrated fiber volume fraction: pass "
                              "fiber_scale= (the calibration file of netfem calibrate, the calibrate rule's "
-                             "results/calibration/fiber_scale.json; netfem run: --fiber-scale)")
+                             f"RESULTS/{layout.fiber_scale()}; netfem run: --fiber-scale)")
         from netfem.study.calibration import read_fiber_scale
 
         calibration = read_fiber_scale(fiber_scale)

@@ -31,13 +31,13 @@ def figure(width_in: float = 7.0, height_in: float = 2.6, ncols: int = 1, nrows:
     return fig, axes
 
 
-def save_figure(fig, stem: str | Path) -> list[Path]:
-    """Write ``stem.png`` and ``stem.pdf`` atomically; close the figure."""
-    stem = Path(stem)
+def save_figure(fig, targets: dict[str, str | Path]) -> list[Path]:
+    """Write the figure in each format of ``targets`` (format → file: ``{"png": ..., "pdf": ...}``, the
+    files of ``netfem.study.layout.figure``) atomically; close the figure."""
     paths = []
     with plt.rc_context(RC):
-        for ext in ("png", "pdf"):
-            target = stem.with_suffix(f".{ext}")
+        for ext, target in targets.items():
+            target = Path(target)
             with atomic_path(target) as tmp:
                 # no creation date in the PDF: same inputs, byte-identical files
                 meta = {"CreationDate": None} if ext == "pdf" else {}
