@@ -4,6 +4,7 @@ Runs the same DAG as the paper's study in a temporary copy of the workflow and
 checks that every target of ``all`` exists and is a readable, complete file.
 """
 
+import json
 import shutil
 import subprocess
 import sys
@@ -198,3 +199,33 @@ def test_report_collects_figures_and_tables(ci_workdir):
     html = (ci_workdir / "report.html").read_text(errors="replace")
     for name in ("fig3_stress_strain.png", "tests.csv", "claims.md", "network_pools.png"):
         assert name in html
+
+
+def _checksum_tool():
+    """tools/result_checksums.py as a module (it is a script, not part of the package)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("result_checksums", REPO / "tools" / "result_checksums.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.workflow
+def test_reduced_study_is_bit_identical_to_its_record(ci_workdir):
+    # A refactor must not move a number: every variable of every netCDF file of the reduced study
+    # (runs, calibration runs, pools, study.nc) and every statistics table has the SHA-256 recorded in
+    # tests/data/ci_checksums.json (wall-clock variables and provenance attributes left out, as
+    # tools/compare_results.py does). A change that moves numbers on purpose rewrites the record
+    # (python tools/result_checksums.py RESULTS --write tests/data/ci_checksums.json) and says so.
+    # Floating-point bits are a property of the platform too (SIMD dispatch, library versions), so
+    # the record is compared only on the platform it names.
+    tool = _checksum_tool()
+    record = json.loads((REPO / "tests" / "data" / "ci_checksums.json").read_text(encoding="utf-8"))
+    here = tool.platform_fingerprint()
+    if record["platform"] != here:
+        pytest.skip(f"checksums recorded on {record['platform']}, this machine is {here}")
+    cfg = load_config(REPO / "config" / "ci.yaml")
+    actual = tool.checksums(ci_workdir / cfg["results_dir"])
+    diff = tool.differences(record["files"], actual)
+    assert not diff, "the reduced study's outputs differ from tests/data/ci_checksums.json:\n" + "\n".join(diff)
