@@ -22,7 +22,7 @@ from netfem.mesh.box import box_mesh
 from netfem.mesh.model import CELL
 from netfem.network import generate_pool, write_pool
 from netfem.network.orientation import orientation_tensors
-from netfem.rve import RVEParams, prepare_networks, solve_path, solve_uniaxial
+from netfem.rve import RVEParams, prepare_networks, solve_deformation_path, solve_uniaxial
 from netfem.study import checkpoint as ckpt
 from netfem.study.cases import CaseSpec
 from netfem.study.continuation import PathState, follow_path
@@ -91,7 +91,7 @@ def test_patch_test_every_gauss_point_follows_the_single_rve_path(prepared):
     # Every element holds network 1, every boundary node follows u = s (F - I) X (shear included),
     # on a distorted mesh: the FE solution is homogeneous (hex8 reproduces affine fields), so every
     # Gauss point must carry the stress of one RVE loaded along the same path F_s = I + s (F - I)
-    # (netfem.rve.solve_path, 4 equal increments).
+    # (netfem.rve.solve_deformation_path, 4 equal increments).
     mesh = box_mesh((3, 3, 3), distortion=0.2, seed=4)
     F = np.array([[1.06, 0.03, 0.00], [0.01, 0.97, 0.02], [0.00, -0.01, 0.98]])
     mat = NetworkMaterial(prepared, np.full(mesh.n_elements, 1), RVEParams())
@@ -106,7 +106,7 @@ def test_patch_test_every_gauss_point_follows_the_single_rve_path(prepared):
     follow_path(problem, np.linspace(0.0, 1.0, 5), state, first_guess=lambda s: s * affine,
                 on_step=lambda k, x, rec, st: stresses.append(problem.gauss_cauchy().copy()))
     np.testing.assert_allclose(state.x, affine, rtol=0, atol=1e-10)  # homogeneous solution
-    ref = solve_path(prepared, [1], F, steps=4)
+    ref = solve_deformation_path(prepared, [1], F, steps=4)
     scale = prepared.stress_scale_kPa()[1]  # A / L² of network 1 (default RVEParams)
     for s, sig in enumerate(stresses, start=1):
         expect = ref.sigma[s, 0] * scale

@@ -134,7 +134,7 @@ def test_bad_inputs_are_value_errors(prepared):
 def test_extreme_modes_match_the_dense_reference_stiffness(prepared):
     # λ_min, λ_max and the λ_min eigenvector of K_ii used by the saddle escape, against the slow
     # reference (tests/rve_reference.py) at a deformed equilibrium with compressed fibers
-    from netfem.fem.materials.network import _extreme_modes
+    from netfem.rve.rescue import extreme_modes
     from netfem.network import generate_pool
     from rve_reference import ReferenceRVE
 
@@ -143,7 +143,7 @@ def test_extreme_modes_match_the_dense_reference_stiffness(prepared):
     mat = NetworkMaterial(prepared, [1], RVEParams())
     mat.evaluate(np.repeat(F[None], 8, axis=0))
     x = mat.trial.positions(0)
-    v, lo, hi = _extreme_modes(prepared, 1, x, F, 2.5)
+    v, lo, hi = extreme_modes(prepared, 1, x, F, 2.5)
     ref = ReferenceRVE(pool[1])
     nodes = prepared.int_node[prepared.int_off[1]:prepared.int_off[2]]  # elimination order → node
     xyz = mat.node_positions(0, mat.trial)
@@ -173,20 +173,20 @@ def test_results_do_not_depend_on_the_thread_count(prepared):
         np.testing.assert_array_equal(a, b)
 
 
-def test_a_deep_saddle_is_escaped_with_the_larger_budget(monkeypatch):
+def test_a_deep_saddle_is_escaped_with_the_larger_budget():
     # A real refused state (met in the paper's study): network 3 of the paper's pool 1 (seed density 21, generated here
     # by its SeedSequence([1, 3])) in a matrix RVE next to the 10x stiffer incompressible cell at step 1
     # of cell_stiffer_cell_incompressible (coarse cell10 mesh): an equilibrium with 68 negative pivots,
     # λ_min/λ_max = -2e-6 (deep: beyond saddle_tol 1e-6). With the 60-factorization escape alone
     # every step-1 attempt was refused and the run failed; the second round must reach a minimum.
-    import netfem.fem.materials.network as nm
     from netfem.network import generate_pool
+    from netfem.rve.rescue import ESCAPE_BUDGET, RescueOptions, extreme_modes
 
     data = np.load(Path(__file__).parent / "data" / "deep_saddle_pool1_network3.npz")
     prepared = prepare_networks(generate_pool(1, 4))
 
-    def at_saddle():
-        mat = NetworkMaterial(prepared, [3], RVEParams(), elements=[434])
+    def at_saddle(rescue=None):
+        mat = NetworkMaterial(prepared, [3], RVEParams(), elements=[434], rescue=rescue)
         mat.trial.positions(0)[...] = data["x"]
         mat.trial.F[0] = data["F"]
         mat.trial.has_sens[0] = False
@@ -195,14 +195,13 @@ def test_a_deep_saddle_is_escaped_with_the_larger_budget(monkeypatch):
         return mat, F
 
     mat, F = at_saddle()
-    _, lam_min, lam_max = nm._extreme_modes(prepared, 3, data["x"], data["F"], mat.params.B)
+    _, lam_min, lam_max = extreme_modes(prepared, 3, data["x"], data["F"], mat.params.B)
     assert lam_min < -mat.saddle_tol * lam_max  # the stored state is the deep saddle (precondition)
 
-    monkeypatch.setattr(nm, "_DEEP_ESCAPE_BUDGET", nm._ESCAPE_BUDGET)  # the old behaviour: refused
-    old, F = at_saddle()
+    # the old behaviour, the small budget in both rounds: refused
+    old, F = at_saddle(RescueOptions(escape_budgets=(ESCAPE_BUDGET, ESCAPE_BUDGET)))
     old.evaluate(F)
     assert old.last.n_negative_pivots[0] > 0 and "saddle" in old.converged_state_error()
-    monkeypatch.undo()
 
     mat.evaluate(F)
     assert mat.last.n_negative_pivots[0] == 0  # a minimum: positive-definite interior stiffness

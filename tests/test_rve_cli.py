@@ -9,7 +9,7 @@ import pytest
 
 from netfem.cli import main
 from netfem.network.pool import generate_pool, write_pool
-from netfem.rve import prepare_networks, solve_path, solve_uniaxial
+from netfem.rve import RescueOptions, prepare_networks, solve_deformation_path, solve_uniaxial
 
 
 @pytest.fixture(scope="module")
@@ -29,8 +29,14 @@ def test_diagonal_F_matches_the_python_api(pool_file, capsys):
     path, pool = pool_file
     out = run_json(capsys, "--pool", path, "--index", 2, "--F", 1.06, 0.98, 0.98, "--steps", 6)
     prep = prepare_networks([pool[2]])
-    ref = solve_path(prep, [0], np.diag([1.06, 0.98, 0.98]), steps=6)
+    # the command applies the FE² material's rescue policy (netfem.rve.rescue)
+    ref = solve_deformation_path(prep, [0], np.diag([1.06, 0.98, 0.98]), steps=6, rescue=RescueOptions())
     np.testing.assert_array_equal(np.array(out["stress_dimensionless"]), ref.sigma[-1, 0])
+    assert out["rescue"] is True
+    bare = run_json(capsys, "--pool", path, "--index", 2, "--F", 1.06, 0.98, 0.98, "--steps", 6, "--no-rescue")
+    plain = solve_deformation_path(prep, [0], np.diag([1.06, 0.98, 0.98]), steps=6)
+    np.testing.assert_array_equal(np.array(bare["stress_dimensionless"]), plain.sigma[-1, 0])
+    assert bare["rescue"] is False
     scale = ref.final.stress_scale_kPa[0]
     np.testing.assert_allclose(np.array(out["stress_kPa"]), ref.sigma[-1, 0] * scale, rtol=1e-15)
     assert out["iterations"] == int(ref.iterations.sum())
@@ -51,7 +57,7 @@ def test_uniaxial(pool_file, capsys):
     s = np.array(out["stress_dimensionless"])
     assert abs(s[1, 1]) <= 1e-8 * s[0, 0] and abs(s[2, 2]) <= 1e-8 * s[0, 0]
     assert out["F"][0][0] == 1.05
-    u = solve_uniaxial(prepare_networks([pool[1]]), [0], 1.05, steps=10)
+    u = solve_uniaxial(prepare_networks([pool[1]]), [0], 1.05, steps=10, rescue=RescueOptions())
     np.testing.assert_array_equal(s, u.sigma[-1, 0])
     assert out["poisson_ratio"] == u.poisson[-1, 0].tolist()
 

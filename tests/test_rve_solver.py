@@ -15,7 +15,7 @@ from rve_reference import ReferenceRVE, force
 
 from netfem.network.pool import generate_pool
 from netfem.rve import (FAILED, RVEBatchState, RVEParams, RVESolveError, first_piola, prepare_networks,
-                        solve_path, solve_rve_batch, stress_scale_kPa)
+                        solve_deformation_path, solve_rve_batch, stress_scale_kPa)
 from netfem.rve.assembly import fiber_stress_sum
 
 B = 2.5
@@ -52,7 +52,7 @@ def pool_prepared(pool):
 @pytest.fixture(scope="module")
 def pool_path(pool_prepared):
     """Networks 0..3 loaded in 10 steps to F_GENERAL (tight tolerance), tangents at every step."""
-    return solve_path(pool_prepared, np.arange(4), F_GENERAL, steps=10, params=RVEParams(rtol=1e-12))
+    return solve_deformation_path(pool_prepared, np.arange(4), F_GENERAL, steps=10, params=RVEParams(rtol=1e-12))
 
 
 # --- closed forms ---------------------------------------------------------------------------------

@@ -1,12 +1,14 @@
 """``netfem rve``: solve one network of a pool for a deformation gradient (the RVE probe).
 
-    netfem rve --pool FILE --index K --F F11 F22 F33 [--steps N] [--uniaxial] --json
+    netfem rve --pool FILE --index K --F F11 F22 F33 [--steps N] [--uniaxial] [--no-rescue] --json
 
 Loads from the undeformed state in N equal increments of F (default 20), each
 warm-started from the last, or with ``--uniaxial`` stretches to F11 with the
 lateral stresses driven to zero (F22, F33 solved for), and prints the Cauchy
 stress (Eq. 1) dimensionless (force unit A, RVE units) and in kPa, the
-iterations and the residual.
+iterations and the residual. Every RVE solve gets the FE² material's rescue
+(``netfem.rve.rescue.RescueOptions()``: external sub-steps for a failed solve, dense
+saddle escapes) unless ``--no-rescue`` (the kernel's own attempts only).
 """
 
 from __future__ import annotations
@@ -42,6 +44,9 @@ def register(subparsers) -> None:
     p.add_argument("--fiber-volume-fraction", type=float, default=None,
                    help="fiber volume fraction φ (default 0.04)")
     p.add_argument("--threads", type=int, default=1, help="numba threads (default 1)")
+    p.add_argument("--no-rescue", action="store_true",
+                   help="no batch-level rescue (external sub-steps, dense saddle escapes) of failed or "
+                        "saddle-point solves: the RVE kernel's own attempts only")
     p.set_defaults(func=run)
 
 
@@ -71,9 +76,11 @@ def _parse_F(values, uniaxial: bool) -> np.ndarray | float:
 
 def run(args) -> int:
     from netfem.network.pool import read_pool
-    from netfem.rve import RVESolveError, prepare_networks, rve_edge_nm, solve_path, solve_uniaxial
+    from netfem.rve import (RescueOptions, RVESolveError, prepare_networks, rve_edge_nm, solve_deformation_path,
+                            solve_uniaxial)
 
     params = _params(args)
+    rescue = None if args.no_rescue else RescueOptions()
     F = _parse_F(args.F, args.uniaxial)
     if args.steps < 1:
         raise ValueError(f"--steps must be >= 1, got {args.steps}")
@@ -91,10 +98,12 @@ def run(args) -> int:
                                                      params.fiber_volume_fraction)) / 1000.0},
         "params": {"A_nN": params.A_nN, "B": params.B, "fiber_radius_nm": params.fiber_radius_nm,
                    "fiber_volume_fraction": params.fiber_volume_fraction, "rtol": params.rtol},
+        "rescue": rescue is not None,
     }
     try:
         if args.uniaxial:
-            u = solve_uniaxial(prepared, ids, F, steps=args.steps, params=params, threads=args.threads)
+            u = solve_uniaxial(prepared, ids, F, steps=args.steps, params=params, threads=args.threads,
+                               rescue=rescue)
             sigma = u.sigma[-1, 0]
             Ffinal = u.F[-1, 0]
             out.update({
@@ -111,7 +120,8 @@ def run(args) -> int:
             })
             scale = float(u.stress_scale_kPa[0])
         else:
-            p = solve_path(prepared, ids, F, steps=args.steps, params=params, threads=args.threads)
+            p = solve_deformation_path(prepared, ids, F, steps=args.steps, params=params, threads=args.threads,
+                                       rescue=rescue)
             r = p.final
             sigma = r.sigma[0]
             Ffinal = r.F[0]

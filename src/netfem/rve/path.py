@@ -12,9 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from netfem.rve.batch import RVEBatchResult, solve_rve_batch
+from netfem.rve.batch import RVEBatchResult
 from netfem.rve.params import RVEParams
 from netfem.rve.prepare import PreparedNetworks
+from netfem.rve.rescue import RescueOptions, solve_rve_batch_rescued
 from netfem.rve.state import RVEBatchState
 
 
@@ -50,18 +51,33 @@ class PathResult:
         return np.array([r.factorizations for r in self.steps])
 
 
-def solve_path(prepared: PreparedNetworks, network_ids, F_final, steps: int = 20,
-               params: RVEParams | None = None, state: RVEBatchState | None = None,
-               threads: int | None = None, tangent: bool = True, raise_on_failure: bool = True) -> PathResult:
+def solve_deformation_path(prepared: PreparedNetworks, network_ids, F_final, steps: int = 20,
+                           params: RVEParams | None = None, state: RVEBatchState | None = None,
+                           threads: int | None = None, tangent: bool = True, raise_on_failure: bool = True,
+                           rescue: RescueOptions | None = None) -> PathResult:
     """Load RVEs from ``state`` (default: undeformed) to ``F_final`` in ``steps`` equal increments.
+
+    (The macroscopic load path of the finite-element problem is ``netfem.fem.solver.solve_path``.)
 
     Parameters
     ----------
+    prepared : PreparedNetworks
+    network_ids : (n,) int
     F_final : (3, 3) or (n, 3, 3)
-        Target deformation gradient(s); increments are linear in F:
+        Target deformation gradient(s), dimensionless; increments are linear in F:
         F_s = F_0 + (s / steps) (F_final - F_0).
+    steps : int
+    params : RVEParams, optional
+    state : RVEBatchState, optional
+        Start (advanced in place); default: undeformed.
+    threads : int, optional
     tangent : bool
         Compute tangents at every step (also feeds the first-order predictor of the next).
+    raise_on_failure : bool
+        Raise ``RVESolveError`` at the first step where an RVE failed (after the rescue).
+    rescue : RescueOptions, optional
+        The batch-level rescue of every step (``netfem.rve.rescue``, the FE² material's policy);
+        None: the kernel's own attempts only.
     """
     params = params or RVEParams()
     ids = np.asarray(network_ids, dtype=np.int64).ravel()
@@ -87,8 +103,10 @@ def solve_path(prepared: PreparedNetworks, network_ids, F_final, steps: int = 20
     results = []
     for s in range(1, steps + 1):
         F = F0 + (s / steps) * (Ff - F0)
-        r = solve_rve_batch(prepared, ids, F, state, params, tangent=tangent, threads=threads,
-                            raise_on_failure=raise_on_failure)
+        r, _ = solve_rve_batch_rescued(prepared, ids, F, state, params, rescue=rescue, tangent=tangent,
+                                       threads=threads, label=f"path step {s}")
+        if raise_on_failure:
+            r.check()
         results.append(r)
         Fh.append(F)
         sig.append(r.sigma)

@@ -27,9 +27,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from netfem.rve.batch import RVESolveError, solve_rve_batch
+from netfem.rve.batch import RVESolveError
 from netfem.rve.params import RVEParams
 from netfem.rve.prepare import PreparedNetworks
+from netfem.rve.rescue import RescueOptions, solve_rve_batch_rescued
 from netfem.rve.state import RVEBatchState
 
 
@@ -85,12 +86,13 @@ class UniaxialResult:
 def solve_uniaxial(prepared: PreparedNetworks, network_ids, stretch: float, steps: int = 20,
                    params: RVEParams | None = None, threads: int | None = None, lateral_rtol: float = 1e-8,
                    lateral_atol: float = 1e-10, max_lateral_iterations: int = 60, max_lateral_step: float = 0.02,
-                   raise_on_failure: bool = True) -> UniaxialResult:
+                   raise_on_failure: bool = True, rescue: RescueOptions | None = None) -> UniaxialResult:
     """Uniaxial stress in direction 1 for RVEs ``network_ids``, λ from 1 to ``stretch`` in ``steps`` steps.
 
     Converged when max(|σ22|, |σ33|) ≤ lateral_rtol · |σ11| + lateral_atol (dimensionless).
     Raises ``RVESolveError`` (naming the network, step and residual) if an RVE or the
-    lateral iteration fails and ``raise_on_failure``.
+    lateral iteration fails and ``raise_on_failure``. ``rescue``: the batch-level rescue of every
+    RVE solve (``netfem.rve.rescue``, the FE² material's policy); None: the kernel's own attempts only.
     """
     params = params or RVEParams()
     ids = np.asarray(network_ids, dtype=np.int64).ravel()
@@ -110,6 +112,10 @@ def solve_uniaxial(prepared: PreparedNetworks, network_ids, stretch: float, step
     rits = np.zeros((steps, n), dtype=np.int64)
     lres = np.zeros((steps, n))
 
+    def solve(F):
+        return solve_rve_batch_rescued(prepared, ids, F, state, params, rescue=rescue, threads=threads,
+                                       label="uniaxial")[0]
+
     def make_F(lam, lat_):
         F = np.zeros((n, 3, 3))
         F[:, 0, 0] = lam
@@ -118,7 +124,7 @@ def solve_uniaxial(prepared: PreparedNetworks, network_ids, stretch: float, step
         return F
 
     # Tangent at the undeformed state, for the first prediction.
-    res = solve_rve_batch(prepared, ids, make_F(1.0, lat), state, params, threads=threads)
+    res = solve(make_F(1.0, lat))
     for s in range(1, steps + 1):
         lam = lam_hist[s]
         dlam = lam - lam_hist[s - 1]
@@ -136,7 +142,7 @@ def solve_uniaxial(prepared: PreparedNetworks, network_ids, stretch: float, step
         mu = np.full(n, 1e-3)
         lat_prev = Fh[-1][:, 1:, 1:].diagonal(axis1=1, axis2=2).copy()
         trial_backup.copy_from(state)
-        res = solve_rve_batch(prepared, ids, make_F(lam, lat), state, params, threads=threads)
+        res = solve(make_F(lam, lat))
         facts[s - 1] += res.factorizations
         rits[s - 1] += res.iterations
         if not res.converged.all():
@@ -144,7 +150,7 @@ def solve_uniaxial(prepared: PreparedNetworks, network_ids, stretch: float, step
             bad = ~res.converged
             lat[bad] = lat_prev[bad]
             state.copy_from(trial_backup, bad)
-            res2 = solve_rve_batch(prepared, ids, make_F(lam, lat), state, params, threads=threads)
+            res2 = solve(make_F(lam, lat))
             facts[s - 1] += res2.factorizations
             rits[s - 1] += res2.iterations
             res = _merge(res, res2, bad)
@@ -170,7 +176,7 @@ def solve_uniaxial(prepared: PreparedNetworks, network_ids, stretch: float, step
             step[done] = 0.0
             trial_backup.copy_from(state)
             lat_try = lat + step
-            res_try = solve_rve_batch(prepared, ids, make_F(lam, lat_try), state, params, threads=threads)
+            res_try = solve(make_F(lam, lat_try))
             facts[s - 1] += res_try.factorizations
             rits[s - 1] += res_try.iterations
             # An RVE that fails at a trial is a rejected trial (it kept its state; NaN never decreases).
