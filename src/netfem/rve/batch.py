@@ -19,7 +19,9 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from netfem.rve.newton import FAILED, LOOSE, OK, solve_one
+from netfem.rve.newton import (C_ESC, C_FACT, C_ITER, C_SUB, FAILED, INFO_ENERGY, INFO_MINPIV, INFO_NNEG,
+                               INFO_RESIDUAL, INFO_STATUS, LOOSE, N_COUNT, N_INFO, N_MAT3, N_OUT, OK, Network,
+                               Workspace, solve_one)
 from netfem.rve.params import RVEParams
 from netfem.rve.prepare import PreparedNetworks
 from netfem.rve.state import RVEBatchState, _check_ids
@@ -117,10 +119,23 @@ class RVEBatchResult:
 
 
 @numba.njit(parallel=True, cache=True)
-def _solve_batch_kernel(int_off, bnd_off, fib_off, blk_off, row_off, ptr_off, X_bnd, fib_end, fib_L0, fib_blk,
-                        colptr, rowidx, rowptr, rowk, rowq,
-                        net_ids, F, st_off, st_x, st_F, st_sens, st_has, fpar, ipar, want_tangent, nchunks,
-                        max_int, max_bnd, max_blk, sigma, dsig, icount, finfo):
+def _solve_batch_kernel(pool, net_ids, F, state, fpar, ipar, want_tangent, nchunks, sizes, sigma, dsig, icount,
+                        finfo):
+    """Solve RVE r = t, t + nchunks, ... on thread t, for every r.
+
+    pool : ``PreparedNetworks.kernel_args()`` (offsets per network, then the concatenated arrays)
+    net_ids (n,), F (n, 3, 3) : network and deformation gradient of each RVE
+    state : (offset (n+1,), x (Σ n_int, 3), F (n, 3, 3), sens (Σ n_int or 0, 3, 9), has_sens (n,) uint8),
+        the warm start, updated in place
+    fpar, ipar : ``RVEParams.kernel_arrays()``
+    sizes : (max_int, max_bnd, max_blk) over the networks used, for the per-thread workspace
+    sigma (n, 3, 3), dsig (n, 3, 3, 3, 3) : outputs; icount (n, N_COUNT) int64, C_* columns;
+        finfo (n, N_INFO) float64, INFO_* columns
+    """
+    (int_off, bnd_off, fib_off, blk_off, row_off, ptr_off, X_bnd, fib_end, fib_L0, fib_blk,
+     colptr, rowidx, rowptr, rowk, rowq) = pool
+    st_off, st_x, st_F, st_sens, st_has = state
+    max_int, max_bnd, max_blk = sizes
     n = net_ids.shape[0]
     store_sens = st_sens.shape[0] > 0
     for t in numba.prange(nchunks):
@@ -136,34 +151,34 @@ def _solve_batch_kernel(int_off, bnd_off, fib_off, blk_off, row_off, ptr_off, X_
         rhs = np.empty((max_int, 3, 9))
         xt = np.empty((max_int, 3))
         x0 = np.empty((max_int, 3))
-        Fw = np.empty((5, 3, 3))
-        cnt = np.zeros(4, dtype=np.int64)
-        out = np.zeros(3)
-        info = np.zeros(5)
+        mat3 = np.empty((N_MAT3, 3, 3))
+        cnt = np.zeros(N_COUNT, dtype=np.int64)
+        out = np.zeros(N_OUT)
+        info = np.zeros(N_INFO)
         no_sens = np.empty((0, 3, 9))
         for r in range(t, n, nchunks):
             k = net_ids[r]
             ni = int_off[k + 1] - int_off[k]
             nb = bnd_off[k + 1] - bnd_off[k]
             nblk = blk_off[k + 1] - blk_off[k]
-            net = (X_bnd[bnd_off[k]:bnd_off[k + 1]], fib_end[fib_off[k]:fib_off[k + 1]],
-                   fib_L0[fib_off[k]:fib_off[k + 1]], fib_blk[fib_off[k]:fib_off[k + 1]],
-                   colptr[ptr_off[k]:ptr_off[k + 1]], rowidx[blk_off[k]:blk_off[k + 1]],
-                   rowptr[ptr_off[k]:ptr_off[k + 1]], rowk[row_off[k]:row_off[k + 1]],
-                   rowq[row_off[k]:row_off[k + 1]])
-            ws = (g, rb[:nb], xb[:nb], Kx[:nblk], Lx[:nblk], D, pos, dx, rhs, xt, Fw)
+            net = Network(X_bnd[bnd_off[k]:bnd_off[k + 1]], fib_end[fib_off[k]:fib_off[k + 1]],
+                          fib_L0[fib_off[k]:fib_off[k + 1]], fib_blk[fib_off[k]:fib_off[k + 1]],
+                          colptr[ptr_off[k]:ptr_off[k + 1]], rowidx[blk_off[k]:blk_off[k + 1]],
+                          rowptr[ptr_off[k]:ptr_off[k + 1]], rowk[row_off[k]:row_off[k + 1]],
+                          rowq[row_off[k]:row_off[k + 1]])
+            ws = Workspace(g, rb[:nb], xb[:nb], Kx[:nblk], Lx[:nblk], D, pos, dx, rhs, xt, x0, mat3, cnt, out)
             x = st_x[st_off[r]:st_off[r + 1]]
             if store_sens:
                 sens = st_sens[st_off[r]:st_off[r + 1]]
             else:
                 sens = no_sens
             status = solve_one(ni, net, x, st_F[r], sens, st_has[r] != 0, F[r], fpar, ipar, want_tangent,
-                               ws, x0, cnt, out, sigma[r], dsig[r], info)
+                               ws, sigma[r], dsig[r], info)
             if status != FAILED:
                 st_has[r] = 1 if (store_sens and want_tangent) else 0
-            for q in range(4):
+            for q in range(N_COUNT):
                 icount[r, q] = cnt[q]
-            for q in range(5):
+            for q in range(N_INFO):
                 finfo[r, q] = info[q]
 
 
@@ -226,8 +241,8 @@ def solve_rve_batch(prepared: PreparedNetworks, network_ids, F, state: RVEBatchS
     fpar, ipar = params.kernel_arrays()
     sigma = np.zeros((n, 3, 3))
     dsig = np.full((n, 3, 3, 3, 3), np.nan)
-    icount = np.zeros((n, 4), dtype=np.int64)
-    finfo = np.zeros((n, 5))
+    icount = np.zeros((n, N_COUNT), dtype=np.int64)
+    finfo = np.zeros((n, N_INFO))
     if n:
         max_int = int(prepared.n_interior.max())
         max_bnd = int(prepared.n_boundary.max())
@@ -236,16 +251,17 @@ def solve_rve_batch(prepared: PreparedNetworks, network_ids, F, state: RVEBatchS
         old = numba.get_num_threads()
         numba.set_num_threads(n_threads)
         try:
-            _solve_batch_kernel(*prepared.kernel_args(), ids, F, state.offset, state.x, state.F, state.sens, has,
-                                fpar, ipar, bool(tangent), min(n_threads, n), max_int, max_bnd, max_blk,
+            _solve_batch_kernel(prepared.kernel_args(), ids, F, (state.offset, state.x, state.F, state.sens, has),
+                                fpar, ipar, bool(tangent), min(n_threads, n), (max_int, max_bnd, max_blk),
                                 sigma, dsig, icount, finfo)
         finally:
             numba.set_num_threads(old)
     result = RVEBatchResult(
-        sigma=sigma, dsigma_dF=dsig, iterations=icount[:, 0].copy(), factorizations=icount[:, 1].copy(),
-        substeps=icount[:, 2].copy(), escapes=icount[:, 3].copy(), residual=finfo[:, 0].copy(),
-        status=finfo[:, 3].astype(np.int64), n_negative_pivots=finfo[:, 1].astype(np.int64),
-        min_pivot=finfo[:, 2].copy(), energy=finfo[:, 4].copy(), stress_scale_kPa=prepared.stress_scale_kPa(params)[ids],
+        sigma=sigma, dsigma_dF=dsig, iterations=icount[:, C_ITER].copy(), factorizations=icount[:, C_FACT].copy(),
+        substeps=icount[:, C_SUB].copy(), escapes=icount[:, C_ESC].copy(), residual=finfo[:, INFO_RESIDUAL].copy(),
+        status=finfo[:, INFO_STATUS].astype(np.int64), n_negative_pivots=finfo[:, INFO_NNEG].astype(np.int64),
+        min_pivot=finfo[:, INFO_MINPIV].copy(), energy=finfo[:, INFO_ENERGY].copy(),
+        stress_scale_kPa=prepared.stress_scale_kPa(params)[ids],
         network_ids=ids, F=F.copy(),
     )
     if raise_on_failure:

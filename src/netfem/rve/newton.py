@@ -38,6 +38,7 @@ where ∂r_b/∂F comes fiber by fiber from k (u_b - u_a).
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numba
 import numpy as np
@@ -71,15 +72,56 @@ _ARMIJO = 1e-4
 _ROUNDOFF = 1e-13  # Armijo slack, relative to Σ_f |ΔW_f|
 _MAX_EXPAND = 16.0
 
-# Counter slots.
-C_ITER, C_FACT, C_SUB, C_ESC = 0, 1, 2, 3
+# Slots of the per-RVE int64 counters ``Workspace.cnt`` (and of the batch's ``icount`` columns).
+C_ITER, C_FACT, C_SUB, C_ESC, N_COUNT = range(5)
+# Slots of the float64 ``Workspace.out`` that every Newton solve fills at its last assembly.
+O_RNORM, O_FMAX, O_MU, N_OUT = range(4)  # max|g|, max|fiber force|, damping μ of the last step
+# Slots of the float64 ``info`` of ``solve_one`` (and of the batch's ``finfo`` columns).
+INFO_RESIDUAL, INFO_NNEG, INFO_MINPIV, INFO_STATUS, INFO_ENERGY, N_INFO = range(6)
+# Slots of the (N_MAT3, 3, 3) scratch ``Workspace.mat3``: the current (sub-)step's F, the previous one,
+# M = Fnew Fold⁻¹ / R = Σ_b X_b ⊗ r_b (never live at the same time), Fold⁻¹ / F⁻¹, the base state's F.
+W_FSTEP, W_FPREV, W_M, W_MINV, W_FBASE, N_MAT3 = range(6)
+W_R = W_M
+W_FINV = W_MINV
+
+#: One network's kernel arrays (slices of ``PreparedNetworks`` for network k, elimination order):
+#: X_bnd (nb, 3) reference boundary positions; fib_end (nf, 2) fiber ends (>= 0 interior, -1 - b
+#: boundary b); L0 (nf,) reference lengths; fib_blk (nf,) block of each fiber in L's pattern;
+#: colptr, rowidx, rowptr, rowk, rowq the symbolic block-LDLᵀ pattern (netfem.rve.ldl).
+Network = namedtuple("Network", ("X_bnd", "fib_end", "L0", "fib_blk", "colptr", "rowidx", "rowptr", "rowk",
+                                 "rowq"))
+
+#: One thread's scratch, allocated once per batch call and reused for all its RVEs (rows beyond an
+#: RVE's own n interior / nb boundary crosslinks are unused): g (max_int, 3) residual; rb (nb, 3)
+#: boundary reactions; xb (nb, 3) boundary positions F X_b; Kx, Lx (nblk, 3, 3) stiffness and its
+#: factor; D (max_int, 3) pivots; pos (max_int,) factorization scratch; dx (max_int, 3, 1) Newton step;
+#: rhs (max_int, 3, 9) the condensation's right-hand sides, then ∂x/∂F; xt (max_int, 3) trial
+#: positions; x0 (max_int, 3) the base state; mat3 (N_MAT3, 3, 3) (W_* slots); cnt (N_COUNT,) int64
+#: counters (C_* slots); out (N_OUT,) float64 (O_* slots).
+Workspace = namedtuple("Workspace", ("g", "rb", "xb", "Kx", "Lx", "D", "pos", "dx", "rhs", "xt", "x0", "mat3",
+                                     "cnt", "out"))
+
+
+@numba.njit(cache=True, inline="always")
+def _fiber_vector(fib_end, f, x, xb):
+    """(d0, d1, d2) = x_b - x_a of fiber f, ends interior (x) or boundary (xb)."""
+    ea = fib_end[f, 0]
+    eb = fib_end[f, 1]
+    d0 = (x[eb, 0] if eb >= 0 else xb[-1 - eb, 0]) - (x[ea, 0] if ea >= 0 else xb[-1 - ea, 0])
+    d1 = (x[eb, 1] if eb >= 0 else xb[-1 - eb, 1]) - (x[ea, 1] if ea >= 0 else xb[-1 - ea, 1])
+    d2 = (x[eb, 2] if eb >= 0 else xb[-1 - eb, 2]) - (x[ea, 2] if ea >= 0 else xb[-1 - ea, 2])
+    return d0, d1, d2
 
 
 @numba.njit(cache=True)
-def _factor_shifted(n, colptr, rowidx, rowptr, rowk, rowq, Kx, Lx, D, pos, nblk, shift, damp, stop):
+def _factor_shifted(n, net, ws, shift, damp, stop):
     """Copy K into L, add ε max(|K_cc|, 1e-3 s) + damp to the diagonal (s: mean |diag K|; the
     floor regularises dofs with an exactly zero diagonal, e.g. a crosslink whose fibers all lie
     in a plane and carry no force), factor. Returns (n_nonpositive, min_pivot)."""
+    colptr = net.colptr
+    Kx = ws.Kx
+    Lx = ws.Lx
+    nblk = colptr[n]
     floor = 1e-3 * _diag_scale(n, colptr, Kx)
     for q in range(nblk):
         for a in range(3):
@@ -89,7 +131,7 @@ def _factor_shifted(n, colptr, rowidx, rowptr, rowk, rowq, Kx, Lx, D, pos, nblk,
         c0 = colptr[j]
         for a in range(3):
             Lx[c0, a, a] += shift * max(abs(Kx[c0, a, a]), floor) + damp
-    return ldl_factor(n, colptr, rowidx, rowptr, rowk, rowq, Lx, D, pos, stop)
+    return ldl_factor(n, colptr, net.rowidx, net.rowptr, net.rowk, net.rowq, Lx, ws.D, ws.pos, stop)
 
 
 @numba.njit(cache=True)
@@ -122,9 +164,7 @@ def _neg_geometric_bound(fib_end, L0, x, xb, B, work):
     for f in range(fib_end.shape[0]):
         ea = fib_end[f, 0]
         eb = fib_end[f, 1]
-        d0 = (x[eb, 0] if eb >= 0 else xb[-1 - eb, 0]) - (x[ea, 0] if ea >= 0 else xb[-1 - ea, 0])
-        d1 = (x[eb, 1] if eb >= 0 else xb[-1 - eb, 1]) - (x[ea, 1] if ea >= 0 else xb[-1 - ea, 1])
-        d2 = (x[eb, 2] if eb >= 0 else xb[-1 - eb, 2]) - (x[ea, 2] if ea >= 0 else xb[-1 - ea, 2])
+        d0, d1, d2 = _fiber_vector(fib_end, f, x, xb)
         l = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
         k2 = fiber_force(l / L0[f], B) / l
         if k2 < 0.0:
@@ -140,32 +180,40 @@ def _neg_geometric_bound(fib_end, L0, x, xb, B, work):
 
 
 @numba.njit(cache=True)
-def _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x, xb, fpar, budget,
-            g, rb, Kx, Lx, D, pos, dx, cnt, out):
-    """Damped Newton with energy line search for the interior positions ``x`` (in place).
+def _newton(n, net, x, fpar, budget, ws):
+    """Damped Newton with energy line search for the interior positions ``x`` (n, 3) (in place), the
+    boundary at ``ws.xb``.
 
-    ``cnt`` accumulates iterations and factorizations; ``out`` receives
-    (max|g|, max|F|, damping μ of the last step: 0 means the undamped K was positive definite). Returns _CONVERGED, _NOT_CONVERGED (budget) or _BAD_GEOMETRY.
+    ``ws.cnt`` accumulates iterations and factorizations (C_ITER, C_FACT); ``ws.out`` receives
+    max|g| (O_RNORM), max|F| (O_FMAX) and the damping μ of the last step (O_MU; 0 means the undamped
+    K was positive definite), all at the last assembly, which is at the returned ``x``.
+    Returns _CONVERGED, _NOT_CONVERGED (``budget`` factorizations spent) or _BAD_GEOMETRY.
     """
+    fib_end = net.fib_end
+    L0 = net.L0
+    colptr = net.colptr
+    xb = ws.xb
+    cnt = ws.cnt
+    out = ws.out
+    Kx = ws.Kx
     B = fpar[P_B]
     rtol = fpar[P_RTOL]
     atol = fpar[P_ATOL]
     shift = fpar[P_SHIFT]
     max_step = fpar[P_MAXSTEP]
-    nblk = colptr[n]
-    g_n = g[:n]
-    d_n = dx[:n]
+    g_n = ws.g[:n]
+    d_n = ws.dx[:n]
     mu = 0.0
     mu_ref = 0.0
     nfact0 = cnt[C_FACT]
     while True:
-        fmax = assemble(fib_end, L0, fib_blk, x, xb, B, g_n, rb, Kx, True)
+        fmax = assemble(fib_end, L0, net.fib_blk, x, xb, B, g_n, ws.rb, Kx, True)
         if fmax < 0.0:
             return _BAD_GEOMETRY
         rnorm = _max_abs(g_n, n)
-        out[0] = rnorm
-        out[1] = fmax
-        out[2] = mu
+        out[O_RNORM] = rnorm
+        out[O_FMAX] = fmax
+        out[O_MU] = mu
         if not math.isfinite(rnorm):
             return _BAD_GEOMETRY
         if rnorm <= rtol * fmax + atol:
@@ -180,8 +228,7 @@ def _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x, xb, 
             if mu_try < _MU_MIN:
                 mu_try = 0.0
         while True:
-            nbad, _ = _factor_shifted(n, colptr, rowidx, rowptr, rowk, rowq, Kx, Lx, D, pos, nblk,
-                                      shift, mu_try * s, True)
+            nbad, _ = _factor_shifted(n, net, ws, shift, mu_try * s, True)
             cnt[C_FACT] += 1
             if nbad == 0:
                 break
@@ -194,7 +241,7 @@ def _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x, xb, 
                 if mu_ref > 0.0:
                     mu_try = max(mu_ref * 0.125, _MU_MIN)
                 else:
-                    mu_try = max(_neg_geometric_bound(fib_end, L0, x, xb, B, D) / s / 64.0, _MU_MIN)
+                    mu_try = max(_neg_geometric_bound(fib_end, L0, x, xb, B, ws.D) / s / 64.0, _MU_MIN)
             else:
                 mu_try *= 8.0
         mu = mu_try
@@ -203,7 +250,7 @@ def _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x, xb, 
         for i in range(n):
             for c in range(3):
                 d_n[i, c, 0] = -g_n[i, c]
-        ldl_solve(n, colptr, rowidx, Lx, D, d_n)
+        ldl_solve(n, colptr, net.rowidx, ws.Lx, ws.D, d_n)
         m = 0.0
         slope = 0.0
         for i in range(n):
@@ -277,11 +324,7 @@ def _energy(fib_end, L0, x, xb, B):
     """Stored energy W = Σ_f L0 ∫_1^λ F dλ' (units of A × RVE length; per unit reference volume)."""
     W = 0.0
     for f in range(fib_end.shape[0]):
-        ea = fib_end[f, 0]
-        eb = fib_end[f, 1]
-        d0 = (x[eb, 0] if eb >= 0 else xb[-1 - eb, 0]) - (x[ea, 0] if ea >= 0 else xb[-1 - ea, 0])
-        d1 = (x[eb, 1] if eb >= 0 else xb[-1 - eb, 1]) - (x[ea, 1] if ea >= 0 else xb[-1 - ea, 1])
-        d2 = (x[eb, 2] if eb >= 0 else xb[-1 - eb, 2]) - (x[ea, 2] if ea >= 0 else xb[-1 - ea, 2])
+        d0, d1, d2 = _fiber_vector(fib_end, f, x, xb)
         lam = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) / L0[f]
         W += fiber_energy_change(L0[f], 1.0, lam - 1.0, B)
     return W
@@ -289,6 +332,7 @@ def _energy(fib_end, L0, x, xb, B):
 
 @numba.njit(cache=True)
 def _set_boundary(X_bnd, F, xb):
+    """xb ← F X_b for every boundary crosslink b."""
     for b in range(X_bnd.shape[0]):
         for i in range(3):
             xb[b, i] = F[i, 0] * X_bnd[b, 0] + F[i, 1] * X_bnd[b, 1] + F[i, 2] * X_bnd[b, 2]
@@ -310,16 +354,21 @@ def _affine_guess(x, n, Fold, Fnew, M, Minv):
 
 
 @numba.njit(cache=True)
-def _attempt(n, net, x, x0, F0, F1, nsub, budget, use_pred, sens, fpar, ws, cnt, out):
-    """Load from the base state (x0 at F0) to F1 in ``nsub`` equal sub-steps.
+def _attempt(n, net, x, F1, nsub, budget, use_pred, sens, fpar, ws):
+    """Load from the base state (``ws.x0`` at ``ws.mat3[W_FBASE]``) to F1 in ``nsub`` equal sub-steps.
     Returns OK, LOOSE or FAILED; ``x`` holds the result."""
-    (X_bnd, fib_end, L0, fib_blk, colptr, rowidx, rowptr, rowk, rowq) = net
-    (g, rb, xb, Kx, Lx, D, pos, dx, rhs, xt, Fw) = ws
+    fib_end = net.fib_end
+    L0 = net.L0
+    x0 = ws.x0
+    xb = ws.xb
+    xt = ws.xt
+    out = ws.out
     B = fpar[P_B]
-    Fa = Fw[0]
-    Fp = Fw[1]
-    M = Fw[2]
-    Minv = Fw[3]
+    F0 = ws.mat3[W_FBASE]
+    Fa = ws.mat3[W_FSTEP]
+    Fp = ws.mat3[W_FPREV]
+    M = ws.mat3[W_M]
+    Minv = ws.mat3[W_MINV]
     worst = OK
     for i in range(n):
         for c in range(3):
@@ -332,7 +381,7 @@ def _attempt(n, net, x, x0, F0, F1, nsub, budget, use_pred, sens, fpar, ws, cnt,
         for a in range(3):
             for b in range(3):
                 Fa[a, b] = F0[a, b] + t * (F1[a, b] - F0[a, b])
-        _set_boundary(X_bnd, Fa, xb)
+        _set_boundary(net.X_bnd, Fa, xb)
         if s == 1 and use_pred:
             # Predictor x0 + (∂x/∂F) ΔF, kept only if its energy is below the affine guess's.
             for i in range(n):
@@ -353,11 +402,11 @@ def _attempt(n, net, x, x0, F0, F1, nsub, budget, use_pred, sens, fpar, ws, cnt,
                         x[i, c] += xt[i, c]
         else:
             _affine_guess(x, n, Fp, Fa, M, Minv)
-        code = _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x[:n], xb, fpar, budget,
-                       g, rb, Kx, Lx, D, pos, dx, cnt, out)
+        code = _newton(n, net, x[:n], fpar, budget, ws)
         # Budget spent: accept a small residual only where the last step needed no damping (K
         # positive definite there), i.e. near a minimum; a creeping saddle region goes to sub-steps.
-        if code == _NOT_CONVERGED and out[0] <= fpar[P_LOOSE] * out[1] + fpar[P_ATOL] and out[2] == 0.0:
+        if (code == _NOT_CONVERGED and out[O_RNORM] <= fpar[P_LOOSE] * out[O_FMAX] + fpar[P_ATOL]
+                and out[O_MU] == 0.0):
             worst = LOOSE
         elif code != _CONVERGED:
             return FAILED
@@ -367,22 +416,19 @@ def _attempt(n, net, x, x0, F0, F1, nsub, budget, use_pred, sens, fpar, ws, cnt,
     return worst
 
 
-@numba.njit(cache=True)
-def _tangent(n, net, x, F, fpar, want_tangent, ws, sens_out, sigma, dsig):
-    """Stress (Eq. 1) at the converged state and, if asked, the factorization of
-    (precondition: ``Kx``, ``rb`` and ``xb`` in ``ws`` were assembled at ``x``, F by the
-    last Newton call, which always ends with an assembly)
-    K_ii + ε diag|K_ii|, dσ/dF and ∂x/∂F (into ``sens_out`` if it is not empty).
+# The consistent tangent in three steps (_inertia, _condense, _dsigma_dF) after the stress
+# (_stress). Each does its own loops in the order of the single kernel it was split from, so the
+# arithmetic (and every bit of the result) is that kernel's.
 
-    Returns (n_negative_pivots, min_pivot / mean|diag K|, J); (-1, nan, J) without tangent."""
-    (X_bnd, fib_end, L0, fib_blk, colptr, rowidx, rowptr, rowk, rowq) = net
-    (g, rb, xb, Kx, Lx, D, pos, dx, rhs, xt, Fw) = ws
-    B = fpar[P_B]
-    nblk = colptr[n]
-    # Kx, rb and xb are those of the last Newton assembly, at this very state.
-    Finv = Fw[3]
+@numba.njit(cache=True)
+def _stress(net, F, ws, sigma):
+    """σ (3, 3) ← (1/J) Σ_b x_b ⊗ r_b (Eq. 1, dimensionless) from ``ws.xb`` and ``ws.rb`` of the
+    last Newton assembly; ``ws.mat3[W_FINV]`` ← F⁻¹. Returns J = det F."""
+    X_bnd = net.X_bnd
+    xb = ws.xb
+    rb = ws.rb
+    Finv = ws.mat3[W_FINV]
     J = inv3_reciprocal(F, Finv)
-    # S = Σ_b x_b ⊗ r_b ; R = Σ_b X_b ⊗ r_b
     nb = X_bnd.shape[0]
     for i in range(3):
         for j in range(3):
@@ -390,22 +436,28 @@ def _tangent(n, net, x, F, fpar, want_tangent, ws, sens_out, sigma, dsig):
             for b in range(nb):
                 acc += xb[b, i] * rb[b, j]
             sigma[i, j] = acc / J  # Eq. (1)
-    if not want_tangent:
-        return -1, np.nan, J
-    s = _diag_scale(n, colptr, Kx)
-    _factor_shifted(n, colptr, rowidx, rowptr, rowk, rowq, Kx, Lx, D, pos, nblk, fpar[P_SHIFT], 0.0, False)
-    # Inertia: pivots below -thr are negative eigenvalues (a saddle). Above it they are zero modes
-    # of force-free mechanisms, whose fibers carry forces at the level of the residual tolerance
+    return J
+
+
+@numba.njit(cache=True)
+def _inertia(n, net, x, fpar, ws):
+    """Factor K_ii + ε diag|K_ii| (undamped, into ``ws.Lx``/``ws.D``) and count its negative pivots.
+    Returns (n_negative, min_pivot, s) with s = mean |diag K_ii|."""
+    fib_end = net.fib_end
+    L0 = net.L0
+    xb = ws.xb
+    D = ws.D
+    B = fpar[P_B]
+    s = _diag_scale(n, net.colptr, ws.Kx)
+    _factor_shifted(n, net, ws, fpar[P_SHIFT], 0.0, False)
+    # Pivots below -thr are negative eigenvalues (a saddle). Above it they are zero modes of
+    # force-free mechanisms, whose fibers carry forces at the level of the residual tolerance
     # τ = rtol max|F| + atol (either sign), i.e. geometric stiffness down to -4 τ / l_min at a
     # connectivity-4 crosslink, plus round-off.
     fmax = 0.0
     lmin = np.inf
     for f in range(fib_end.shape[0]):
-        ea = fib_end[f, 0]
-        eb = fib_end[f, 1]
-        d0 = (x[eb, 0] if eb >= 0 else xb[-1 - eb, 0]) - (x[ea, 0] if ea >= 0 else xb[-1 - ea, 0])
-        d1 = (x[eb, 1] if eb >= 0 else xb[-1 - eb, 1]) - (x[ea, 1] if ea >= 0 else xb[-1 - ea, 1])
-        d2 = (x[eb, 2] if eb >= 0 else xb[-1 - eb, 2]) - (x[ea, 2] if ea >= 0 else xb[-1 - ea, 2])
+        d0, d1, d2 = _fiber_vector(fib_end, f, x, xb)
         l = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
         lmin = min(lmin, l)
         fmax = max(fmax, abs(fiber_force(l / L0[f], B)))
@@ -419,15 +471,21 @@ def _tangent(n, net, x, F, fpar, want_tangent, ws, sens_out, sigma, dsig):
                 minpiv = d
             if d < -thr:
                 nneg += 1
-    R = Fw[2]
-    for i in range(3):
-        for j in range(3):
-            acc = 0.0
-            for b in range(nb):
-                acc += X_bnd[b, i] * rb[b, j]
-            R[i, j] = acc
+    return nneg, minpiv, s
+
+
+@numba.njit(cache=True)
+def _condense(n, net, x, fpar, ws):
+    """Static condensation through the affine map: ``ws.rhs[:n]`` (n, 3, 9) ← u_i = ∂x_i/∂F_kl =
+    -K_ii⁻¹ K_ib u_b for the 9 unit perturbations u_b = e_k X_b,l (column 3k + l), through the
+    factor of K_ii now in ``ws.Lx``/``ws.D``. Returns that array."""
+    X_bnd = net.X_bnd
+    fib_end = net.fib_end
+    L0 = net.L0
+    xb = ws.xb
+    B = fpar[P_B]
     # Right-hand sides -K_ib u_b for the 9 unit perturbations u_b = e_k X_b,l.
-    r = rhs[:n]
+    r = ws.rhs[:n]
     r[:, :, :] = 0.0
     for f in range(fib_end.shape[0]):
         ea = fib_end[f, 0]
@@ -461,7 +519,30 @@ def _tangent(n, net, x, F, fpar, want_tangent, ws, sens_out, sigma, dsig):
                 r[p, 0, col] += kc0 * Xl
                 r[p, 1, col] += kc1 * Xl
                 r[p, 2, col] += kc2 * Xl
-    ldl_solve(n, colptr, rowidx, Lx, D, r)  # u_i = ∂x_i/∂F_kl
+    ldl_solve(n, net.colptr, net.rowidx, ws.Lx, ws.D, r)  # u_i = ∂x_i/∂F_kl
+    return r
+
+
+@numba.njit(cache=True)
+def _dsigma_dF(net, x, fpar, J, u, ws, sigma, dsig):
+    """dsig (3, 3, 3, 3) ← ∂σ_ij/∂F_kl = (δ_ik R_lj + Σ_fibers (c_b x_b - c_a x_a)_i (k du)_j) / J
+    - σ_ij F⁻¹_lk, with R = Σ_b X_b ⊗ r_b (into ``ws.mat3[W_R]``), u = ∂x_i/∂F_kl from
+    :func:`_condense` and F⁻¹ in ``ws.mat3[W_FINV]`` from :func:`_stress`."""
+    X_bnd = net.X_bnd
+    fib_end = net.fib_end
+    L0 = net.L0
+    xb = ws.xb
+    rb = ws.rb
+    B = fpar[P_B]
+    Finv = ws.mat3[W_FINV]
+    R = ws.mat3[W_R]
+    nb = X_bnd.shape[0]
+    for i in range(3):
+        for j in range(3):
+            acc = 0.0
+            for b in range(nb):
+                acc += X_bnd[b, i] * rb[b, j]
+            R[i, j] = acc
     # ∂S_ij/∂F_kl = δ_ik R_lj + Σ_fibers (c_b x_b - c_a x_a)_i (k du)_j
     dS = dsig  # reuse the output as accumulator, (3,3,3,3)
     dS[:, :, :, :] = 0.0
@@ -506,9 +587,9 @@ def _tangent(n, net, x, F, fpar, want_tangent, ws, sens_out, sigma, dsig):
                 u1 = 0.0
                 u2 = 0.0
                 if eb >= 0:
-                    u0 += r[eb, 0, col]
-                    u1 += r[eb, 1, col]
-                    u2 += r[eb, 2, col]
+                    u0 += u[eb, 0, col]
+                    u1 += u[eb, 1, col]
+                    u2 += u[eb, 2, col]
                 else:
                     Xl = X_bnd[-1 - eb, ll]
                     if kk == 0:
@@ -518,9 +599,9 @@ def _tangent(n, net, x, F, fpar, want_tangent, ws, sens_out, sigma, dsig):
                     else:
                         u2 += Xl
                 if ea >= 0:
-                    u0 -= r[ea, 0, col]
-                    u1 -= r[ea, 1, col]
-                    u2 -= r[ea, 2, col]
+                    u0 -= u[ea, 0, col]
+                    u1 -= u[ea, 1, col]
+                    u2 -= u[ea, 2, col]
                 else:
                     Xl = X_bnd[-1 - ea, ll]
                     if kk == 0:
@@ -550,21 +631,40 @@ def _tangent(n, net, x, F, fpar, want_tangent, ws, sens_out, sigma, dsig):
                     if i == kk:
                         v += R[ll, j]
                     dsig[i, j, kk, ll] = v / J - sigma[i, j] * Finv[ll, kk]
+
+
+@numba.njit(cache=True)
+def _tangent(n, net, x, F, fpar, want_tangent, ws, sens_out, sigma, dsig):
+    """Stress (Eq. 1) at the converged state and, if asked, the factorization of
+    K_ii + ε diag|K_ii|, its inertia, dσ/dF and ∂x/∂F (into ``sens_out`` (n, 3, 9) if it is not
+    empty). Precondition: ``ws.Kx``, ``ws.rb`` and ``ws.xb`` were assembled at ``x``, F by the
+    last Newton call, which always ends with an assembly.
+
+    Returns (n_negative_pivots, min_pivot / mean|diag K|, J); (-1, nan, J) without tangent."""
+    J = _stress(net, F, ws, sigma)
+    if not want_tangent:
+        return -1, np.nan, J
+    nneg, minpiv, s = _inertia(n, net, x, fpar, ws)
+    u = _condense(n, net, x, fpar, ws)
+    _dsigma_dF(net, x, fpar, J, u, ws, sigma, dsig)
     if sens_out.shape[0] > 0:
         for i in range(n):
             for c3 in range(3):
                 for col in range(9):
-                    sens_out[i, c3, col] = r[i, c3, col]
+                    sens_out[i, c3, col] = u[i, c3, col]
     return nneg, minpiv / s if s > 0 else minpiv, J
 
 
 @numba.njit(cache=True)
-def _escape(n, net, x, F, fpar, budget, ws, cnt, out):
-    """From a saddle (negative pivot in the factor now in ``Lx``/``D``), move along the
+def _escape(n, net, x, F, fpar, budget, ws):
+    """From a saddle (negative pivot in the factor now in ``ws.Lx``/``ws.D``), move along the
     negative-curvature direction of the most negative pivot while the energy falls,
     then re-solve. Returns True if a new equilibrium was reached (``x`` updated)."""
-    (X_bnd, fib_end, L0, fib_blk, colptr, rowidx, rowptr, rowk, rowq) = net
-    (g, rb, xb, Kx, Lx, D, pos, dx, rhs, xt, Fw) = ws
+    fib_end = net.fib_end
+    L0 = net.L0
+    D = ws.D
+    xt = ws.xt
+    xb = ws.xb
     B = fpar[P_B]
     jm = 0
     am = 0
@@ -575,8 +675,8 @@ def _escape(n, net, x, F, fpar, budget, ws, cnt, out):
                 dm = D[j, a]
                 jm = j
                 am = a
-    v = dx[:n]
-    ldl_backsolve_unit(n, colptr, rowidx, Lx, jm, am, v)
+    v = ws.dx[:n]
+    ldl_backsolve_unit(n, net.colptr, net.rowidx, ws.Lx, jm, am, v)
     vm = 0.0
     for i in range(n):
         for c in range(3):
@@ -588,7 +688,7 @@ def _escape(n, net, x, F, fpar, budget, ws, cnt, out):
         for c in range(3):
             xt[i, c] = x[i, c]  # keep the saddle to fall back on
             v[i, c, 0] *= 1e-3 / vm  # first trial moves a crosslink by 1e-3
-    _set_boundary(X_bnd, F, xb)
+    _set_boundary(net.X_bnd, F, xb)
     vv = v[:, :, 0]
     best = 0.0
     best_a = 0.0
@@ -607,8 +707,7 @@ def _escape(n, net, x, F, fpar, budget, ws, cnt, out):
     for i in range(n):
         for c in range(3):
             x[i, c] += best_a * vv[i, c]
-    code = _newton(n, colptr, rowidx, rowptr, rowk, rowq, fib_end, L0, fib_blk, x[:n], xb, fpar,
-                   budget, g, rb, Kx, Lx, D, pos, dx, cnt, out)
+    code = _newton(n, net, x[:n], fpar, budget, ws)
     if code != _CONVERGED:
         for i in range(n):
             for c in range(3):
@@ -618,48 +717,52 @@ def _escape(n, net, x, F, fpar, budget, ws, cnt, out):
 
 
 @numba.njit(cache=True)
-def solve_one(n, net, x, Fstate, sens, has_sens, F1, fpar, ipar, want_tangent, ws, x0, cnt, out,
-              sigma, dsig, info):
-    """Solve one RVE from its state (x at Fstate) to F1; update the state on success.
+def solve_one(n, net, x, Fstate, sens, has_sens, F1, fpar, ipar, want_tangent, ws, sigma, dsig, info):
+    """Solve one RVE from its state (x (n, 3) at Fstate (3, 3)) to F1; update the state on success.
 
-    ``info`` (float64, 5): relative residual, n_negative_pivots, min_pivot (relative), status,
-    stored energy W.
+    ``net`` a :data:`Network`, ``ws`` a :data:`Workspace` (``ws.cnt`` ← this solve's counters, C_*
+    slots); ``sens`` (n, 3, 9) ∂x/∂F of the state (read if ``has_sens``, written with the tangent)
+    or (0, 3, 9); ``sigma`` (3, 3) and ``dsig`` (3, 3, 3, 3) dimensionless; ``info`` (N_INFO,)
+    float64 ← relative residual, n_negative_pivots, min_pivot (relative), status, stored energy W
+    (INFO_* slots). Returns the status.
     """
+    cnt = ws.cnt
+    out = ws.out
+    x0 = ws.x0
     for k in range(cnt.shape[0]):
         cnt[k] = 0
     for i in range(n):
         for c in range(3):
             x0[i, c] = x[i, c]
-    F0 = ws[10][4]
+    F0 = ws.mat3[W_FBASE]
     for a in range(3):
         for b in range(3):
             F0[a, b] = Fstate[a, b]
     budget = ipar[I_BUDGET]
     use_pred = ipar[I_PREDICT] != 0 and has_sens
-    status = _attempt(n, net, x, x0, F0, F1, 1, budget, use_pred, sens, fpar, ws, cnt, out)
+    status = _attempt(n, net, x, F1, 1, budget, use_pred, sens, fpar, ws)
     if status == FAILED:
         for nsub in (ipar[I_SUB1], ipar[I_SUB2]):
             cnt[C_SUB] = nsub
-            status = _attempt(n, net, x, x0, F0, F1, nsub, budget, use_pred, sens, fpar, ws, cnt, out)
+            status = _attempt(n, net, x, F1, nsub, budget, use_pred, sens, fpar, ws)
             if status != FAILED:
                 break
     if status == FAILED:
         cnt[C_SUB] = ipar[I_SUB2]
-        status = _attempt(n, net, x, x0, F0, F1, ipar[I_SUB2], ipar[I_RESCUE], use_pred, sens, fpar, ws,
-                          cnt, out)
+        status = _attempt(n, net, x, F1, ipar[I_SUB2], ipar[I_RESCUE], use_pred, sens, fpar, ws)
     # Residual relative to the largest fiber force (floored at atol/rtol for force-free states).
-    fm = max(out[1], fpar[P_ATOL] / fpar[P_RTOL])
-    info[0] = out[0] / fm
+    fm = max(out[O_FMAX], fpar[P_ATOL] / fpar[P_RTOL])
+    info[INFO_RESIDUAL] = out[O_RNORM] / fm
     if status == FAILED:
         for i in range(n):
             for c in range(3):
                 x[i, c] = x0[i, c]
         sigma[:, :] = np.nan
         dsig[:, :, :, :] = np.nan
-        info[1] = -1.0
-        info[2] = np.nan
-        info[3] = FAILED
-        info[4] = np.nan
+        info[INFO_NNEG] = -1.0
+        info[INFO_MINPIV] = np.nan
+        info[INFO_STATUS] = FAILED
+        info[INFO_ENERGY] = np.nan
         return FAILED
     nneg, minpiv, J = _tangent(n, net, x, F1, fpar, want_tangent, ws, sens, sigma, dsig)
     if want_tangent:
@@ -667,17 +770,17 @@ def solve_one(n, net, x, Fstate, sens, has_sens, F1, fpar, ipar, want_tangent, w
     for _ in range(ipar[I_ESCAPES]):
         if nneg == 0:
             break
-        if not _escape(n, net, x, F1, fpar, budget, ws, cnt, out):
+        if not _escape(n, net, x, F1, fpar, budget, ws):
             break
         cnt[C_ESC] += 1
-        info[0] = out[0] / max(out[1], fpar[P_ATOL] / fpar[P_RTOL])
+        info[INFO_RESIDUAL] = out[O_RNORM] / max(out[O_FMAX], fpar[P_ATOL] / fpar[P_RTOL])
         nneg, minpiv, J = _tangent(n, net, x, F1, fpar, want_tangent, ws, sens, sigma, dsig)
         cnt[C_FACT] += 1
     for a in range(3):
         for b in range(3):
             Fstate[a, b] = F1[a, b]
-    info[1] = nneg
-    info[2] = minpiv
-    info[3] = status
-    info[4] = _energy(net[1], net[2], x, ws[2], fpar[P_B]) if want_tangent else np.nan
+    info[INFO_NNEG] = nneg
+    info[INFO_MINPIV] = minpiv
+    info[INFO_STATUS] = status
+    info[INFO_ENERGY] = _energy(net.fib_end, net.L0, x, ws.xb, fpar[P_B]) if want_tangent else np.nan
     return status
