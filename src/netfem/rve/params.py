@@ -28,7 +28,11 @@ import numpy as np
 #: nN / nm² → kPa
 _NN_PER_NM2_IN_KPA = 1.0e6
 
-# Index layout of the float/int parameter vectors handed to the kernels.
+# Slots of the parameter vectors handed to the kernels (``RVEParams.kernel_arrays``): numba kernels
+# take two flat arrays rather than the dataclass. Float64 ``fpar``: B, rtol, atol, loose_rtol,
+# tangent_shift, max_step (P_NF entries); int64 ``ipar``: max_factorizations, rescue_factorizations,
+# substeps[0], substeps[1], predictor, saddle_escapes (I_NI entries). The slots of the kernels'
+# workspaces and outputs are in netfem.rve.newton (C_*, O_*, INFO_*, W_*).
 P_B, P_RTOL, P_ATOL, P_LOOSE, P_SHIFT, P_MAXSTEP, P_NF = range(7)
 I_BUDGET, I_RESCUE, I_SUB1, I_SUB2, I_PREDICT, I_ESCAPES, I_NI = range(7)
 
@@ -66,7 +70,8 @@ class RVEParams:
     rescue_factorizations : int
         Budget of the last-resort attempt (``substeps[-1]`` sub-steps).
     substeps : tuple[int, int]
-        Sub-step counts tried, from the base state, after a failed increment.
+        Sub-step counts tried, from the base state, after a failed increment (inside the kernel;
+        the batch-level rescue after that is ``netfem.rve.rescue.RescueOptions``).
     tangent_shift : float
         ε of the shifted factorization K_ii + ε diag|K_ii| used for the
         condensed tangent and for every Newton factorization: it regularises

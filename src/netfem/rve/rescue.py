@@ -145,6 +145,8 @@ def solve_rve_batch_rescued(prepared: PreparedNetworks, network_ids, F, state: R
         The result with the rescued RVEs' entries replaced; the counts of every solve made.
     """
     params = params or RVEParams()
+    if rescue is not None and not isinstance(rescue, RescueOptions):
+        raise ValueError(f"rescue must be RescueOptions or None, got {type(rescue).__name__}")
     res = solve_rve_batch(prepared, network_ids, F, state, params, tangent=tangent, threads=threads)
     n = res.status.size
     stats = RescueStats(solves=n, substepped=int(np.count_nonzero(res.substeps)),
