@@ -102,17 +102,6 @@ Workspace = namedtuple("Workspace", ("g", "rb", "xb", "Kx", "Lx", "D", "pos", "d
                                      "cnt", "out"))
 
 
-@numba.njit(cache=True, inline="always")
-def _fiber_vector(fib_end, f, x, xb):
-    """(d0, d1, d2) = x_b - x_a of fiber f, ends interior (x) or boundary (xb)."""
-    ea = fib_end[f, 0]
-    eb = fib_end[f, 1]
-    d0 = (x[eb, 0] if eb >= 0 else xb[-1 - eb, 0]) - (x[ea, 0] if ea >= 0 else xb[-1 - ea, 0])
-    d1 = (x[eb, 1] if eb >= 0 else xb[-1 - eb, 1]) - (x[ea, 1] if ea >= 0 else xb[-1 - ea, 1])
-    d2 = (x[eb, 2] if eb >= 0 else xb[-1 - eb, 2]) - (x[ea, 2] if ea >= 0 else xb[-1 - ea, 2])
-    return d0, d1, d2
-
-
 @numba.njit(cache=True)
 def _factor_shifted(n, net, ws, shift, damp, stop):
     """Copy K into L, add ε max(|K_cc|, 1e-3 s) + damp to the diagonal (s: mean |diag K|; the
@@ -154,6 +143,11 @@ def _max_abs(a, n):
     return m
 
 
+# The fiber vector x_b - x_a is written out in each fiber loop below (as in assembly.py): an
+# njit(inline="always") helper returning (d0, d1, d2) gave the same bits, but tangents measured 2-4 %
+# slower with it in two A/B runs (benchmarks/rve_kernel_ab.py; shared machine, so near the noise),
+# so the explicit form stays.
+
 @numba.njit(cache=True)
 def _neg_geometric_bound(fib_end, L0, x, xb, B, work):
     """max over interior crosslinks of 2 Σ_f max(-F_f / l_f, 0): a Gershgorin bound on the
@@ -164,7 +158,9 @@ def _neg_geometric_bound(fib_end, L0, x, xb, B, work):
     for f in range(fib_end.shape[0]):
         ea = fib_end[f, 0]
         eb = fib_end[f, 1]
-        d0, d1, d2 = _fiber_vector(fib_end, f, x, xb)
+        d0 = (x[eb, 0] if eb >= 0 else xb[-1 - eb, 0]) - (x[ea, 0] if ea >= 0 else xb[-1 - ea, 0])
+        d1 = (x[eb, 1] if eb >= 0 else xb[-1 - eb, 1]) - (x[ea, 1] if ea >= 0 else xb[-1 - ea, 1])
+        d2 = (x[eb, 2] if eb >= 0 else xb[-1 - eb, 2]) - (x[ea, 2] if ea >= 0 else xb[-1 - ea, 2])
         l = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
         k2 = fiber_force(l / L0[f], B) / l
         if k2 < 0.0:
@@ -324,7 +320,11 @@ def _energy(fib_end, L0, x, xb, B):
     """Stored energy W = Σ_f L0 ∫_1^λ F dλ' (units of A × RVE length; per unit reference volume)."""
     W = 0.0
     for f in range(fib_end.shape[0]):
-        d0, d1, d2 = _fiber_vector(fib_end, f, x, xb)
+        ea = fib_end[f, 0]
+        eb = fib_end[f, 1]
+        d0 = (x[eb, 0] if eb >= 0 else xb[-1 - eb, 0]) - (x[ea, 0] if ea >= 0 else xb[-1 - ea, 0])
+        d1 = (x[eb, 1] if eb >= 0 else xb[-1 - eb, 1]) - (x[ea, 1] if ea >= 0 else xb[-1 - ea, 1])
+        d2 = (x[eb, 2] if eb >= 0 else xb[-1 - eb, 2]) - (x[ea, 2] if ea >= 0 else xb[-1 - ea, 2])
         lam = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) / L0[f]
         W += fiber_energy_change(L0[f], 1.0, lam - 1.0, B)
     return W
@@ -457,7 +457,11 @@ def _inertia(n, net, x, fpar, ws):
     fmax = 0.0
     lmin = np.inf
     for f in range(fib_end.shape[0]):
-        d0, d1, d2 = _fiber_vector(fib_end, f, x, xb)
+        ea = fib_end[f, 0]
+        eb = fib_end[f, 1]
+        d0 = (x[eb, 0] if eb >= 0 else xb[-1 - eb, 0]) - (x[ea, 0] if ea >= 0 else xb[-1 - ea, 0])
+        d1 = (x[eb, 1] if eb >= 0 else xb[-1 - eb, 1]) - (x[ea, 1] if ea >= 0 else xb[-1 - ea, 1])
+        d2 = (x[eb, 2] if eb >= 0 else xb[-1 - eb, 2]) - (x[ea, 2] if ea >= 0 else xb[-1 - ea, 2])
         l = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
         lmin = min(lmin, l)
         fmax = max(fmax, abs(fiber_force(l / L0[f], B)))
