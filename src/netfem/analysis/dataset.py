@@ -288,6 +288,37 @@ def aggregate_runs(config: dict, cases: list[str], results: str | Path = "result
     """
     seeds = list(config["seeds"])
     n_steps = int(config["loading"]["n_steps"])
+    runs, phis = _read_runs(config, cases, results)
+    shape_c = (len(cases), len(seeds), n_steps + 1)
+    index = {key: (cases.index(key[0]), seeds.index(key[1])) for key in runs}
+    data = _stacked_curves_and_scalars(runs, index, shape_c)
+    n_elem = max((ds.sizes.get("element", 0) for ds in runs.values()), default=0)
+    if n_elem:
+        data.update(_element_fields(runs, index, shape_c, n_elem))
+    n_quad = max((ds.sizes.get("cell_quad", 0) for ds in runs.values()), default=0)
+    data.update(_cell_tractions(runs, index, shape_c, n_quad))
+    data.update(_cell_quad_geometry(runs, cases, n_quad))
+    n_snap = max((ds.sizes.get("snapshot", 0) for ds in runs.values() if "rve_fiber_stretch" in ds), default=0)
+    if n_snap:
+        data.update(_representative_rve(runs, index, shape_c, n_snap))
+    data.update(_revisions(runs, index, shape_c))
+    coords = _coordinates(config, cases, seeds, n_steps, phis, results, n_elem, n_quad, n_snap, data)
+    out = xr.Dataset(data, coords=coords)
+    for name, var in out.variables.items():
+        if var.dtype.kind in "OU":   # strings as char arrays, not netCDF-4 strings (the CF checker reads only
+            var.encoding["dtype"] = "S1"   # those); the decoded values are the same strings
+    if command is None:
+        command = f"netfem.analysis.dataset.aggregate_runs(results={str(results)!r}, cases={len(cases)})"
+    out.attrs.update(cf_global_attributes("netfem study: every run of the configuration", command))
+    out.attrs.update({
+        "config": json.dumps(config, sort_keys=True),
+        "config_sha256": config_sha256(config),
+    })
+    return out
+
+
+def _read_runs(config, cases, results):
+    """{(case, seed): run dataset} of every run of ``cases`` and {(case, seed): (its φ, path)}, each checked."""
     runs: dict[tuple[str, int], xr.Dataset] = {}
     phis: dict[tuple[str, int], tuple[float | None, Path]] = {}
     for case in cases:
@@ -298,114 +329,131 @@ def aggregate_runs(config: dict, cases: list[str], results: str | Path = "result
             ds = open_run(path)
             phis[case, seed] = (check_run(ds, path, config, case, seed), path)
             runs[case, seed] = ds
+    return runs, phis
 
-    # Variables to stack: step curves and scalars present in any run.
-    curve_vars, scalar_vars, attrs = {}, {}, {}
+
+def _stacked_curves_and_scalars(runs, index, shape_c):
+    """Step curves (case, seed, step) and scalars (case, seed) present in any run, NaN where a run lacks
+    them, and ``has_run``."""
+    curve_vars, scalar_vars = {}, {}
     for ds in runs.values():
         for name, var in ds.data_vars.items():
             if var.dims == ("step",):
                 curve_vars.setdefault(name, var.attrs)
             elif var.dims == ():
                 scalar_vars.setdefault(name, var.attrs)
-    n_elem = max((ds.sizes.get("element", 0) for ds in runs.values()), default=0)
-
-    shape_c = (len(cases), len(seeds), n_steps + 1)
     data: dict[str, tuple] = {}
     for name, a in curve_vars.items():
         arr = np.full(shape_c, np.nan)
-        for (case, seed), ds in runs.items():
+        for key, ds in runs.items():
             if name in ds:
-                arr[cases.index(case), seeds.index(seed)] = ds[name].values
+                arr[index[key]] = ds[name].values
         data[name] = (("case", "seed", "step"), arr, dict(a))
     for name, a in scalar_vars.items():
         arr = np.full(shape_c[:2], np.nan)
-        for (case, seed), ds in runs.items():
+        for key, ds in runs.items():
             if name in ds:
-                arr[cases.index(case), seeds.index(seed)] = float(ds[name].values)
+                arr[index[key]] = float(ds[name].values)
         data[name] = (("case", "seed"), arr, dict(a))
-
     has_run = np.zeros(shape_c[:2], dtype=bool)
-    for case, seed in runs:
-        has_run[cases.index(case), seeds.index(seed)] = True
+    for key in runs:
+        has_run[index[key]] = True
     data["has_run"] = (("case", "seed"), has_run, {"long_name": "a run exists for this case and seed"})
+    return data
 
-    if n_elem:
-        region = np.full((len(cases), n_elem), -1, dtype=np.int8)
-        centroid = np.full((len(cases), n_elem, 3), np.nan)
-        n_elements = np.zeros(len(cases), dtype=np.int64)
-        fields = {k: np.full(shape_c + (n_elem,), np.nan) for k in ELEMENT_FIELDS}
-        for (case, seed), ds in runs.items():
-            ne = ds.sizes.get("element", 0)
-            if not ne:
-                continue
-            ic, iz = cases.index(case), seeds.index(seed)
-            n_elements[ic] = ne
-            if "element_region" in ds:
-                region[ic, :ne] = ds["element_region"].values
-            if "reference_coordinates" in ds and "connectivity" in ds:   # every seed: the same mesh
-                centroid[ic, :ne] = ds["reference_coordinates"].values[ds["connectivity"].values].mean(axis=1)
-            if "gauss_stress" in ds:
-                fields["element_stress_11"][ic, iz, :, :ne] = (
-                    ds["gauss_stress"].isel(i=0, j=0).mean("gauss_point").values
-                )
-                fields["element_stress_22"][ic, iz, :, :ne] = (
-                    ds["gauss_stress"].isel(i=1, j=1).mean("gauss_point").values
-                )
-            if "element_omega" in ds:
-                fields["element_omega_11"][ic, iz, :, :ne] = ds["element_omega"].isel(i=0, j=0).values
-                fields["element_omega_33"][ic, iz, :, :ne] = ds["element_omega"].isel(i=2, j=2).values
-        data["n_elements"] = ("case", n_elements, {"long_name": "elements of the case's mesh"})
-        data["element_region"] = (("case", "element"), region,
-                                  {"long_name": "element region (0 matrix, 1 cell, -1 padding)"})
-        if np.isfinite(centroid).any():
-            data["element_centroid"] = (("case", "element", "i"), centroid,
-                                        {"long_name": "element centroid, reference configuration (mean of its "
-                                                      "8 nodes)", "units": "1",
-                                         "comment": "in units of the box edge (box edge = 1)"})
-        for name, (_, long_name) in ELEMENT_FIELDS.items():
-            if np.isfinite(fields[name]).any():
-                units = "kPa" if "stress" in name else "1"
-                data[name] = (("case", "seed", "step", "element"), fields[name],
-                              {"long_name": long_name, "units": units})
 
-    n_quad = max((ds.sizes.get("cell_quad", 0) for ds in runs.values()), default=0)
+def _element_fields(runs, index, shape_c, n_elem):
+    """Per-element fields (σ11, σ22, Ω11, Ω33 element means), regions, centroids, padded to ``n_elem``."""
+    n_cases = shape_c[0]
+    data: dict[str, tuple] = {}
+    region = np.full((n_cases, n_elem), -1, dtype=np.int8)
+    centroid = np.full((n_cases, n_elem, 3), np.nan)
+    n_elements = np.zeros(n_cases, dtype=np.int64)
+    fields = {k: np.full(shape_c + (n_elem,), np.nan) for k in ELEMENT_FIELDS}
+    for key, ds in runs.items():
+        ne = ds.sizes.get("element", 0)
+        if not ne:
+            continue
+        ic, iz = index[key]
+        n_elements[ic] = ne
+        if "element_region" in ds:
+            region[ic, :ne] = ds["element_region"].values
+        if "reference_coordinates" in ds and "connectivity" in ds:   # every seed: the same mesh
+            centroid[ic, :ne] = ds["reference_coordinates"].values[ds["connectivity"].values].mean(axis=1)
+        if "gauss_stress" in ds:
+            fields["element_stress_11"][ic, iz, :, :ne] = (
+                ds["gauss_stress"].isel(i=0, j=0).mean("gauss_point").values
+            )
+            fields["element_stress_22"][ic, iz, :, :ne] = (
+                ds["gauss_stress"].isel(i=1, j=1).mean("gauss_point").values
+            )
+        if "element_omega" in ds:
+            fields["element_omega_11"][ic, iz, :, :ne] = ds["element_omega"].isel(i=0, j=0).values
+            fields["element_omega_33"][ic, iz, :, :ne] = ds["element_omega"].isel(i=2, j=2).values
+    data["n_elements"] = ("case", n_elements, {"long_name": "elements of the case's mesh"})
+    data["element_region"] = (("case", "element"), region,
+                              {"long_name": "element region (0 matrix, 1 cell, -1 padding)"})
+    if np.isfinite(centroid).any():
+        data["element_centroid"] = (("case", "element", "i"), centroid,
+                                    {"long_name": "element centroid, reference configuration (mean of its "
+                                                  "8 nodes)", "units": "1",
+                                     "comment": "in units of the box edge (box edge = 1)"})
+    for name, (_, long_name) in ELEMENT_FIELDS.items():
+        if np.isfinite(fields[name]).any():
+            units = "kPa" if "stress" in name else "1"
+            data[name] = (("case", "seed", "step", "element"), fields[name],
+                          {"long_name": long_name, "units": units})
+    return data
+
+
+def _cell_tractions(runs, index, shape_c, n_quad):
+    """The cell-surface tractions (network part, pressure part) of the runs that have them."""
+    data: dict[str, tuple] = {}
     for name in ("cell_traction_network", "cell_traction_pressure"):
         if not any(name in ds for ds in runs.values()):
             continue
         arr = np.full(shape_c + (n_quad,), np.nan)
-        for (case, seed), ds in runs.items():
+        for key, ds in runs.items():
             if name in ds:
-                arr[cases.index(case), seeds.index(seed), :, :ds.sizes["cell_quad"]] = ds[name].values
+                arr[index[key] + (slice(None), slice(0, ds.sizes["cell_quad"]))] = ds[name].values
         data[name] = (("case", "seed", "step", "cell_quad"), arr, dict(next(
             ds[name].attrs for ds in runs.values() if name in ds)))
+    return data
 
-    data.update(_cell_quad_geometry(runs, cases, n_quad))
 
-    # the representative cell RVE (paper Fig. 6a): its mean fiber stretch at each snapshot
-    n_snap = max((ds.sizes.get("snapshot", 0) for ds in runs.values() if "rve_fiber_stretch" in ds), default=0)
-    if n_snap:
-        lam = np.full(shape_c[:2] + (n_snap,), np.nan)
-        strain = np.full(shape_c[:2] + (n_snap,), np.nan)
-        for (case, seed), ds in runs.items():
-            if "rve_fiber_stretch" in ds:
-                k = ds.sizes["snapshot"]
-                lam[cases.index(case), seeds.index(seed), :k] = ds["rve_fiber_stretch"].mean("rve_fiber").values
-                strain[cases.index(case), seeds.index(seed), :k] = ds["rve_snapshot_strain"].values
-        data["rve_mean_fiber_stretch"] = (("case", "seed", "snapshot"), lam, {
+def _representative_rve(runs, index, shape_c, n_snap):
+    """The representative RVE (paper Fig. 6a): its mean fiber stretch at each snapshot, and the strains."""
+    lam = np.full(shape_c[:2] + (n_snap,), np.nan)
+    strain = np.full(shape_c[:2] + (n_snap,), np.nan)
+    for key, ds in runs.items():
+        if "rve_fiber_stretch" in ds:
+            k = ds.sizes["snapshot"]
+            lam[index[key] + (slice(0, k),)] = ds["rve_fiber_stretch"].mean("rve_fiber").values
+            strain[index[key] + (slice(0, k),)] = ds["rve_snapshot_strain"].values
+    return {
+        "rve_mean_fiber_stretch": (("case", "seed", "snapshot"), lam, {
             "units": "1", "long_name": "mean fiber stretch of the representative RVE (Gauss point 0 of the network "
                                        "element nearest the cell centre: a cell element where the cell is a network) "
-                                       "at each snapshot"})
-        data["rve_snapshot_strain"] = (("case", "seed", "snapshot"), strain, {
-            "units": "1", "long_name": "engineering strain of each representative-RVE snapshot"})
+                                       "at each snapshot"}),
+        "rve_snapshot_strain": (("case", "seed", "snapshot"), strain, {
+            "units": "1", "long_name": "engineering strain of each representative-RVE snapshot"}),
+    }
 
+
+def _revisions(runs, index, shape_c):
+    """The source revision that wrote each run (reported, never compared)."""
     revision = np.full(shape_c[:2], "", dtype=object)
-    for (case, seed), ds in runs.items():
-        revision[cases.index(case), seeds.index(seed)] = str(ds.attrs.get("netfem_source_revision", "unknown"))
-    data["netfem_source_revision"] = (("case", "seed"), revision, {
+    for key, ds in runs.items():
+        revision[index[key]] = str(ds.attrs.get("netfem_source_revision", "unknown"))
+    return {"netfem_source_revision": (("case", "seed"), revision, {
         "long_name": "netfem source revision that wrote the run ('' = no run; 'unknown' = not recorded)",
         "comment": "git commit of the code, '+modified' with uncommitted edits (netfem.provenance); recorded "
-                   "to be reported, never compared"})
+                   "to be reported, never compared"})}
 
+
+def _coordinates(config, cases, seeds, n_steps, phis, results, n_elem, n_quad, n_snap, data):
+    """The dataset's coordinates: case, seed, step, the case coordinates of the config (φ from the runs),
+    and the element, cell_quad, snapshot and i axes where data use them."""
     coords = {"case": ("case", np.array(cases, dtype=object), {"long_name": "case name (key of the config's cases)"}),
               "seed": ("seed", np.array(seeds), {"long_name": "network pool seed", "units": "1"}),
               "step": ("step", np.arange(n_steps + 1), {"long_name": "load step (0 = undeformed)", "units": "1"})}
@@ -426,17 +474,4 @@ def aggregate_runs(config: dict, cases: list[str], results: str | Path = "result
     if any("i" in dims for dims, *_ in data.values()):
         coords["i"] = ("i", np.array([1, 2, 3]), {"long_name": "vector component (1, 2, 3 = x1, x2, x3)",
                                                    "units": "1"})
-    out = xr.Dataset(data, coords=coords)
-    for name, a in attrs.items():
-        out[name].attrs.update(a)
-    for name, var in out.variables.items():
-        if var.dtype.kind in "OU":   # strings as char arrays, not netCDF-4 strings (the CF checker reads only
-            var.encoding["dtype"] = "S1"   # those); the decoded values are the same strings
-    if command is None:
-        command = f"netfem.analysis.dataset.aggregate_runs(results={str(results)!r}, cases={len(cases)})"
-    out.attrs.update(cf_global_attributes("netfem study: every run of the configuration", command))
-    out.attrs.update({
-        "config": json.dumps(config, sort_keys=True),
-        "config_sha256": config_sha256(config),
-    })
-    return out
+    return coords
