@@ -8,8 +8,10 @@ rigid-cell rigid_network_10) in its own process (so that the peak memory is the
 run's own: ``ru_maxrss``) on the meshes and pool in ``--results`` (built by
 ``snakemake`` rules mesh / network_pool), for the first ``--steps`` steps of the
 config's 20-step path (default all). Prints, per step: Newton iterations (and
-cut-backs), RVE solves, factorizations per Gauss point per macroscopic iteration,
-RVE time and step time; per run: wall time and peak memory.
+cut-backs), RVE solves, factorizations per Gauss point per macroscopic iteration and
+per load step (all iterations and cut-back attempts of the step: RVE factorizations /
+RVEs), RVE time and step time; per run: wall time, peak memory and the line
+``factorizations per Gauss point per load step: <mean over the steps run>``.
 
 Projection of the whole study (every network case × seed of the config): the
 cost of a run is taken proportional to its number of RVEs (8 × network
@@ -131,22 +133,27 @@ def main() -> None:
         print(f"\n{case} on {r['mesh']} ({r['n_elements']} elements, {r['records']['0']['n_rves']} RVEs), "
               f"{r['steps']} steps, {r['threads']} thread(s): wall {r['wall_s']:.1f} s, CPU {r['cpu_s']:.1f} s, "
               f"peak memory {r['peak_rss_MiB']:.0f} MiB")
-        print(" step  Newton (total) cut  evals   RVE solves  fact/GP/iter  RVE wall [s]  step wall [s]  "
-              "step CPU [s]  sigma11 [kPa]  nu*")
+        print(" step  Newton (total) cut  evals   RVE solves  fact/GP/iter  fact/GP/step  RVE wall [s]  "
+              "step wall [s]  step CPU [s]  sigma11 [kPa]  nu*")
         tot_f = tot_s = 0.0
+        per_step = []
         for k in sorted(r["records"], key=int)[1:]:
             q = r["records"][k]
             fpi = q["rve_factorizations"] / max(q["rve_solves"], 1)
+            fps = q["rve_factorizations"] / q["n_rves"]
+            per_step.append(fps)
             tot_f += q["rve_factorizations"]
             tot_s += q["rve_solves"]
             print(f" {int(k):4d}  {int(q['newton_iterations']):6d} ({int(q['newton_iterations_total']):3d}) "
                   f"{int(q['cutbacks']):4d} {int(q['rve_evaluations']):6d} {int(q['rve_solves']):11d} "
-                  f"{fpi:13.2f} {q['rve_time_s']:13.1f} {q['step_time_s']:14.1f} {q['cpu_s']:13.1f}  "
+                  f"{fpi:13.2f} {fps:13.2f} {q['rve_time_s']:13.1f} {q['step_time_s']:14.1f} {q['cpu_s']:13.1f}  "
                   f"{q['composite_stress_11']:13.5f}  {q['composite_poisson_ratio']:.4f}")
         steps_t = [r["records"][k]["step_time_s"] for k in r["records"] if k != "0"]
         rve_t = [r["records"][k]["rve_time_s"] for k in r["records"] if k != "0"]
         print(f" total: {tot_f / max(tot_s, 1):.2f} factorizations per Gauss point per iteration; RVE batches "
               f"{100 * sum(rve_t) / max(sum(steps_t), 1e-9):.0f} % of the step time")
+        print(f" factorizations per Gauss point per load step: {np.mean(per_step):.2f} "
+              f"(mean over steps 1-{len(per_step)})")
         # CPU time (all threads) is what the -j2 projection needs, and it is much less sensitive than the
         # wall time to other processes sharing the cores
         cpu_t = [r["records"][k]["cpu_s"] for k in r["records"] if k != "0"]
@@ -176,7 +183,7 @@ def main() -> None:
     for name, n_rve, per, seeds in rows:
         print(f"  {name:38s} {n_rve:6d} RVEs  {per / 60:7.1f} min CPU per run  x {seeds}")
     print(f"  total {total_cpu / 3600:.2f} h CPU -> snakemake -j{args.jobs}: >= {total_cpu / args.jobs / 3600:.2f} h "
-          f"wall (target 2 h); peak memory per job {max(r['peak_rss_MiB'] for r in results):.0f} MiB "
+          f"wall (targets 1.5 h and 1 h); peak memory per job {max(r['peak_rss_MiB'] for r in results):.0f} MiB "
           f"(fine mesh ~{max(r['peak_rss_MiB'] for r in results) * 1836 / 592:.0f} MiB, scaled by elements)")
 
 
