@@ -16,3 +16,10 @@ import os as _os
 # setting in the environment wins.
 for _var in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):  # not OMP_*: Numba may use OpenMP
     _os.environ.setdefault(_var, "1")
+
+# Numba's on-disk cache in a directory per revision of the kernels' sources, set before any kernel
+# module is imported: Numba keys a cached kernel on its own file only, so a caller of an edited
+# kernel would otherwise keep its old machine code (netfem._numba_cache).
+from netfem._numba_cache import use_revision_cache as _use_revision_cache
+
+_use_revision_cache(_os.path.dirname(__file__))

@@ -7,9 +7,10 @@ allocation inside Newton iterations). RVEs are dealt to threads round-robin
 (r = t, t + T, ...), which spreads the slow tail of hard solves evenly.
 
 Numba's on-disk cache (``cache=True``) is keyed on each function's own source
-file only: after editing a kernel module that this one calls (fiber.py,
-assembly.py, ldl.py, newton.py), delete ``src/netfem/rve/__pycache__/*.nb[ci]``
-or the batch kernel keeps running the old code.
+file only, so an edit of a kernel module that this one calls (fiber.py,
+assembly.py, ldl.py, newton.py) would leave the batch kernel running the old
+code; ``netfem._numba_cache`` gives every revision of the kernels' sources its
+own cache directory, so it cannot.
 """
 
 from __future__ import annotations
