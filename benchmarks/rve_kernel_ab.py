@@ -60,14 +60,9 @@ def child(pool_size: int, copies: int, inner: int) -> dict:
     rep = np.repeat(ids, copies)
 
     def batch_state(s):
-        st = RVEBatchState.create(prep, rep)
-        src = bases[s]
-        for r, k in enumerate(rep):
-            st.x[st.offset[r]:st.offset[r + 1]] = src.positions(k)
-            st.sens[st.offset[r]:st.offset[r + 1]] = src.sens[src.offset[k]:src.offset[k + 1]]
-        st.F[:] = src.F[0]
-        st.has_sens[:] = True
-        return st
+        # RVE k of the base state is network k (one RVE per network, all at the same F, with
+        # sensitivities from the base step's tangent): copies of them for the replicated ids
+        return bases[s].subset(rep)
 
     out = {"path": c_path / ids.size * 1e3}
     for label, ds, tangent in (("inc", 1, False), ("inc+tan", 1, True), ("tan", 0, True)):

@@ -96,14 +96,9 @@ def main(argv=None):
     n = rep.size
 
     def batch_state(s):
-        st = RVEBatchState.create(prep, rep)
-        src = bases[s]
-        for r, k in enumerate(rep):
-            st.x[st.offset[r]:st.offset[r + 1]] = src.positions(k)
-            st.sens[st.offset[r]:st.offset[r + 1]] = src.sens[src.offset[k]:src.offset[k + 1]]
-        st.F[:] = src.F[0]
-        st.has_sens[:] = True
-        return st
+        # RVE k of the base state is network k (one RVE per network, all at the same F, with
+        # sensitivities from the base step's tangent): copies of them for the replicated ids
+        return bases[s].subset(rep)
 
     stats = {}
     for label, tangent, threads in (("inc", False, 1), ("inc+tan", True, 1), ("tan", True, 1),
