@@ -222,3 +222,79 @@ def test_staggered_solve_fails_on_a_diverging_or_slow_fixed_point_and_reject_res
     assert not res.converged and "did not settle after 3 passes" in res.reason
     with pytest.raises(ValueError, match="max_lagged_passes"):
         NewtonOptions(max_lagged_passes=2.5)
+
+
+class _Sqrt2:
+    """One unknown: r(x) = x² - 2 (root √2), K = 2x; relative norms |r| / 2 and |δx| / |x|. Records
+    every x it is linearized at (the state its "materials" hold)."""
+
+    n_unknowns = 1
+
+    def __init__(self):
+        self.seen = []
+
+    def linearize(self, x, load, tangent=True):
+        import scipy.sparse as sp
+        from types import SimpleNamespace
+
+        self.seen.append(float(x[0]))
+        return SimpleNamespace(residual=np.array([x[0] * x[0] - 2.0]), matrix=sp.csr_matrix([[2.0 * x[0]]]))
+
+    def residual_norm(self, lin):
+        return abs(float(lin.residual[0])) / 2.0
+
+    def increment_norm(self, dx, x, load):
+        return abs(float(dx[0])) / abs(float(x[0]))
+
+
+def test_displacement_test_uses_the_increment_the_iterate_predicts():
+    from netfem.fem.solver import newton
+
+    # Newton on x² = 2 from x0 = 1 (by hand, x_{k+1} = (x_k + 2/x_k)/2):
+    #   k   x_k                  |x_k - √2|   |r_k|/2     |δx_k|/|x_k| (applied)   |δx_{k+1}|/|x_{k+1}| (predicted)
+    #   2   1.41666666666666667  2.45e-3      3.47e-3     5.88e-2                  1.73e-3
+    #   3   1.41421568627450980  2.12e-6      3.00e-6     1.73e-3                  1.50e-6
+    #   4   1.41421356237468991  1.59e-12     2.26e-12    1.50e-6                  1.13e-12
+    # rtol = 1e-4, utol = 1e-5: the old test (applied increment) first holds at k = 4 (1.73e-3 > utol
+    # at k = 3); the predicted increment already at k = 3 (3.00e-6 ≤ rtol, 1.50e-6 ≤ utol): one
+    # evaluation fewer, and x_3 is within utol of the root.
+    sys = _Sqrt2()
+    opts = NewtonOptions(rtol=1e-4, utol=1e-5, floor=1e-15)
+    res = newton(sys, np.array([1.0]), 0.0, opts)
+    assert res.converged and res.iterations == 3
+    root = np.sqrt(2.0)
+    err = abs(res.x[0] - root) / root
+    assert err <= opts.utol
+    # the predicted increment is the error of x_3 up to Newton's quadratic term: |x_4 - √2| / √2 ≈ 1.1e-12
+    assert abs(res.predicted_increment - err) <= 1e-11
+    # the accepted state is the last one linearized (the one a material would hold), and no
+    # evaluation beyond x_3 was made: x_0 .. x_3
+    assert len(sys.seen) == 4 and sys.seen[-1] == res.x[0]
+    # the applied increments are still recorded, one per iteration
+    assert len(res.increments) == 3 and len(res.residuals) == 4
+
+
+def test_an_iterate_already_converged_at_entry_takes_no_iteration():
+    from netfem.fem.solver import newton
+
+    # x_4 of the table above: |r|/2 = 2.3e-12 ≤ rtol = 1e-10, predicted 1.1e-12 ≤ utol = 1e-8,
+    # so it is accepted as it is (0 iterations, one evaluation); above the floor 1e-15 the old test
+    # would have made one more evaluation.
+    sys = _Sqrt2()
+    res = newton(sys, np.array([1.41421356237468991]), 0.0, NewtonOptions(floor=1e-15))
+    assert res.converged and res.iterations == 0 and len(sys.seen) == 1
+
+
+def test_staggered_passes_end_at_a_pass_that_needs_no_iteration():
+    from netfem.fem.solver import solve_staggered
+
+    # _LaggedSpring k = 1, c = 0.5, load 2 (fixed point x* = 4), staggered tolerance 1e-13: the late
+    # passes start with |r| = c |Δf| / k ≤ rtol = 1e-10 and are accepted with no iteration; the force
+    # of that unchanged state is the one applied (change 0), so the passes stop. There f = x and
+    # |k x - load - c f| / k ≤ rtol, i.e. |x - x*| ≤ k rtol / (k - c) = 2e-10.
+    k, c, load = 1.0, 0.5, 2.0
+    spring = _LaggedSpring(k, c)
+    opts = NewtonOptions(lagged_rtol=1e-13)
+    res = solve_staggered(spring, np.zeros(1), load, opts)
+    assert res.converged and res.iterations >= 1
+    assert abs(res.x[0] - load / (k - c)) <= k * opts.rtol / (k - c)

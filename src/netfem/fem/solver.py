@@ -5,16 +5,29 @@ The loop works on any *system* with the small interface of
 an extra global unknown such as the cell pressure only changes what
 ``linearize`` returns, not this loop).
 
-Convergence of a Newton solve at load ``s``: after iteration k (solve
-K δx = -r, x ← x + δx, re-evaluate r) the solve has converged when
+Convergence of a Newton solve at load ``s``: at iterate x_k (k = 0 the start; iteration k
+solved K δx_k = -r, set x_k = x_{k-1} + δx_k and re-evaluated r_k and K_k) the solve has
+converged, and x_k is the result, when
 
-    ‖r‖ ≤ rtol  and  ‖δx‖ ≤ utol        (relative norms of the system), or
-    ‖r‖ ≤ floor                          (residual at round-off: no further progress possible;
-                                          a linear problem stops here after one solve).
+    ‖r_k‖ ≤ floor                           (residual at round-off: no further progress possible;
+                                             a linear problem stops here after one solve), or
+    ‖r_k‖ ≤ rtol  and  ‖δx_{k+1}‖ ≤ utol    (relative norms of the system),
+
+where δx_{k+1} = -K_k⁻¹ r_k is the increment that x_k's *own* linearization predicts: Newton's
+estimate of the error of x_k (x_{k+1} - x* = O(‖x_k - x*‖²), so ‖x_k - x*‖ = ‖δx_{k+1}‖ up to a
+second-order term). The solve of δx_{k+1} is the one the next iteration needs anyway, so the test
+costs no evaluation of the system; judged instead on the last increment applied, δx_k (which
+estimates the error of x_{k-1}), it needed one more evaluation at the end of every solve (for the
+FE² runs one more RVE batch per load step). The price: the result is x_k, whose estimated error is
+up to utol (relative), rather than x_{k+1}, whose error is of the order of the square of x_k's; a
+result moves by at most about utol against the old test's.
 
 ``‖r‖`` is ``system.residual_norm`` (max |r| over the free dofs / max |f_int|
-over all dofs, reactions included) and ``‖δx‖`` is ``system.increment_norm``
-(max |δu| / max |u|). A solve fails on a :class:`MaterialError`, a singular or
+over all dofs, reactions included; constraint rows by their own scale) and ``‖δx‖`` is
+``system.increment_norm`` (max |δu| / max |u| over the displacement dofs; extra unknowns such as
+the cell pressure are judged by their residual rows only). ``NewtonResult.iterations`` counts
+the increments applied (evaluations after the first); the accepted iterate's predicted increment
+is ``NewtonResult.predicted_increment``. A solve fails on a :class:`MaterialError`, a singular or
 non-finite linear solve, a residual that grows by ``divergence`` × its first
 value, or ``max_iter`` iterations, or when the system refuses the converged state
 (optional ``system.converged_state_error()`` returning a reason, e.g. an RVE
@@ -45,7 +58,9 @@ Staggered forces (``system.update_lagged`` returning a change, e.g. the Eq. (5) 
 (sub-)step with the force of its converged state until the force changes by ≤ ``lagged_rtol``; more
 than ``max_lagged_passes`` passes, or a change that keeps growing, fail the (sub-)step like a Newton
 failure. A system without staggered forces (``update_lagged`` absent or returning None) is solved by
-one Newton solve.
+one Newton solve. A pass whose start already passes the convergence test above (the force barely
+changed) takes no iteration; the force of that unchanged state is then the one just applied, so the
+next change is zero and the passes end there, at a state in equilibrium with the force of itself.
 
 Resume: the whole state between two output steps is :class:`PathState`; a checkpoint that stores it
 (and the materials' accepted states) restarts the path bit for bit
@@ -124,6 +139,9 @@ class NewtonResult:
     increments: list[float]         # relative increment of iteration 1, 2, ...
     reason: str = ""
     lin: object = None
+    # relative increment δx_{k+1} that the accepted iterate's own linearization predicts (its error
+    # estimate; NaN when the state was accepted by the residual floor, or not at all)
+    predicted_increment: float = float("nan")
 
 
 @dataclass
@@ -192,7 +210,14 @@ def linear_solve(K, b: np.ndarray) -> np.ndarray:
 
 
 def newton(system: NonlinearSystem, x0: np.ndarray, load: float, options: NewtonOptions) -> NewtonResult:
-    """Solve ``system`` at ``load`` from ``x0`` (not modified). Never raises on non-convergence."""
+    """Solve ``system`` at ``load`` from ``x0`` (not modified). Never raises on non-convergence.
+
+    Iterate k (k = 0 the start): linearize at x_k, then the floor test, the divergence test, the
+    Newton solve K_k δx_{k+1} = -r_k, and — when ‖r_k‖ ≤ rtol — the displacement test on that
+    *predicted* increment (module docstring); only then x_{k+1} = x_k + δx_{k+1}. A state accepted
+    by the displacement test is x_k itself, the last state the system evaluated (its materials hold
+    it), and the solve it took is not wasted: when the test fails it is the next step.
+    """
     x = np.array(x0, dtype=np.float64, copy=True)
     residuals: list[float] = []
     increments: list[float] = []
@@ -204,15 +229,30 @@ def newton(system: NonlinearSystem, x0: np.ndarray, load: float, options: Newton
     residuals.append(rr)
     if not np.isfinite(rr):
         return NewtonResult(False, x, 0, residuals, increments, "non-finite residual")
-    if rr <= options.floor:
-        return _validated(system, NewtonResult(True, x, 0, residuals, increments, lin=lin))
-    for it in range(1, options.max_iter + 1):
+    it = 0
+    while True:
+        if rr <= options.floor:
+            return _validated(system, NewtonResult(True, x, it, residuals, increments, lin=lin))
+        if it > 0 and rr > options.divergence * max(residuals[0], options.floor):
+            return NewtonResult(False, x, it, residuals, increments, "diverging residual")
         try:
             dx = linear_solve(lin.matrix, -lin.residual)
         except (spla.MatrixRankWarning, RuntimeError) as err:
-            return NewtonResult(False, x, it, residuals, increments, f"singular tangent: {err}")
+            return NewtonResult(False, x, it + 1, residuals, increments, f"singular tangent: {err}")
         if not np.all(np.isfinite(dx)):
-            return NewtonResult(False, x, it, residuals, increments, "non-finite Newton increment")
+            return NewtonResult(False, x, it + 1, residuals, increments, "non-finite Newton increment")
+        if rr <= options.rtol:
+            # Newton's error estimate of x_k: x_{k+1} - x* = O(‖x_k - x*‖²), so
+            # ‖x_k - x*‖ = ‖δx_{k+1}‖ + O(‖x_k - x*‖²): the predicted increment, not the last one applied
+            # (which estimates the error of x_{k-1}), says whether x_k is within utol.
+            predicted = system.increment_norm(dx, x + dx, load)
+            if predicted <= options.utol:
+                return _validated(system, NewtonResult(True, x, it, residuals, increments, lin=lin,
+                                                       predicted_increment=predicted))
+        if it >= options.max_iter:
+            return NewtonResult(False, x, it, residuals, increments,
+                                f"no convergence in {options.max_iter} iterations")
+        it += 1
         x = x + dx
         increments.append(system.increment_norm(dx, x, load))
         try:
@@ -223,12 +263,6 @@ def newton(system: NonlinearSystem, x0: np.ndarray, load: float, options: Newton
         residuals.append(rr)
         if not np.isfinite(rr):
             return NewtonResult(False, x, it, residuals, increments, "non-finite residual")
-        if (rr <= options.rtol and increments[-1] <= options.utol) or rr <= options.floor:
-            return _validated(system, NewtonResult(True, x, it, residuals, increments, lin=lin))
-        if rr > options.divergence * max(residuals[0], options.floor):
-            return NewtonResult(False, x, it, residuals, increments, "diverging residual")
-    return NewtonResult(False, x, options.max_iter, residuals, increments,
-                        f"no convergence in {options.max_iter} iterations")
 
 
 def _validated(system, res: NewtonResult) -> NewtonResult:
