@@ -9,18 +9,21 @@ Convergence of a Newton solve at load ``s``: at iterate x_k (k = 0 the start; it
 solved K δx_k = -r, set x_k = x_{k-1} + δx_k and re-evaluated r_k and K_k) the solve has
 converged, and x_k is the result, when
 
-    ‖r_k‖ ≤ floor                           (residual at round-off: no further progress possible;
-                                             a linear problem stops here after one solve), or
-    ‖r_k‖ ≤ rtol  and  ‖δx_{k+1}‖ ≤ utol    (relative norms of the system),
+    ‖r_k‖ ≤ floor                  (residual at round-off: no further progress possible;
+                                    a linear problem stops here after one solve), or
+    ‖r_k‖ ≤ rtol  and  ‖δ‖ ≤ utol  (relative norms of the system),
 
-where δx_{k+1} = -K_k⁻¹ r_k is the increment that x_k's *own* linearization predicts: Newton's
-estimate of the error of x_k (x_{k+1} - x* = O(‖x_k - x*‖²), so ‖x_k - x*‖ = ‖δx_{k+1}‖ up to a
-second-order term). The solve of δx_{k+1} is the one the next iteration needs anyway, so the test
-costs no evaluation of the system; judged instead on the last increment applied, δx_k (which
-estimates the error of x_{k-1}), it needed one more evaluation at the end of every solve (for the
-FE² runs one more RVE batch per load step). The price: the result is x_k, whose estimated error is
-up to utol (relative), rather than x_{k+1}, whose error is of the order of the square of x_k's; a
-result moves by at most about utol against the old test's.
+where δ is, by ``NewtonOptions.displacement_test``,
+
+* ``"applied"`` (the default): δx_k, the increment that produced x_k (k ≥ 1). It estimates the
+  error of x_{k-1}, so a solve whose residual is already ≤ rtol makes one more evaluation only to
+  see a small increment;
+* ``"predicted"``: δx_{k+1} = -K_k⁻¹ r_k, the increment x_k's *own* linearization predicts —
+  Newton's estimate of the error of x_k (x_{k+1} - x* = O(‖x_k - x*‖²), so ‖x_k - x*‖ = ‖δx_{k+1}‖
+  up to a second-order term). Its solve is the one the next iteration needs anyway, so the test
+  costs no evaluation, and a start that passes it takes no iteration. The result is x_k, whose
+  estimated error is up to utol (relative), rather than x_{k+1}: results move by about utol
+  against the "applied" test's (measured on the FE² runs: docs/dev-notes/fe2-performance.md).
 
 ``‖r‖`` is ``system.residual_norm`` (max |r| over the free dofs / max |f_int|
 over all dofs, reactions included; constraint rows by their own scale) and ``‖δx‖`` is
@@ -58,7 +61,7 @@ Staggered forces (``system.update_lagged`` returning a change, e.g. the Eq. (5) 
 (sub-)step with the force of its converged state until the force changes by ≤ ``lagged_rtol``; more
 than ``max_lagged_passes`` passes, or a change that keeps growing, fail the (sub-)step like a Newton
 failure. A system without staggered forces (``update_lagged`` absent or returning None) is solved by
-one Newton solve. A pass whose start already passes the convergence test above (the force barely
+one Newton solve. With the "predicted" displacement test, a pass whose start already passes the convergence test above (the force barely
 changed) takes no iteration; the force of that unchanged state is then the one just applied, so the
 next change is zero and the passes end there, at a state in equilibrium with the force of itself.
 
@@ -117,6 +120,15 @@ class NewtonOptions:
     divergence: float = 1e8
     lagged_rtol: float = 1e-6
     max_lagged_passes: int = 50
+    # The displacement test judged on the increment that produced the iterate ("applied": it
+    # estimates the previous iterate's error, so a solve whose residual is already <= rtol needs one
+    # more evaluation) or on the increment the iterate's own linearization predicts ("predicted":
+    # its own error estimate; module docstring). "applied" stays the default until the paper study
+    # is rerun: "predicted" saves one evaluation in most load steps (measured 1.2 % of the RVE
+    # factorizations, 2.1 % CPU, sigma11 and nu* within 7e-12, docs/dev-notes/fe2-performance.md) but
+    # accepts another iterate, which moves the results within utol and, through saddle escapes,
+    # a few runs by more.
+    displacement_test: str = "applied"
 
     def __post_init__(self):
         if not (isinstance(self.max_lagged_passes, (int, np.integer)) and self.max_lagged_passes >= 1):
@@ -128,6 +140,9 @@ class NewtonOptions:
             raise ValueError("NewtonOptions.max_iter must be >= 1")
         if self.max_cutbacks < 0:
             raise ValueError("NewtonOptions.max_cutbacks must be >= 0")
+        if self.displacement_test not in ("applied", "predicted"):
+            raise ValueError(f"NewtonOptions.displacement_test must be 'applied' or 'predicted', "
+                             f"got {self.displacement_test!r}")
 
 
 @dataclass
@@ -230,8 +245,10 @@ def newton(system: NonlinearSystem, x0: np.ndarray, load: float, options: Newton
     if not np.isfinite(rr):
         return NewtonResult(False, x, 0, residuals, increments, "non-finite residual")
     it = 0
+    predicted_test = options.displacement_test == "predicted"
     while True:
-        if rr <= options.floor:
+        if rr <= options.floor or (not predicted_test and it > 0 and rr <= options.rtol
+                                   and increments[-1] <= options.utol):
             return _validated(system, NewtonResult(True, x, it, residuals, increments, lin=lin))
         if it > 0 and rr > options.divergence * max(residuals[0], options.floor):
             return NewtonResult(False, x, it, residuals, increments, "diverging residual")
@@ -241,7 +258,7 @@ def newton(system: NonlinearSystem, x0: np.ndarray, load: float, options: Newton
             return NewtonResult(False, x, it + 1, residuals, increments, f"singular tangent: {err}")
         if not np.all(np.isfinite(dx)):
             return NewtonResult(False, x, it + 1, residuals, increments, "non-finite Newton increment")
-        if rr <= options.rtol:
+        if predicted_test and rr <= options.rtol:
             # Newton's error estimate of x_k: x_{k+1} - x* = O(‖x_k - x*‖²), so
             # ‖x_k - x*‖ = ‖δx_{k+1}‖ + O(‖x_k - x*‖²): the predicted increment, not the last one applied
             # (which estimates the error of x_{k-1}), says whether x_k is within utol.
