@@ -231,6 +231,45 @@ def test_energy_derivative_is_first_piola_and_its_tangent(pool_prepared, pool_pa
         np.testing.assert_allclose(np.einsum("rijkl,kl->rij", dP, E), dPfd, rtol=0, atol=1e-6 * np.abs(dPfd).max())
 
 
+def test_sensitivities_are_the_derivative_of_the_equilibrium_positions(pool_prepared, pool_path):
+    # The state's ∂x/∂F (written by the tangent, read by the next solve's predictor) is the implicit
+    # derivative -K_ii⁻¹ K_ib ∂x_b/∂F of the equilibrium positions x(F): it must match central
+    # differences of full solves, (x(F + hE) - x(F - hE)) / 2h = Σ_kl ∂x/∂F_kl E_kl + O(h²).
+    p = RVEParams(rtol=1e-12)
+    h = 1e-6
+    ids = np.arange(4)
+    base = pool_path.state.copy()
+    solve_rve_batch(pool_prepared, ids, pool_path.final.F, base, p)  # sensitivities at this very state
+    assert base.has_sens.all()
+    E = np.random.default_rng(3).normal(size=(3, 3))
+    xs = []
+    for sgn in (1, -1):
+        st = base.copy()
+        solve_rve_batch(pool_prepared, ids, pool_path.final.F + sgn * h * E, st, p)
+        xs.append(st.x)
+    fd = (xs[0] - xs[1]) / (2 * h)
+    predicted = np.einsum("icq,q->ic", base.sens, E.ravel())  # column q = 3k + l
+    np.testing.assert_allclose(predicted, fd, rtol=0, atol=1e-6 * np.abs(fd).max())
+
+
+def test_skipping_the_energy_changes_no_other_result(pool_prepared, pool_path):
+    # energy=False (what the FE² material asks for) leaves out one loop over the fibers that nothing
+    # else reads: every other output and the updated state are the same bits; W is NaN.
+    ids = np.arange(4)
+    F = pool_path.final.F * 1.001
+    out = {}
+    for energy in (True, False):
+        st = pool_path.state.copy()
+        out[energy] = (solve_rve_batch(pool_prepared, ids, F, st, energy=energy), st)
+    (a, sa), (b, sb) = out[True], out[False]
+    assert np.all(np.isfinite(a.energy)) and np.all(np.isnan(b.energy))
+    for name in ("sigma", "dsigma_dF", "iterations", "factorizations", "residual", "status", "n_negative_pivots",
+                 "min_pivot"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    for name in ("x", "F", "sens", "has_sens"):
+        np.testing.assert_array_equal(getattr(sa, name), getattr(sb, name), err_msg=name)
+
+
 def test_compiled_solver_agrees_with_reference(pool, pool_prepared, pool_path):
     # (i) every compiled equilibrium is an equilibrium of the independent dense model,
     # (ii) its stress and energy are the reference's, (iii) scipy's trust-exact minimiser started
@@ -315,6 +354,35 @@ def test_failure_is_reported_and_state_kept(pool_prepared):
     np.testing.assert_array_equal(st.F[0], np.eye(3))
     with pytest.raises(RVESolveError, match=r"network id 1\).*F = .*1\.05.*residual"):
         solve_rve_batch(pool_prepared, ids, F, st, p, raise_on_failure=True)
+
+
+def test_at_an_unchanged_F_no_attempt_of_the_ladder_is_repeated(pool_prepared, pool_path):
+    # A pushed state re-solved at the F it was pushed at (what the saddle escapes do): every sub-step
+    # F0 + t (F1 - F0) of the kernel's ladder is F0 and starts from the same guess, so a sub-step
+    # attempt with the first attempt's budget would repeat it operation for operation. (i) With a
+    # last-resort budget no larger than the first, a failure costs that one attempt: exactly `budget`
+    # factorizations, the start kept. (ii) With a larger last resort, the work is the first attempt
+    # plus the last resort, whose first sub-step is the Newton solve of a direct solve with the larger
+    # budget (same factorizations, same equilibrium; its 15 later sub-steps at the same F start
+    # converged and only re-apply F F⁻¹ = I up to round-off).
+    k = 2
+    ids = np.array([k])
+    F = pool_path.final.F[k][None]
+    start = pool_path.state.subset([k])
+    start.x += 3e-3 * np.random.default_rng(4).normal(size=start.x.shape)
+    start.has_sens[:] = False
+    budget = 3
+    st = start.copy()
+    res = solve_rve_batch(pool_prepared, ids, F, st, RVEParams(max_factorizations=budget,
+                                                               rescue_factorizations=budget, loose_rtol=1e-10))
+    assert res.status[0] == FAILED and res.factorizations[0] == budget and res.substeps[0] == 0
+    np.testing.assert_array_equal(st.x, start.x)
+    ladder, direct = start.copy(), start.copy()
+    a = solve_rve_batch(pool_prepared, ids, F, ladder, RVEParams(max_factorizations=budget, rescue_factorizations=1000))
+    b = solve_rve_batch(pool_prepared, ids, F, direct, RVEParams(max_factorizations=1000))
+    assert a.status[0] != FAILED and b.status[0] != FAILED and b.substeps[0] == 0
+    assert a.factorizations[0] == budget + b.factorizations[0]
+    np.testing.assert_allclose(a.sigma, b.sigma, rtol=0, atol=1e-9 * np.abs(b.sigma).max())
 
 
 def test_input_validation(pool_prepared):

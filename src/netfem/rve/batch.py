@@ -63,7 +63,7 @@ class RVEBatchResult:
     energy : (n,) float64
         Stored energy W = Σ_f L0 ∫_1^λ F dλ' of the returned state, dimensionless (units of
         A × RVE edge = per unit reference volume, so ∂W/∂F = P = J σ F⁻ᵀ at equilibrium);
-        NaN unless tangent=True.
+        NaN unless tangent=True and energy=True.
     stress_scale_kPa : (n,) float64
         A / L² of each RVE's network: sigma * stress_scale_kPa[:, None, None] is in kPa.
     network_ids : (n,) int64
@@ -120,8 +120,8 @@ class RVEBatchResult:
 
 
 @numba.njit(parallel=True, cache=True)
-def _solve_batch_kernel(pool, net_ids, F, state, fpar, ipar, want_tangent, nchunks, sizes, sigma, dsig, icount,
-                        finfo):
+def _solve_batch_kernel(pool, net_ids, F, state, fpar, ipar, want_tangent, want_energy, nchunks, sizes, sigma,
+                        dsig, icount, finfo):
     """Solve RVE r = t, t + nchunks, ... on thread t, for every r.
 
     pool : ``PreparedNetworks.kernel_args()`` (offsets per network, then the concatenated arrays)
@@ -129,6 +129,7 @@ def _solve_batch_kernel(pool, net_ids, F, state, fpar, ipar, want_tangent, nchun
     state : (offset (n+1,), x (Σ n_int, 3), F (n, 3, 3), sens (Σ n_int or 0, 3, 9), has_sens (n,) uint8),
         the warm start, updated in place
     fpar, ipar : ``RVEParams.kernel_arrays()``
+    want_tangent, want_energy : dσ/dF (and the stability check), and the stored energy with it
     sizes : (max_int, max_bnd, max_blk) over the networks used, for the per-thread workspace
     sigma (n, 3, 3), dsig (n, 3, 3, 3, 3) : outputs; icount (n, N_COUNT) int64, C_* columns;
         finfo (n, N_INFO) float64, INFO_* columns
@@ -174,7 +175,7 @@ def _solve_batch_kernel(pool, net_ids, F, state, fpar, ipar, want_tangent, nchun
             else:
                 sens = no_sens
             status = solve_one(ni, net, x, st_F[r], sens, st_has[r] != 0, F[r], fpar, ipar, want_tangent,
-                               ws, sigma[r], dsig[r], info)
+                               want_energy, ws, sigma[r], dsig[r], info)
             if status != FAILED:
                 st_has[r] = 1 if (store_sens and want_tangent) else 0
             for q in range(N_COUNT):
@@ -199,7 +200,7 @@ def _check_F(F, n: int) -> np.ndarray:
 
 def solve_rve_batch(prepared: PreparedNetworks, network_ids, F, state: RVEBatchState,
                     params: RVEParams | None = None, tangent: bool = True, threads: int | None = None,
-                    raise_on_failure: bool = False) -> RVEBatchResult:
+                    raise_on_failure: bool = False, energy: bool = True) -> RVEBatchResult:
     """Equilibrate n RVEs at their deformation gradients, warm-started from ``state``.
 
     Parameters
@@ -221,6 +222,9 @@ def solve_rve_batch(prepared: PreparedNetworks, network_ids, F, state: RVEBatchS
         Numba threads (default: numba's current setting).
     raise_on_failure : bool
         Raise ``RVESolveError`` (network id, F, residual) if any RVE failed.
+    energy : bool
+        With ``tangent``, also the stored energy of each RVE (``RVEBatchResult.energy``: one more loop
+        over the fibers, 4-8 ``expm1`` each). The FE² material does not read it.
 
     Returns
     -------
@@ -253,7 +257,7 @@ def solve_rve_batch(prepared: PreparedNetworks, network_ids, F, state: RVEBatchS
         numba.set_num_threads(n_threads)
         try:
             _solve_batch_kernel(prepared.kernel_args(), ids, F, (state.offset, state.x, state.F, state.sens, has),
-                                fpar, ipar, bool(tangent), min(n_threads, n), (max_int, max_bnd, max_blk),
+                                fpar, ipar, bool(tangent), bool(energy), min(n_threads, n), (max_int, max_bnd, max_blk),
                                 sigma, dsig, icount, finfo)
         finally:
             numba.set_num_threads(old)

@@ -442,19 +442,21 @@ def _stress(net, F, ws, sigma):
 @numba.njit(cache=True)
 def _inertia(n, net, x, fpar, ws):
     """Factor K_ii + ε diag|K_ii| (undamped, into ``ws.Lx``/``ws.D``) and count its negative pivots.
-    Returns (n_negative, min_pivot, s) with s = mean |diag K_ii|."""
+    Precondition (as :func:`_tangent`'s): the last assembly was at ``x``, ``ws.xb``, so
+    ``ws.out[O_FMAX]`` is max |fiber force| there. Returns (n_negative, min_pivot, s) with
+    s = mean |diag K_ii|."""
     fib_end = net.fib_end
-    L0 = net.L0
     xb = ws.xb
     D = ws.D
-    B = fpar[P_B]
     s = _diag_scale(n, net.colptr, ws.Kx)
     _factor_shifted(n, net, ws, fpar[P_SHIFT], 0.0, False)
     # Pivots below -thr are negative eigenvalues (a saddle). Above it they are zero modes of
     # force-free mechanisms, whose fibers carry forces at the level of the residual tolerance
     # τ = rtol max|F| + atol (either sign), i.e. geometric stiffness down to -4 τ / l_min at a
-    # connectivity-4 crosslink, plus round-off.
-    fmax = 0.0
+    # connectivity-4 crosslink, plus round-off. max|F| is the last assembly's (``assemble`` takes
+    # the same lengths, stretches and forces in the same arithmetic, so the same bits), which saves
+    # an ``expm1`` per fiber here.
+    fmax = ws.out[O_FMAX]
     lmin = np.inf
     for f in range(fib_end.shape[0]):
         ea = fib_end[f, 0]
@@ -464,7 +466,6 @@ def _inertia(n, net, x, fpar, ws):
         d2 = (x[eb, 2] if eb >= 0 else xb[-1 - eb, 2]) - (x[ea, 2] if ea >= 0 else xb[-1 - ea, 2])
         l = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
         lmin = min(lmin, l)
-        fmax = max(fmax, abs(fiber_force(l / L0[f], B)))
     thr = _PIVOT_ROUNDOFF * s + 4.0 * (fpar[P_RTOL] * fmax + fpar[P_ATOL]) / lmin
     nneg = 0
     minpiv = np.inf
@@ -479,17 +480,17 @@ def _inertia(n, net, x, fpar, ws):
 
 
 @numba.njit(cache=True)
-def _condense(n, net, x, fpar, ws):
-    """Static condensation through the affine map: ``ws.rhs[:n]`` (n, 3, 9) ← u_i = ∂x_i/∂F_kl =
+def _condense(n, net, x, fpar, ws, r):
+    """Static condensation through the affine map: ``r`` (n, 3, 9) ← u_i = ∂x_i/∂F_kl =
     -K_ii⁻¹ K_ib u_b for the 9 unit perturbations u_b = e_k X_b,l (column 3k + l), through the
-    factor of K_ii now in ``ws.Lx``/``ws.D``. Returns that array."""
+    factor of K_ii now in ``ws.Lx``/``ws.D``. ``r`` is ``ws.rhs[:n]`` or the state's ∂x/∂F rows
+    themselves (solved in place instead of copied there). Returns ``r``."""
     X_bnd = net.X_bnd
     fib_end = net.fib_end
     L0 = net.L0
     xb = ws.xb
     B = fpar[P_B]
     # Right-hand sides -K_ib u_b for the 9 unit perturbations u_b = e_k X_b,l.
-    r = ws.rhs[:n]
     r[:, :, :] = 0.0
     for f in range(fib_end.shape[0]):
         ea = fib_end[f, 0]
@@ -641,21 +642,22 @@ def _dsigma_dF(net, x, fpar, J, u, ws, sigma, dsig):
 def _tangent(n, net, x, F, fpar, want_tangent, ws, sens_out, sigma, dsig):
     """Stress (Eq. 1) at the converged state and, if asked, the factorization of
     K_ii + ε diag|K_ii|, its inertia, dσ/dF and ∂x/∂F (into ``sens_out`` (n, 3, 9) if it is not
-    empty). Precondition: ``ws.Kx``, ``ws.rb`` and ``ws.xb`` were assembled at ``x``, F by the
-    last Newton call, which always ends with an assembly.
+    empty). Precondition: ``ws.Kx``, ``ws.rb``, ``ws.xb`` and ``ws.out`` were assembled at ``x``, F
+    by the last Newton call, which always ends with an assembly.
 
     Returns (n_negative_pivots, min_pivot / mean|diag K|, J); (-1, nan, J) without tangent."""
     J = _stress(net, F, ws, sigma)
     if not want_tangent:
         return -1, np.nan, J
     nneg, minpiv, s = _inertia(n, net, x, fpar, ws)
-    u = _condense(n, net, x, fpar, ws)
-    _dsigma_dF(net, x, fpar, J, u, ws, sigma, dsig)
+    # ∂x/∂F straight into the state's rows when it keeps them (its old values were read by the
+    # predictor before the solve and are not needed again): the same solve, no copy of n × 27 values.
     if sens_out.shape[0] > 0:
-        for i in range(n):
-            for c3 in range(3):
-                for col in range(9):
-                    sens_out[i, c3, col] = u[i, c3, col]
+        u = _condense(n, net, x, fpar, ws, sens_out[:n])
+        _dsigma_dF(net, x, fpar, J, u, ws, sigma, dsig)
+    else:
+        u = _condense(n, net, x, fpar, ws, ws.rhs[:n])
+        _dsigma_dF(net, x, fpar, J, u, ws, sigma, dsig)
     return nneg, minpiv / s if s > 0 else minpiv, J
 
 
@@ -721,14 +723,16 @@ def _escape(n, net, x, F, fpar, budget, ws):
 
 
 @numba.njit(cache=True)
-def solve_one(n, net, x, Fstate, sens, has_sens, F1, fpar, ipar, want_tangent, ws, sigma, dsig, info):
+def solve_one(n, net, x, Fstate, sens, has_sens, F1, fpar, ipar, want_tangent, want_energy, ws, sigma, dsig,
+              info):
     """Solve one RVE from its state (x (n, 3) at Fstate (3, 3)) to F1; update the state on success.
 
     ``net`` a :data:`Network`, ``ws`` a :data:`Workspace` (``ws.cnt`` ← this solve's counters, C_*
     slots); ``sens`` (n, 3, 9) ∂x/∂F of the state (read if ``has_sens``, written with the tangent)
     or (0, 3, 9); ``sigma`` (3, 3) and ``dsig`` (3, 3, 3, 3) dimensionless; ``info`` (N_INFO,)
     float64 ← relative residual, n_negative_pivots, min_pivot (relative), status, stored energy W
-    (INFO_* slots). Returns the status.
+    (INFO_* slots; W only with ``want_tangent`` and ``want_energy``, else NaN: a fiber loop with 4-8
+    ``expm1`` per fiber that the FE² material never reads). Returns the status.
     """
     cnt = ws.cnt
     out = ws.out
@@ -745,13 +749,23 @@ def solve_one(n, net, x, Fstate, sens, has_sens, F1, fpar, ipar, want_tangent, w
     budget = ipar[I_BUDGET]
     use_pred = ipar[I_PREDICT] != 0 and has_sens
     status = _attempt(n, net, x, F1, 1, budget, use_pred, sens, fpar, ws)
-    if status == FAILED:
+    # At an unchanged F (F1 == Fstate bit for bit: the rescue's saddle-escape re-solves) every
+    # sub-step F0 + t (F1 - F0) is F0 itself, so a sub-step attempt starts from the same x0, affine
+    # guess and predictor as the first attempt, and with the same budget repeats it operation for
+    # operation to the same failure at its first sub-step; only a larger last-resort budget can
+    # change the outcome. Skipping those repeats changes no result, only the work counters.
+    same_F = True
+    for a in range(3):
+        for b in range(3):
+            if F1[a, b] != F0[a, b]:
+                same_F = False
+    if status == FAILED and not same_F:
         for nsub in (ipar[I_SUB1], ipar[I_SUB2]):
             cnt[C_SUB] = nsub
             status = _attempt(n, net, x, F1, nsub, budget, use_pred, sens, fpar, ws)
             if status != FAILED:
                 break
-    if status == FAILED:
+    if status == FAILED and (not same_F or ipar[I_RESCUE] > budget):
         cnt[C_SUB] = ipar[I_SUB2]
         status = _attempt(n, net, x, F1, ipar[I_SUB2], ipar[I_RESCUE], use_pred, sens, fpar, ws)
     # Residual relative to the largest fiber force (floored at atol/rtol for force-free states).
@@ -786,5 +800,5 @@ def solve_one(n, net, x, Fstate, sens, has_sens, F1, fpar, ipar, want_tangent, w
     info[INFO_NNEG] = nneg
     info[INFO_MINPIV] = minpiv
     info[INFO_STATUS] = status
-    info[INFO_ENERGY] = _energy(net.fib_end, net.L0, x, ws.xb, fpar[P_B]) if want_tangent else np.nan
+    info[INFO_ENERGY] = _energy(net.fib_end, net.L0, x, ws.xb, fpar[P_B]) if want_tangent and want_energy else np.nan
     return status

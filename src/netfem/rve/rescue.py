@@ -126,7 +126,7 @@ class RescueStats:
 def solve_rve_batch_rescued(prepared: PreparedNetworks, network_ids, F, state: RVEBatchState,
                             params: RVEParams | None = None, rescue: RescueOptions | None = None,
                             tangent: bool = True, threads: int | None = None,
-                            label: str = "RVE batch") -> tuple[RVEBatchResult, RescueStats]:
+                            label: str = "RVE batch", energy: bool = True) -> tuple[RVEBatchResult, RescueStats]:
     """``solve_rve_batch`` followed, for the RVEs that failed or (with ``tangent``) ended at a saddle,
     by the rescue ``rescue`` (module docstring); ``rescue=None`` is the batch solve alone.
 
@@ -138,6 +138,9 @@ def solve_rve_batch_rescued(prepared: PreparedNetworks, network_ids, F, state: R
     rescue : RescueOptions or None
     label : str
         Names the batch in log messages.
+    energy : bool
+        ``RVEBatchResult.energy`` of the batch solve (as :func:`netfem.rve.solve_rve_batch`). A rescued
+        RVE keeps the batch solve's entry (the rescue re-solves compute none).
 
     Returns
     -------
@@ -147,7 +150,7 @@ def solve_rve_batch_rescued(prepared: PreparedNetworks, network_ids, F, state: R
     params = params or RVEParams()
     if rescue is not None and not isinstance(rescue, RescueOptions):
         raise ValueError(f"rescue must be RescueOptions or None, got {type(rescue).__name__}")
-    res = solve_rve_batch(prepared, network_ids, F, state, params, tangent=tangent, threads=threads)
+    res = solve_rve_batch(prepared, network_ids, F, state, params, tangent=tangent, threads=threads, energy=energy)
     n = res.status.size
     stats = RescueStats(solves=n, substepped=int(np.count_nonzero(res.substeps)),
                         loose=int(np.count_nonzero(res.status == LOOSE)), escapes=int(res.escapes.sum()),
@@ -182,7 +185,7 @@ def _resolve_in_substeps(prepared, ids, F, state, params, rescue, threads, res, 
         r = None
         for j in range(1, m + 1):
             r = solve_rve_batch(prepared, sub_ids, F0 + (j / m) * (F1 - F0), st, params, tangent=True,
-                                threads=threads)
+                                threads=threads, energy=False)  # _merge does not take the energy
             stats.count(r)
             if np.any(r.status == FAILED):
                 r = None
@@ -231,7 +234,8 @@ def _escape_saddles(prepared, ids, F, state, params, rescue, threads, res, bad, 
             for i, p in enumerate(todo):
                 st.positions(i)[...] += (sign * amplitude) * modes[int(p)][0]
             st.has_sens[:] = False  # at unchanged F the predictor has nothing to predict
-            r = solve_rve_batch(prepared, ids[todo], F[todo], st, rparams, tangent=True, threads=threads)
+            r = solve_rve_batch(prepared, ids[todo], F[todo], st, rparams, tangent=True, threads=threads,
+                                energy=False)
             stats.count(r)
             good = (r.status != FAILED) & (r.n_negative_pivots == 0)
             if good.any():

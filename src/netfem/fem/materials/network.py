@@ -159,7 +159,7 @@ class NetworkMaterial:
         t0 = time.perf_counter()
         res, stats = solve_rve_batch_rescued(self.prepared, self.point_networks, F, self.trial, self.params,
                                              rescue=self.rescue, tangent=tangent, threads=self.threads,
-                                             label=self.name)
+                                             label=self.name, energy=False)  # nothing here reads W
         c = self._counters
         c["rve_time_s"] += time.perf_counter() - t0
         c["evaluations"] += 1
