@@ -2,7 +2,7 @@
 
     .venv/bin/python benchmarks/fe2_batches.py capture --case cell_equal_compressible --steps 7 \
         --dump-steps 4,6 --out /tmp/fe2-batches [--config config/config.yaml] [--results results] [--seed 1]
-    .venv/bin/python benchmarks/fe2_batches.py replay /tmp/fe2-batches/*.npz [--save-reference]
+    .venv/bin/python benchmarks/fe2_batches.py replay /tmp/fe2-batches/*.npz [--save-reference] [--material]
 
 ``capture`` runs the first ``--steps`` steps of a network case (one thread, the meshes and pool
 of ``--results``) and prints, for every evaluation of every network section (macroscopic iterate
@@ -12,9 +12,13 @@ saves the inputs of the *first* evaluation of the step — the RVE batch of the 
 itself: network ids, F, the warm-start state (positions, F, sensitivities) and the accepted state
 of the step before — as ``<case>-<section>-step<k>.npz``.
 
-``replay`` re-solves each saved batch with the kernel of this checkout and prints factorizations,
-Newton iterations and CPU time; ``--save-reference`` stores the stresses beside the batch, and later
-replays report how many RVEs changed stress by more than 1e-6 (relative) and the largest change —
+With ``--all-iterates`` every evaluation of those steps is saved (``<case>-<section>-step<k>-it<i>.npz``:
+the cheap late iterates too, whose RVEs are converged at entry or nearly so).
+
+``replay`` re-solves each saved batch with the kernel of this checkout (``--material``: through
+``NetworkMaterial.evaluate``, the FE² material with its batch-level rescue and the conversion to P and
+dP/dF) and prints factorizations, Newton iterations and CPU time; ``--save-reference`` stores the
+stresses beside the batch, and later replays report how many RVEs changed stress by more than 1e-6 (relative) and the largest change —
 so a kernel change can be checked for bit-identity (max 0) or for a change of equilibrium branch
 (session-5 experiments: docs/dev-notes/fe2-performance.md).
 
@@ -69,8 +73,9 @@ def capture(args) -> None:
     def wrapped_evaluate(self, F, tangent=True):
         key = id(self)
         k, it = step.get(key, 0), iterate.get(key, 0)
-        if it == 0 and k in dump and key in before:
-            path = out / f"{args.case}-{section(self)}-step{k}.npz"
+        if (it == 0 or args.all_iterates) and k in dump and key in before:
+            name = f"{args.case}-{section(self)}-step{k}" + (f"-it{it}" if args.all_iterates else "")
+            path = out / f"{name}.npz"
             np.savez(path, F=np.asarray(F), pool=str(pool_path), params=json.dumps(dataclasses.asdict(self.params)),
                      **_state_arrays("trial", self.trial), **_state_arrays("prev", before[key]))
         f0 = self._counters["factorizations"]
@@ -119,6 +124,7 @@ def capture(args) -> None:
 
 
 def replay(args) -> None:
+    from netfem.fem.materials.network import NetworkMaterial
     from netfem.network.pool import read_pool
     from netfem.rve import RVEParams, prepare_networks, solve_rve_batch
 
@@ -134,10 +140,24 @@ def replay(args) -> None:
             prepared[pool] = prepare_networks(read_pool(pool))
         prep = prepared[pool]
         state = _state_from(z, "trial")
-        solve_rve_batch(prep, state.network_ids[:1], z["F"][:1], state.subset([0]), params, threads=1)  # compile
-        t0 = time.process_time()
-        r = solve_rve_batch(prep, state.network_ids, z["F"], state, params, threads=1)
-        cpu = time.process_time() - t0
+        if args.material:
+            # the FE² material itself: the batch-level rescue, P and dP/dF (element networks: every 8th)
+            mat = NetworkMaterial(prep, state.network_ids[::8], params, threads=1)
+            warm = NetworkMaterial(prep, state.network_ids[:1], params, threads=1)  # compile
+            warm.trial = state.subset(range(8))
+            warm.evaluate(z["F"][:8])
+            mat.trial = state
+            t0 = time.process_time()
+            mat.evaluate(z["F"])
+            cpu = time.process_time() - t0
+            r = mat.last
+            f_total = mat.take_counters()["factorizations"]
+        else:
+            solve_rve_batch(prep, state.network_ids[:1], z["F"][:1], state.subset([0]), params, threads=1)  # compile
+            t0 = time.process_time()
+            r = solve_rve_batch(prep, state.network_ids, z["F"], state, params, threads=1)
+            cpu = time.process_time() - t0
+            f_total = int(r.factorizations.sum())
         ref_path = Path(name).with_suffix(".reference.npy")
         if args.save_reference:
             np.save(ref_path, r.sigma)
@@ -147,7 +167,7 @@ def replay(args) -> None:
             rel = np.abs(r.sigma - ref).max(axis=(1, 2)) / np.abs(ref).max(axis=(1, 2))
             changed = f"{int(np.sum(rel > 1e-6)):14d}   {rel.max():.2e}"
         f = r.factorizations
-        print(f" {Path(name).name[:44]:44s} {f.size:5d} {f.sum():15d} {np.median(f):5.0f} {np.percentile(f, 90):5.0f} "
+        print(f" {Path(name).name[:44]:44s} {f.size:5d} {f_total:15d} {np.median(f):5.0f} {np.percentile(f, 90):5.0f} "
               f"{f.max():6d} {r.iterations.sum():11d} {cpu:8.2f}  {changed}")
 
 
@@ -158,6 +178,8 @@ def main() -> None:
     c.add_argument("--case", default="cell_equal_compressible")
     c.add_argument("--steps", type=int, default=7)
     c.add_argument("--dump-steps", default="", help="comma-separated steps whose first batch is saved")
+    c.add_argument("--all-iterates", action="store_true",
+                   help="save every evaluation of those steps (<case>-<section>-step<k>-it<i>.npz), not only the first")
     c.add_argument("--out", default="/tmp/fe2-batches")
     c.add_argument("--config", default="config/config.yaml")
     c.add_argument("--results", default="results")
@@ -165,6 +187,9 @@ def main() -> None:
     r = sub.add_parser("replay")
     r.add_argument("batches", nargs="+")
     r.add_argument("--save-reference", action="store_true")
+    r.add_argument("--material", action="store_true",
+                   help="through NetworkMaterial.evaluate (the FE² material: batch-level rescue, P and dP/dF) "
+                        "instead of solve_rve_batch; factorizations then include the rescue's")
     args = p.parse_args()
     if args.mode == "capture":
         if args.steps < 1:
