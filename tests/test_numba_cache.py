@@ -45,8 +45,11 @@ def test_an_edited_callee_reaches_its_cached_caller(tmp_path):
     assert _call(tmp_path, "guarded_pkg", cache) == 1  # loaded from the cache
     (pkg / "callee.py").write_text(CALLEE.format(value=2))
     assert _call(tmp_path, "guarded_pkg", cache) == 2
-    # Two revisions, two directories; going back finds the first one again.
-    assert len(list(cache.glob("netfem-*"))) >= 2
+    # Two revisions, two directories; going back finds the first one again (no third directory).
+    dirs = set(cache.glob("netfem-*"))
+    (pkg / "callee.py").write_text(CALLEE.format(value=1))
+    assert _call(tmp_path, "guarded_pkg", cache) == 1
+    assert set(cache.glob("netfem-*")) == dirs
 
 
 def test_without_the_guard_numba_keeps_the_stale_caller(tmp_path):

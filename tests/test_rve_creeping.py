@@ -59,7 +59,8 @@ def test_a_creeping_solve_ends_at_the_minimum_the_reference_confirms():
 
     _, _, dvec, l = ref._fibers(ref.positions(x, F))
     f_max = np.abs(force(l / ref.L0, ref.B)).max()
-    assert np.abs(ref.gradient(x, F)).max() <= RVEParams().rtol * f_max * 10  # equilibrium
+    # equilibrium: the solver's own test, max|g| <= rtol max|F|, holds in the reference's arithmetic too
+    assert np.abs(ref.gradient(x, F)).max() <= RVEParams().rtol * f_max
     eig = np.linalg.eigvalsh(ref.hessian(x, F))
     assert eig[0] >= -1e-9 * eig[-1]  # a minimum (mechanisms give zero eigenvalues, none negative)
     assert ref.energy(x, F) < ref.energy(x_start, F)

@@ -61,8 +61,8 @@ Staggered forces (``system.update_lagged`` returning a change, e.g. the Eq. (5) 
 (sub-)step with the force of its converged state until the force changes by ≤ ``lagged_rtol``; more
 than ``max_lagged_passes`` passes, or a change that keeps growing, fail the (sub-)step like a Newton
 failure. A system without staggered forces (``update_lagged`` absent or returning None) is solved by
-one Newton solve. With the "predicted" displacement test, a pass whose start already passes the convergence test above (the force barely
-changed) takes no iteration; the force of that unchanged state is then the one just applied, so the
+one Newton solve. With the "predicted" displacement test, a pass whose start already passes the
+convergence test above (the force barely changed) takes no iteration; the force of that unchanged state is then the one just applied, so the
 next change is zero and the passes end there, at a state in equilibrium with the force of itself.
 
 Resume: the whole state between two output steps is :class:`PathState`; a checkpoint that stores it
@@ -227,11 +227,12 @@ def linear_solve(K, b: np.ndarray) -> np.ndarray:
 def newton(system: NonlinearSystem, x0: np.ndarray, load: float, options: NewtonOptions) -> NewtonResult:
     """Solve ``system`` at ``load`` from ``x0`` (not modified). Never raises on non-convergence.
 
-    Iterate k (k = 0 the start): linearize at x_k, then the floor test, the divergence test, the
-    Newton solve K_k δx_{k+1} = -r_k, and — when ‖r_k‖ ≤ rtol — the displacement test on that
-    *predicted* increment (module docstring); only then x_{k+1} = x_k + δx_{k+1}. A state accepted
-    by the displacement test is x_k itself, the last state the system evaluated (its materials hold
-    it), and the solve it took is not wasted: when the test fails it is the next step.
+    Iterate k (k = 0 the start): linearize at x_k, then the convergence test (the floor, or — with
+    the "applied" displacement test — ‖r_k‖ ≤ rtol and ‖δx_k‖ ≤ utol), the divergence test, the
+    Newton solve K_k δx_{k+1} = -r_k, and — with the "predicted" test, when ‖r_k‖ ≤ rtol — the
+    displacement test on that predicted increment (module docstring); only then
+    x_{k+1} = x_k + δx_{k+1}. Either way the accepted state is x_k, the last state the system
+    evaluated (its materials hold it).
     """
     x = np.array(x0, dtype=np.float64, copy=True)
     residuals: list[float] = []
