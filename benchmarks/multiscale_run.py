@@ -1,7 +1,7 @@
 """Full FE² runs: wall time, peak memory, Newton iterations and RVE work per step; study projection.
 
     .venv/bin/python benchmarks/multiscale_run.py [--steps N] [--threads T] [--cases A,B]
-        [--config config/config.yaml] [--results results] [--seed 1]
+        [--variants default,previous] [--config config/config.yaml] [--results results] [--seed 1]
 
 Runs each case (default: cell_equal_compressible on the coarse 10 % mesh and the
 rigid-cell rigid_network_10) in its own process (so that the peak memory is the
@@ -13,12 +13,20 @@ per load step (all iterations and cut-back attempts of the step: RVE factorizati
 RVEs), RVE time and step time; per run: wall time, peak memory and the line
 ``factorizations per Gauss point per load step: <mean over the steps run>``.
 
+``--variants``: the solver settings to run each case with, side by side — ``default`` (the present
+defaults of NewtonOptions and RVEParams) and ``previous`` (the settings before them,
+``netfem.study.multiscale.PREVIOUS_SOLVER_DEFAULTS``). With two variants the comparison of each case
+follows its tables: σ11 and ν* of both at every step and their relative difference, and how many
+Gauss points' Cauchy stresses differ (max |Δσ_ij| over the point's components, relative to the step's
+largest |σ_ij| over all points) by more than 1e-6, 1e-4 and 1e-2 — an RVE on another branch of its
+path differs by far more than the solver tolerance.
+
 Projection of the whole study (every network case × seed of the config): the
 cost of a run is taken proportional to its number of RVEs (8 × network
 elements) × steps, with the per-RVE-step CPU time (process time, all threads;
 on a shared machine the wall time is not a measure) measured here
-(deformable-cell cases from the first case, rigid/no-cell cases from the
-second), and the ``snakemake -jJ`` wall time as (Σ CPU time) / J — ideal
+(deformable-cell cases from the first measured case with a network cell,
+rigid/no-cell cases from the first measured one without), and the ``snakemake -jJ`` wall time as (Σ CPU time) / J — ideal
 packing of single-thread jobs, so a lower bound for the real DAG.
 """
 
@@ -30,6 +38,7 @@ import os
 import resource
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -46,6 +55,9 @@ def one_run(args) -> dict:
     from netfem.study.multiscale import run_network
     from netfem.study.run import load_mesh
 
+    from netfem.fem.solver import NewtonOptions
+
+    newton_kw, rve_solver = variant_settings(args.variant)
     cfg = load_config(args.config)
     spec = dataclasses.replace(runnable_spec(cfg, args.one, args.results), threads=args.threads)
     mesh = load_mesh(Path(args.results) / "meshes" / f"{spec.mesh}.msh")
@@ -61,6 +73,7 @@ def one_run(args) -> dict:
     orig = ms.NetworkRecorder.record
 
     cpu = [time.process_time()]
+    stress = [None]
 
     def record(self, k, x, load, rec=None, counters=None):
         orig(self, k, x, load, rec, counters)
@@ -73,6 +86,7 @@ def one_run(args) -> dict:
         records[k]["n_rves"] = int(sum(m.n_points for m in self.model.materials))
         records[k]["cpu_s"] = now - cpu[0]  # process CPU time since the previous record (all threads)
         cpu[0] = now
+        stress[0] = a["gauss_stress"]
 
     ms.NetworkRecorder.record = record
 
@@ -83,14 +97,28 @@ def one_run(args) -> dict:
     t0 = time.perf_counter()
     c0 = time.process_time()
     try:
-        run_network(spec, args.seed, mesh, pool, after_step=after)
+        run_network(spec, args.seed, mesh, pool, options=NewtonOptions(**newton_kw), after_step=after,
+                    rve_solver=rve_solver)
     except Stop:
         pass
     wall = time.perf_counter() - t0
-    return {"case": args.one, "mesh": mesh.name, "n_elements": mesh.n_elements, "steps": steps,
+    if args.stress_file:  # the Gauss points' Cauchy stress of every step run, for the comparison of variants
+        np.save(args.stress_file, stress[0][:steps + 1])
+    return {"case": args.one, "variant": args.variant, "mesh": mesh.name, "n_elements": mesh.n_elements, "steps": steps,
             "threads": args.threads, "wall_s": wall, "cpu_s": time.process_time() - c0,
             "peak_rss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
             "records": records}
+
+
+def variant_settings(name: str) -> tuple[dict, dict]:
+    """(NewtonOptions fields, RVE solver settings) of solver variant ``name`` (module docstring)."""
+    from netfem.study.multiscale import PREVIOUS_SOLVER_DEFAULTS
+
+    if name == "default":
+        return {}, {}
+    if name == "previous":
+        return dict(PREVIOUS_SOLVER_DEFAULTS["newton"]), dict(PREVIOUS_SOLVER_DEFAULTS["rve"])
+    raise SystemExit(f"--variants: unknown solver variant {name!r} (default, previous)")
 
 
 def network_elements(cfg, name) -> int:
@@ -103,6 +131,67 @@ def network_elements(cfg, name) -> int:
     return matrix if s.cell == "rigid" else cell + matrix
 
 
+def print_run(r: dict) -> None:
+    """The tables of one run (one case, one variant); sets r["cpu_per_rve_step"]."""
+    print(f"\n{r['case']} [{r['variant']}] on {r['mesh']} ({r['n_elements']} elements, "
+          f"{r['records']['0']['n_rves']} RVEs), {r['steps']} steps, {r['threads']} thread(s): wall "
+          f"{r['wall_s']:.1f} s, CPU {r['cpu_s']:.1f} s, peak memory {r['peak_rss_MiB']:.0f} MiB")
+    print(" step  Newton (total) cut  evals   RVE solves  fact/GP/iter  fact/GP/step  RVE wall [s]  "
+          "step wall [s]  step CPU [s]  sigma11 [kPa]  nu*")
+    tot_f = tot_s = 0.0
+    per_step = []
+    for k in sorted(r["records"], key=int)[1:]:
+        q = r["records"][k]
+        fpi = q["rve_factorizations"] / max(q["rve_solves"], 1)
+        fps = q["rve_factorizations"] / q["n_rves"]
+        per_step.append(fps)
+        tot_f += q["rve_factorizations"]
+        tot_s += q["rve_solves"]
+        print(f" {int(k):4d}  {int(q['newton_iterations']):6d} ({int(q['newton_iterations_total']):3d}) "
+              f"{int(q['cutbacks']):4d} {int(q['rve_evaluations']):6d} {int(q['rve_solves']):11d} "
+              f"{fpi:13.2f} {fps:13.2f} {q['rve_time_s']:13.1f} {q['step_time_s']:14.1f} {q['cpu_s']:13.1f}  "
+              f"{q['composite_stress_11']:13.5f}  {q['composite_poisson_ratio']:.4f}")
+    steps_t = [r["records"][k]["step_time_s"] for k in r["records"] if k != "0"]
+    rve_t = [r["records"][k]["rve_time_s"] for k in r["records"] if k != "0"]
+    print(f" total: {tot_f / max(tot_s, 1):.2f} factorizations per Gauss point per iteration; RVE batches "
+          f"{100 * sum(rve_t) / max(sum(steps_t), 1e-9):.0f} % of the step time")
+    print(f" factorizations per Gauss point per load step: {np.mean(per_step):.2f} "
+          f"(mean over steps 1-{len(per_step)})")
+    # CPU time (all threads) is what the -j2 projection needs, and it is much less sensitive than the
+    # wall time to other processes sharing the cores
+    cpu_t = [r["records"][k]["cpu_s"] for k in r["records"] if k != "0"]
+    r["cpu_per_rve_step"] = sum(cpu_t) / (r["records"]["0"]["n_rves"] * len(cpu_t))
+    r["fact_per_gp_step"] = float(np.mean(per_step))
+
+
+def print_comparison(a: dict, b: dict, stress_a: np.ndarray, stress_b: np.ndarray) -> None:
+    """σ11, ν* and the Gauss points' stresses of two variants of one case, step by step."""
+    print(f"\n{a['case']}: [{b['variant']}] against [{a['variant']}] — relative differences; Gauss points "
+          "whose stress differs by > 1e-6 / 1e-4 / 1e-2 of the step's largest |sigma_ij|")
+    print(" step  sigma11 a [kPa]  sigma11 b [kPa]  rel. diff   nu* a     nu* b     rel. diff   GPs > 1e-6  "
+          "> 1e-4  > 1e-2")
+    worst = [0.0, 0.0]
+    n = min(len(a["records"]), len(b["records"]), stress_a.shape[0], stress_b.shape[0])
+    for k in range(1, n):
+        qa, qb = a["records"][str(k)], b["records"][str(k)]
+        s_a, s_b = qa["composite_stress_11"], qb["composite_stress_11"]
+        n_a, n_b = qa["composite_poisson_ratio"], qb["composite_poisson_ratio"]
+        ds = abs(s_b - s_a) / max(abs(s_a), 1e-300)
+        dn = abs(n_b - n_a) / max(abs(n_a), 1e-300)
+        worst = [max(worst[0], ds), max(worst[1], dn)]
+        diff = np.abs(stress_b[k] - stress_a[k]).reshape(-1, 9).max(axis=1)  # per Gauss point
+        scale = np.abs(stress_a[k]).max()
+        counts = [int(np.count_nonzero(diff > t * scale)) for t in (1e-6, 1e-4, 1e-2)]
+        print(f" {k:4d}  {s_a:15.6f}  {s_b:15.6f}  {ds:9.2e}  {n_a:8.5f}  {n_b:8.5f}  {dn:9.2e}  "
+              f"{counts[0]:10d}  {counts[1]:6d}  {counts[2]:6d}")
+    cpu_ratio = b["cpu_s"] / a["cpu_s"]
+    print(f" max relative difference over the steps: sigma11 {worst[0]:.2e}, nu* {worst[1]:.2e} "
+          f"({'within' if max(worst) <= 1e-6 else 'NOT within'} 1e-6); factorizations per Gauss point per "
+          f"load step {a['fact_per_gp_step']:.2f} -> {b['fact_per_gp_step']:.2f} "
+          f"({b['fact_per_gp_step'] / a['fact_per_gp_step']:.3f}x); CPU {a['cpu_s']:.1f} -> {b['cpu_s']:.1f} s "
+          f"({cpu_ratio:.3f}x)")
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--config", default="config/config.yaml")
@@ -112,61 +201,57 @@ def main() -> None:
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--jobs", type=int, default=2, help="snakemake -j for the projection")
     p.add_argument("--cases", default="cell_equal_compressible,rigid_network_10")
+    p.add_argument("--variants", default="default",
+                   help="solver variants, comma-separated: default, previous (module docstring)")
     p.add_argument("--one", help=argparse.SUPPRESS)
+    p.add_argument("--variant", default="default", help=argparse.SUPPRESS)
+    p.add_argument("--stress-file", help=argparse.SUPPRESS)
     args = p.parse_args()
     if args.one:
         print(json.dumps(one_run(args)))
         return
+    variants = args.variants.split(",")
+    for v in variants:
+        variant_settings(v)  # an unknown name stops here, before any run
 
     print(f"cores: {os.cpu_count()}, load average at start: {' '.join(f'{x:.2f}' for x in os.getloadavg())}, "
-          f"threads per run: {args.threads}")
-    results = []
-    for case in args.cases.split(","):
-        cmd = [sys.executable, __file__, "--one", case, "--config", args.config, "--results", args.results,
-               "--seed", str(args.seed), "--steps", str(args.steps), "--threads", str(args.threads)]
-        out = subprocess.run(cmd, capture_output=True, text=True)
-        if out.returncode != 0:
-            print(f"{case}: failed\n{out.stderr[-3000:]}")
-            continue
-        r = json.loads(out.stdout.strip().splitlines()[-1])
-        results.append(r)
-        print(f"\n{case} on {r['mesh']} ({r['n_elements']} elements, {r['records']['0']['n_rves']} RVEs), "
-              f"{r['steps']} steps, {r['threads']} thread(s): wall {r['wall_s']:.1f} s, CPU {r['cpu_s']:.1f} s, "
-              f"peak memory {r['peak_rss_MiB']:.0f} MiB")
-        print(" step  Newton (total) cut  evals   RVE solves  fact/GP/iter  fact/GP/step  RVE wall [s]  "
-              "step wall [s]  step CPU [s]  sigma11 [kPa]  nu*")
-        tot_f = tot_s = 0.0
-        per_step = []
-        for k in sorted(r["records"], key=int)[1:]:
-            q = r["records"][k]
-            fpi = q["rve_factorizations"] / max(q["rve_solves"], 1)
-            fps = q["rve_factorizations"] / q["n_rves"]
-            per_step.append(fps)
-            tot_f += q["rve_factorizations"]
-            tot_s += q["rve_solves"]
-            print(f" {int(k):4d}  {int(q['newton_iterations']):6d} ({int(q['newton_iterations_total']):3d}) "
-                  f"{int(q['cutbacks']):4d} {int(q['rve_evaluations']):6d} {int(q['rve_solves']):11d} "
-                  f"{fpi:13.2f} {fps:13.2f} {q['rve_time_s']:13.1f} {q['step_time_s']:14.1f} {q['cpu_s']:13.1f}  "
-                  f"{q['composite_stress_11']:13.5f}  {q['composite_poisson_ratio']:.4f}")
-        steps_t = [r["records"][k]["step_time_s"] for k in r["records"] if k != "0"]
-        rve_t = [r["records"][k]["rve_time_s"] for k in r["records"] if k != "0"]
-        print(f" total: {tot_f / max(tot_s, 1):.2f} factorizations per Gauss point per iteration; RVE batches "
-              f"{100 * sum(rve_t) / max(sum(steps_t), 1e-9):.0f} % of the step time")
-        print(f" factorizations per Gauss point per load step: {np.mean(per_step):.2f} "
-              f"(mean over steps 1-{len(per_step)})")
-        # CPU time (all threads) is what the -j2 projection needs, and it is much less sensitive than the
-        # wall time to other processes sharing the cores
-        cpu_t = [r["records"][k]["cpu_s"] for k in r["records"] if k != "0"]
-        r["cpu_per_rve_step"] = sum(cpu_t) / (r["records"]["0"]["n_rves"] * len(cpu_t))
+          f"threads per run: {args.threads}, solver variants: {', '.join(variants)}")
+    results = {v: [] for v in variants}
+    with tempfile.TemporaryDirectory() as tmp:
+        for case in args.cases.split(","):
+            runs = []
+            for v in variants:
+                stress_file = Path(tmp) / f"{case}-{v}.npy"
+                cmd = [sys.executable, __file__, "--one", case, "--variant", v, "--stress-file", str(stress_file),
+                       "--config", args.config, "--results", args.results, "--seed", str(args.seed),
+                       "--steps", str(args.steps), "--threads", str(args.threads)]
+                out = subprocess.run(cmd, capture_output=True, text=True)
+                if out.returncode != 0:
+                    print(f"{case} [{v}]: failed\n{out.stderr[-3000:]}")
+                    continue
+                r = json.loads(out.stdout.strip().splitlines()[-1])
+                print_run(r)
+                results[v].append(r)
+                runs.append((r, np.load(stress_file)))
+            if len(runs) == 2:
+                print_comparison(runs[0][0], runs[1][0], runs[0][1], runs[1][1])
+    for v in variants:
+        project(args, v, results[v])
 
-    if len(results) < 1:
-        return
+
+def project(args, variant: str, results: list) -> None:
+    """The whole study's CPU and ``snakemake -jJ`` wall time from the per-RVE-step CPU of ``results``."""
     from netfem.study.cases import case_seeds, case_spec
     from netfem.study.config import load_config
 
     cfg = load_config(args.config)
-    deform = results[0]["cpu_per_rve_step"]
-    rigid = results[-1]["cpu_per_rve_step"]
+    rate = {}
+    for r in results:  # the first measured case of each kind
+        rate.setdefault(case_spec(cfg, r["case"]).cell == "network", r["cpu_per_rve_step"])
+    if not rate:
+        return
+    deform = rate.get(True, rate.get(False))
+    rigid = rate.get(False, rate.get(True))
     total_cpu = 0.0
     rows = []
     for name in cfg["cases"]:
@@ -178,13 +263,14 @@ def main() -> None:
         seeds = len(case_seeds(cfg, name))
         total_cpu += per * seeds
         rows.append((name, n_rve, per, seeds))
-    print(f"\nprojection for {args.config} (cost ∝ RVEs × steps; {deform * 1e3:.3f} ms CPU per RVE-step for "
-          f"network cells, {rigid * 1e3:.3f} ms for rigid/no cell):")
+    print(f"\nprojection [{variant}] for {args.config} (cost ∝ RVEs × steps; {deform * 1e3:.3f} ms CPU per RVE-step "
+          f"for network cells, {rigid * 1e3:.3f} ms for rigid/no cell):")
     for name, n_rve, per, seeds in rows:
         print(f"  {name:38s} {n_rve:6d} RVEs  {per / 60:7.1f} min CPU per run  x {seeds}")
+    peak = max(r["peak_rss_MiB"] for r in results)
     print(f"  total {total_cpu / 3600:.2f} h CPU -> snakemake -j{args.jobs}: >= {total_cpu / args.jobs / 3600:.2f} h "
-          f"wall (targets 1.5 h and 1 h); peak memory per job {max(r['peak_rss_MiB'] for r in results):.0f} MiB "
-          f"(fine mesh ~{max(r['peak_rss_MiB'] for r in results) * 1836 / 592:.0f} MiB, scaled by elements)")
+          f"wall (targets 1.5 h and 1 h); peak memory per job {peak:.0f} MiB "
+          f"(fine mesh ~{peak * 1836 / 592:.0f} MiB, scaled by elements)")
 
 
 if __name__ == "__main__":

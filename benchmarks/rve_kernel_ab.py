@@ -3,10 +3,11 @@
     .venv/bin/python benchmarks/rve_kernel_ab.py OLD_PYTHON NEW_PYTHON [--reps 5] [--pool-size 10] [--copies 20]
 
 OLD_PYTHON / NEW_PYTHON are the interpreters of two virtual environments with netfem installed
-editable from the two checkouts (e.g. /work/wt-base/.venv/bin/python .venv/bin/python). Each
-repetition runs this file as a child process under A, then under B (order swapped every other
-repetition, so a drift of the machine's load hits both alike); a child times, on one thread and in
-CPU time (time.process_time; the machine may be shared):
+editable from the two checkouts (e.g. ../netfem-base/.venv/bin/python .venv/bin/python, with
+../netfem-base a worktree of the revision to compare against). Each repetition runs this file as a
+child process under A, then under B (order swapped every other repetition, so a drift of the
+machine's load hits both alike); a child times, on one thread and in CPU time (time.process_time;
+the machine may be shared):
 
 * path: 20 warm-started increments with tangents from F = I to diag(1.1, 0.95, 0.95) (ms per RVE);
 * inc, inc+tan: batched warm-started 0.5 % increments without / with tangent from states at

@@ -22,11 +22,12 @@ from netfem.mesh.box import box_mesh
 from netfem.mesh.model import CELL
 from netfem.network import generate_pool, write_pool
 from netfem.network.orientation import orientation_tensors
-from netfem.fem.solver import PathState, solve_path
+from netfem.fem.solver import NewtonOptions, PathState, solve_path
 from netfem.rve import RVEParams, prepare_networks, solve_deformation_path, solve_uniaxial
 from netfem.study import checkpoint as ckpt
 from netfem.study.cases import CaseSpec
-from netfem.study.multiscale import NetworkRecorder, assign_networks, build_network_model, run_network
+from netfem.study.multiscale import (PREVIOUS_SOLVER_DEFAULTS, NetworkRecorder, assign_networks, build_network_model,
+                                    rve_params, run_network)
 from netfem.study.run import run_to_files
 
 BASE = dict(final_stretch=1.05, n_steps=4, G_m_kPa=4.2, nu_m=0.3, A_matrix_nN=340.0, A_cell_nN=340.0, B=2.5,
@@ -215,6 +216,34 @@ def test_outputs_of_a_network_cell_run(runs, cell_mesh, pool):
     assert ds["cell_traction_network"].shape == (ds.sizes["step"], cell_mesh.cell_surface_quads.shape[0])
     assert float(ds["cell_dimension_ratio_1"][0]) == 1.0
     assert np.all(ds["rve_factorizations"].values[1:] > 0) and np.all(ds["newton_iterations"].values[1:] > 0)
+
+
+def test_the_previous_solver_defaults_reach_the_same_state(runs, cell_mesh, pool, prepared):
+    # Both settings solve the same discrete equations (the macroscopic residual to NewtonOptions.rtol,
+    # every RVE to its own force tolerance), so on a path where every RVE stays on its branch they must
+    # agree to the solver tolerances, far below the 1e-6 relative the study accepts for sigma11 and nu*.
+    prev = run_network(spec("comp", "network", cell_pressure="none"), 3, cell_mesh, pool, prepared=prepared,
+                       options=NewtonOptions(**PREVIOUS_SOLVER_DEFAULTS["newton"]),
+                       rve_solver=PREVIOUS_SOLVER_DEFAULTS["rve"])
+    now = runs["comp"]
+    for key in ("composite_stress_11", "composite_poisson_ratio"):
+        a, b = now[key].values[1:], prev[key].values[1:]
+        assert np.abs(a - b).max() <= 1e-6 * np.abs(a).max(), key
+    u_now, u_prev = now["displacement"].values, prev["displacement"].values
+    assert np.abs(u_now - u_prev).max() <= 1e-6 * np.abs(u_now).max()
+    # the run file records the settings it was run with
+    for section in json.loads(prev.attrs["rve_params"]).values():
+        assert {k: section[k] for k in PREVIOUS_SOLVER_DEFAULTS["rve"]} == PREVIOUS_SOLVER_DEFAULTS["rve"]
+    assert json.loads(prev.attrs["newton_options"])["displacement_test"] == "applied"
+
+
+def test_rve_solver_settings_are_checked_and_cannot_change_the_physics():
+    sp = spec("comp", "network", cell_pressure="none")
+    assert rve_params(sp, 340.0, {"rtol": 1e-9}).rtol == 1e-9
+    with pytest.raises(ValueError, match="'A_nN'"):
+        rve_params(sp, 340.0, {"A_nN": 1.0})
+    with pytest.raises(ValueError, match="'rtoll'"):
+        rve_params(sp, 340.0, {"rtoll": 1e-9})
 
 
 def test_macroscopic_newton_converges_quadratically(runs):

@@ -94,13 +94,33 @@ def assign_networks(n_elements: int, pool_size: int, seed: int) -> np.ndarray:
     return rng.integers(0, int(pool_size), size=int(n_elements)).astype(np.int64)
 
 
-def rve_params(spec: CaseSpec, A_nN: float) -> RVEParams:
-    """RVE parameters of a section with fiber constant ``A_nN`` (the rest from the spec)."""
+# The RVE parameters a case sets (its physics); every other RVEParams field is a solver setting.
+_RVE_PHYSICS = ("A_nN", "B", "fiber_radius_nm", "fiber_volume_fraction")
+
+#: The solver settings the study used before the present defaults of ``NewtonOptions`` and ``RVEParams``
+#: (fields → values), so that a benchmark or a test can run both on the same case
+#: (``benchmarks/multiscale_run.py --variants default,previous``).
+PREVIOUS_SOLVER_DEFAULTS = {"newton": {"displacement_test": "applied"},
+                            "rve": {"rtol": 1e-10, "max_factorizations": 1000}}
+
+
+def rve_params(spec: CaseSpec, A_nN: float, rve_solver: dict | None = None) -> RVEParams:
+    """RVE parameters of a section with fiber constant ``A_nN`` (the rest from the spec).
+
+    ``rve_solver``: RVEParams solver fields to set instead of their defaults (e.g. ``{"rtol": 1e-10}``);
+    the physics (A, B, fiber radius and volume fraction) comes from the case only.
+    """
     if spec.fiber_volume_fraction is None:
         raise ValueError(f"case '{spec.name}': the fiber volume fraction is the study's calibrated one; resolve it "
                          "first (CaseSpec.with_fiber_scale, or netfem run --fiber-scale)")
+    rve_solver = dict(rve_solver or {})
+    fields = {f.name for f in dataclasses.fields(RVEParams)} - set(_RVE_PHYSICS)
+    for key in rve_solver:
+        if key not in fields:
+            raise ValueError(f"rve_solver: unknown RVE solver setting {key!r} (one of: {', '.join(sorted(fields))}; "
+                             f"{', '.join(_RVE_PHYSICS)} come from the case)")
     return RVEParams(A_nN=float(A_nN), B=spec.B, fiber_radius_nm=spec.fiber_radius_nm,
-                     fiber_volume_fraction=spec.fiber_volume_fraction)
+                     fiber_volume_fraction=spec.fiber_volume_fraction, **rve_solver)
 
 
 @dataclass
@@ -121,9 +141,11 @@ class NetworkModel:
 
 
 def build_network_model(spec: CaseSpec, mesh: HexMesh, prepared: PreparedNetworks, seed: int,
-                        threads: int | None = None, element_networks=None, pool: NetworkPool | None = None
-                        ) -> NetworkModel:
+                        threads: int | None = None, element_networks=None, pool: NetworkPool | None = None,
+                        rve_solver: dict | None = None) -> NetworkModel:
     """Sections, boundary conditions and cell pressure of a network case (module docstring).
+
+    ``rve_solver``: RVE solver settings instead of the defaults (:func:`rve_params`).
 
     ``element_networks`` (n_elements,) overrides the seeded assignment (tests: one network everywhere).
     ``pool`` (the networks of ``prepared``) is needed for ``spec.eq5_correction``
@@ -166,7 +188,7 @@ def build_network_model(spec: CaseSpec, mesh: HexMesh, prepared: PreparedNetwork
         raise ValueError(f"case '{spec.name}': unknown cell model '{spec.cell}'")
     materials, sections = [], []
     for name, elements, A in groups:
-        mat = NetworkMaterial(prepared, nets[elements], rve_params(spec, A), threads=threads,
+        mat = NetworkMaterial(prepared, nets[elements], rve_params(spec, A, rve_solver), threads=threads,
                               elements=elements, name=f"{name} network (A = {A:g} nN)")
         materials.append(mat)
         sections.append(Section(mat, elements, region=name))
@@ -285,7 +307,8 @@ class NetworkRecorder:
 
 
 # ----------------------------------------------------------------------------- the run
-def _meta(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool, options: NewtonOptions) -> dict:
+def _meta(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool, options: NewtonOptions,
+          model: NetworkModel) -> dict:
     # threads do not change a single number (each RVE is solved by one thread, start to end), so a
     # run may resume with another thread count
     return {
@@ -294,6 +317,7 @@ def _meta(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool, options: 
         "pool": ckpt.fingerprint(pool.node_xyz, pool.fiber_nodes, pool.boundary_face, pool.node_offset,
                                  pool.fiber_offset),
         "newton_options": json.dumps(options.__dict__, sort_keys=True),
+        "rve_params": json.dumps([m.params.__dict__ for m in model.materials], sort_keys=True),
         # other code may take other RVE equilibrium branches: never continue another revision's path
         "source_revision": source_revision(),
     }
@@ -355,7 +379,7 @@ def _restore(model: NetworkModel, recorder: NetworkRecorder, arrays: dict) -> Pa
 def run_network(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool,
                 options: NewtonOptions | None = None, checkpoint: str | Path | None = None,
                 after_step: Callable[[int], None] | None = None, predictor: bool = True,
-                prepared: PreparedNetworks | None = None):
+                prepared: PreparedNetworks | None = None, rve_solver: dict | None = None):
     """Run network case ``spec`` with pool ``pool`` (seed ``seed``) on ``mesh`` → ``xarray.Dataset``.
 
     ``checkpoint``: path of the checkpoint (``netfem.study.checkpoint``); restart
@@ -363,8 +387,9 @@ def run_network(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool,
     (removing it is the caller's job, after the output is written).
     ``after_step(k)``: called after step k is recorded and checkpointed (tests).
     ``predictor``: the secant predictor of :func:`netfem.fem.solver.solve_path`.
+    ``rve_solver``: RVE solver settings instead of the defaults (:func:`rve_params`; the run file's
+    ``rve_params`` attribute records what was used).
     """
-    from netfem.study.output import run_dataset
 
     t0 = time.perf_counter()
     options = options or NewtonOptions()
@@ -373,7 +398,7 @@ def run_network(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool,
     prepared = prepared if prepared is not None else prepare_networks(pool)
     if prepared.n_networks != len(pool):
         raise ValueError("prepared networks and pool differ in size")
-    model = build_network_model(spec, mesh, prepared, seed, pool=pool)
+    model = build_network_model(spec, mesh, prepared, seed, pool=pool, rve_solver=rve_solver)
     threads_before = numba.get_num_threads()
     numba.set_num_threads(model.materials[0].threads)  # also the Ω kernel's threads
     try:
@@ -387,7 +412,7 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
     stretches = spec.stretches()
     loads = stretches - 1.0  # paper_bcs: u1 = load · L1 on the x1 face
     recorder = NetworkRecorder(model, pool, spec.n_steps)
-    meta = _meta(spec, seed, mesh, pool, options)
+    meta = _meta(spec, seed, mesh, pool, options, model)
     state, restored, elapsed_before = _start(spec, seed, mesh, model, recorder, meta, checkpoint, after_step, t0)
 
     first_step = state.step  # the step this process started from (a resumed run: the checkpoint's)
