@@ -259,7 +259,8 @@ def test_displacement_test_uses_the_increment_the_iterate_predicts():
     # at k = 3); the predicted increment already at k = 3 (3.00e-6 ≤ rtol, 1.50e-6 ≤ utol): one
     # evaluation fewer, and x_3 is within utol of the root.
     sys = _Sqrt2()
-    opts = NewtonOptions(rtol=1e-4, utol=1e-5, floor=1e-15, displacement_test="predicted")
+    opts = NewtonOptions(rtol=1e-4, utol=1e-5, floor=1e-15)
+    assert opts.displacement_test == "predicted"  # the default
     res = newton(sys, np.array([1.0]), 0.0, opts)
     assert res.converged and res.iterations == 3
     root = np.sqrt(2.0)
@@ -281,25 +282,24 @@ def test_an_iterate_already_converged_at_entry_takes_no_iteration():
     # so it is accepted as it is (0 iterations, one evaluation); above the floor 1e-15 the old test
     # would have made one more evaluation.
     sys = _Sqrt2()
-    res = newton(sys, np.array([1.41421356237468991]), 0.0, NewtonOptions(floor=1e-15, displacement_test="predicted"))
+    res = newton(sys, np.array([1.41421356237468991]), 0.0, NewtonOptions(floor=1e-15))  # the default test
     assert res.converged and res.iterations == 0 and len(sys.seen) == 1
 
 
 def test_the_applied_displacement_test_needs_one_more_evaluation():
     from netfem.fem.solver import newton
 
-    # The table above with the default test (the increment applied): at k = 3 the applied increment
+    # The table above with the test on the increment applied: at k = 3 the applied increment
     # 1.73e-3 > utol, at k = 4 it is 1.50e-6 <= utol and |r|/2 = 2.26e-12 <= rtol: accepted at x_4,
     # five evaluations (x_0 .. x_4), the root to 1.1e-12.
     sys = _Sqrt2()
-    opts = NewtonOptions(rtol=1e-4, utol=1e-5, floor=1e-15)
-    assert opts.displacement_test == "applied"
+    opts = NewtonOptions(rtol=1e-4, utol=1e-5, floor=1e-15, displacement_test="applied")
     res = newton(sys, np.array([1.0]), 0.0, opts)
     assert res.converged and res.iterations == 4 and len(sys.seen) == 5
     assert abs(res.x[0] - np.sqrt(2.0)) / np.sqrt(2.0) <= 1e-11
     # and a converged start still makes one iteration (the applied test needs an increment)
     sys = _Sqrt2()
-    res = newton(sys, np.array([1.41421356237468991]), 0.0, NewtonOptions(floor=1e-15))
+    res = newton(sys, np.array([1.41421356237468991]), 0.0, NewtonOptions(floor=1e-15, displacement_test="applied"))
     assert res.converged and res.iterations == 1 and len(sys.seen) == 2
 
 

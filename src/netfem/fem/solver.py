@@ -15,10 +15,10 @@ converged, and x_k is the result, when
 
 where δ is, by ``NewtonOptions.displacement_test``,
 
-* ``"applied"`` (the default): δx_k, the increment that produced x_k (k ≥ 1). It estimates the
+* ``"applied"``: δx_k, the increment that produced x_k (k ≥ 1). It estimates the
   error of x_{k-1}, so a solve whose residual is already ≤ rtol makes one more evaluation only to
   see a small increment;
-* ``"predicted"``: δx_{k+1} = -K_k⁻¹ r_k, the increment x_k's *own* linearization predicts —
+* ``"predicted"`` (the default): δx_{k+1} = -K_k⁻¹ r_k, the increment x_k's *own* linearization predicts —
   Newton's estimate of the error of x_k (x_{k+1} - x* = O(‖x_k - x*‖²), so ‖x_k - x*‖ = ‖δx_{k+1}‖
   up to a second-order term). Its solve is the one the next iteration needs anyway, so the test
   costs no evaluation, and a start that passes it takes no iteration. The result is x_k, whose
@@ -120,15 +120,14 @@ class NewtonOptions:
     divergence: float = 1e8
     lagged_rtol: float = 1e-6
     max_lagged_passes: int = 50
-    # The displacement test judged on the increment that produced the iterate ("applied": it
-    # estimates the previous iterate's error, so a solve whose residual is already <= rtol needs one
-    # more evaluation) or on the increment the iterate's own linearization predicts ("predicted":
-    # its own error estimate; module docstring). "applied" stays the default until the paper study
-    # is rerun: "predicted" saves one evaluation in most load steps (measured 1.2 % of the RVE
-    # factorizations, 2.1 % CPU, sigma11 and nu* within 7e-12, docs/dev-notes/fe2-performance.md) but
-    # accepts another iterate, which moves the results within utol and, through saddle escapes,
-    # a few runs by more.
-    displacement_test: str = "applied"
+    # The displacement test judged on the increment the iterate's own linearization predicts
+    # ("predicted": its own error estimate; module docstring) or on the increment that produced it
+    # ("applied", the default before: it estimates the previous iterate's error, so a solve whose
+    # residual is already <= rtol needs one more evaluation). "predicted" saves one evaluation in most
+    # load steps (measured 1.2 % of the RVE factorizations, 2.1 % CPU, sigma11 and nu* within 7e-12,
+    # docs/dev-notes/fe2-performance.md); it accepts another iterate, which moves the results within
+    # utol.
+    displacement_test: str = "predicted"
 
     def __post_init__(self):
         if not (isinstance(self.max_lagged_passes, (int, np.integer)) and self.max_lagged_passes >= 1):

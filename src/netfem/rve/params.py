@@ -52,7 +52,11 @@ class RVEParams:
     fiber_volume_fraction : float
         Fiber volume fraction φ (physical scaling only).
     rtol : float
-        Convergence: max |interior residual| ≤ rtol · max |fiber force| + atol.
+        Convergence: max |interior residual| ≤ rtol · max |fiber force| + atol. Not looser: 1e-8
+        saves 1.9 % of the factorizations on saved FE² batches (docs/dev-notes/fe2-performance.md)
+        but leaves RVE stress errors of ~1e-8, above the macroscopic Newton's residual tolerance
+        (1e-10), which then loses its quadratic convergence (median order 1.0 instead of ≥ 1.5 in
+        tests/test_multiscale.py::test_macroscopic_newton_converges_quadratically).
     atol : float
         Absolute floor of the residual tolerance, units of A (for F ≈ I, where
         every force is ~0).
@@ -66,7 +70,9 @@ class RVEParams:
         sub-steps throws that progress away. Measured on FE² batches of the first macroscopic
         iteration of late steps (coarse cell10 case (c), pool 1): budget 60 → 43 350
         factorizations (worst RVE 3 553, via 16 sub-steps), 1 000 → 16 254 (worst 959, no
-        sub-steps), no change beyond.
+        sub-steps). 2 000 (it was 1 000) on later batches (first iterates of steps 4 and 6 of the
+        same case): 3.8 % fewer, stresses within 7.5e-11 — the few RVEs that still exhaust 1 000
+        converge instead of restarting in sub-steps.
     rescue_factorizations : int
         Budget of the last-resort attempt (``substeps[-1]`` sub-steps).
     substeps : tuple[int, int]
@@ -95,7 +101,7 @@ class RVEParams:
     rtol: float = 1e-10
     atol: float = 1e-12
     loose_rtol: float = 1e-6
-    max_factorizations: int = 1000
+    max_factorizations: int = 2000
     rescue_factorizations: int = 20000
     substeps: tuple[int, int] = (4, 16)
     tangent_shift: float = 1e-10

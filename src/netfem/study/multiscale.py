@@ -101,7 +101,7 @@ _RVE_PHYSICS = ("A_nN", "B", "fiber_radius_nm", "fiber_volume_fraction")
 #: (fields → values), so that a benchmark or a test can run both on the same case
 #: (``benchmarks/multiscale_run.py --variants default,previous``).
 PREVIOUS_SOLVER_DEFAULTS = {"newton": {"displacement_test": "applied"},
-                            "rve": {"rtol": 1e-10, "max_factorizations": 1000}}
+                            "rve": {"max_factorizations": 1000}}
 
 
 def rve_params(spec: CaseSpec, A_nN: float, rve_solver: dict | None = None) -> RVEParams:
