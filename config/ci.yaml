@@ -2,7 +2,7 @@
 # Outputs apart from the full study's, which a CI run must never overwrite.
 results_dir: results/ci
 # Seeds 1 and 3 (two samples are what the t-tests need). Pool 2 used to make every
-# run ~10x slower (rigid_network_00 287 s); since the RVE budget of 1000 and the
+# run ~10x slower (rigid_network_00 287 s); since the RVE budget went from 60 to 1000 (2000 now) and the
 # 60-factorization saddle escapes it takes 12.7 s (pool 1: 5-6 s), so any seeds do.
 seeds: [1, 3]
 loading:
