@@ -1,0 +1,122 @@
+"""How far a solver change moved a study's numbers, run by run (two results directories of one config).
+
+    python tools/moved_numbers.py RESULTS_A RESULTS_B [--tolerance 1e-6]
+
+For every network run present in both (``runs/**/seed-*.nc`` and ``calibration/runs/**``, A the
+previous revision, B the new one): the largest relative difference over the steps of the composite
+σ11 and ν*, the RVE factorizations and macroscopic iterations of both, and the CPU time of both from
+the Snakemake benchmark files (``benchmarks/run_case/<case>/seed-<n>.tsv``, ``cpu_time``) where they
+exist. A run that moved by more than ``--tolerance`` is set against the seed-to-seed standard deviation
+of its case's final σ11 and ν* in B (over the seeds B has, at least two): its move at the final step,
+|B − A|, over a fifth of that spread — the study accepts a move below 1. Continuum runs have no RVE work and are left out.
+Prints one line per run and a summary; exits 0 (a report, not a check: ``compare_results.py`` is the
+bit-for-bit check).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+
+def run_numbers(path: Path) -> dict | None:
+    """σ11, ν* per step and the work of one run file; None for a run without RVEs."""
+    with xr.open_dataset(path) as ds:
+        if "rve_factorizations" not in ds:
+            return None
+        return {"case": str(ds.attrs.get("case", path.parent.name)),
+                "sigma11": ds["composite_stress_11"].values.astype(float),
+                "nu": ds["composite_poisson_ratio"].values.astype(float),
+                "factorizations": int(ds["rve_factorizations"].values.sum()),
+                "newton": int(ds["newton_iterations_total"].values.sum())}
+
+
+def cpu_time(results: Path, rel: Path) -> float:
+    """CPU seconds of the run's Snakemake benchmark file, NaN if there is none."""
+    bench = results / "benchmarks" / "run_case" / rel.parent.name / (rel.stem + ".tsv")
+    if not bench.is_file() or rel.parts[0] != "runs":
+        return float("nan")
+    with bench.open() as fh:
+        rows = list(csv.DictReader(fh, delimiter="\t"))
+    return float(rows[-1]["cpu_time"]) if rows and rows[-1].get("cpu_time") not in (None, "", "NA") else float("nan")
+
+
+def max_relative(a: np.ndarray, b: np.ndarray) -> float:
+    """max over steps ≥ 1 of |b - a| / |a| (step 0 is the undeformed state: σ11 = 0)."""
+    a, b = a[1:], b[1:]
+    n = min(a.size, b.size)
+    return float(np.max(np.abs(b[:n] - a[:n]) / np.maximum(np.abs(a[:n]), 1e-300))) if n else float("nan")
+
+
+def moved(results_a: Path, results_b: Path) -> list[dict]:
+    """One row per network run present in both directories (module docstring)."""
+    rows = []
+    for pa in sorted(results_a.rglob("seed-*.nc")):
+        rel = pa.relative_to(results_a)
+        pb = results_b / rel
+        if not pb.is_file():
+            continue
+        a, b = run_numbers(pa), run_numbers(pb)
+        if a is None or b is None:
+            continue
+        rows.append({"run": str(rel), "case": a["case"], "calibration": rel.parts[0] == "calibration",
+                     "d_sigma11": max_relative(a["sigma11"], b["sigma11"]), "d_nu": max_relative(a["nu"], b["nu"]),
+                     "move_sigma11": abs(b["sigma11"][-1] - a["sigma11"][-1]),
+                     "move_nu": abs(b["nu"][-1] - a["nu"][-1]),
+                     "fact_a": a["factorizations"], "fact_b": b["factorizations"],
+                     "newton_a": a["newton"], "newton_b": b["newton"],
+                     "cpu_a": cpu_time(results_a, rel), "cpu_b": cpu_time(results_b, rel)})
+    return rows
+
+
+def seed_spread(results_b: Path) -> dict[str, tuple[float, float]]:
+    """{case: (sd of final σ11, sd of final ν*)} over the seeds of B's study runs (≥ 2 seeds)."""
+    finals = defaultdict(list)
+    for p in sorted((results_b / "runs").rglob("seed-*.nc")):
+        r = run_numbers(p)
+        if r is not None:
+            finals[r["case"]].append((r["sigma11"][-1], r["nu"][-1]))
+    return {c: tuple(np.std(np.array(v), axis=0, ddof=1)) for c, v in finals.items() if len(v) >= 2}
+
+
+def main(argv: list[str]) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("results_a", type=Path)
+    p.add_argument("results_b", type=Path)
+    p.add_argument("--tolerance", type=float, default=1e-6)
+    args = p.parse_args(argv)
+    rows = moved(args.results_a, args.results_b)
+    if not rows:
+        print("no network run in both directories")
+        return 0
+    spread = seed_spread(args.results_b)
+    print(f"{'run':52s} {'max rel. d sigma11':>18s} {'max rel. d nu*':>15s} {'factorizations A -> B':>24s} "
+          f"{'B/A':>6s} {'Newton A -> B':>14s} {'CPU B/A':>8s}  final-step move / (seed sd / 5)")
+    fa = fb = 0
+    for r in rows:
+        fa, fb = fa + r["fact_a"], fb + r["fact_b"]
+        cpu = r["cpu_b"] / r["cpu_a"] if np.isfinite(r["cpu_a"]) and np.isfinite(r["cpu_b"]) else float("nan")
+        verdict = ""
+        if max(r["d_sigma11"], r["d_nu"]) > args.tolerance:
+            sd = spread.get(r["case"])
+            if sd is None:
+                verdict = "no seed spread in B"
+            else:  # the move at the final step against a fifth of the spread of the final values
+                ms, mn = r["move_sigma11"] / (sd[0] / 5), r["move_nu"] / (sd[1] / 5)
+                verdict = f"sigma11 {ms:.3f}, nu* {mn:.3f}" + (" (above)" if max(ms, mn) >= 1 else "")
+        print(f"{r['run']:52s} {r['d_sigma11']:18.2e} {r['d_nu']:15.2e} {r['fact_a']:11d} -> {r['fact_b']:<10d} "
+              f"{r['fact_b'] / r['fact_a']:6.3f} {r['newton_a']:6d} -> {r['newton_b']:<5d} {cpu:8.3f}  {verdict}")
+    n_moved = sum(max(r["d_sigma11"], r["d_nu"]) > args.tolerance for r in rows)
+    print(f"{len(rows)} runs in both; {len(rows) - n_moved} within {args.tolerance:g} relative in sigma11 and nu* at "
+          f"every step, {n_moved} beyond; RVE factorizations {fa} -> {fb} ({fb / fa:.3f}x)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
