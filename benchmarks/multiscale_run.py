@@ -16,7 +16,7 @@ RVEs), RVE time and step time; per run: wall time, peak memory and the line
 ``--variants``: the solver settings to run each case with, side by side — ``default`` (the present
 defaults of NewtonOptions and RVEParams) and ``previous`` (the settings before them,
 ``netfem.study.multiscale.PREVIOUS_SOLVER_DEFAULTS``). With two variants the comparison of each case
-follows its tables: σ11 and ν* of both at every step and their relative difference, and how many
+(the second against the first) follows its tables: σ11 and ν* of both at every step and their relative difference, and how many
 Gauss points' Cauchy stresses differ (max |Δσ_ij| over the point's components, relative to the step's
 largest |σ_ij| over all points) by more than 1e-6, 1e-4 and 1e-2 — an RVE on another branch of its
 path differs by far more than the solver tolerance.
@@ -110,15 +110,18 @@ def one_run(args) -> dict:
             "records": records}
 
 
+VARIANTS = ("default", "previous")
+
+
 def variant_settings(name: str) -> tuple[dict, dict]:
     """(NewtonOptions fields, RVE solver settings) of solver variant ``name`` (module docstring)."""
     from netfem.study.multiscale import PREVIOUS_SOLVER_DEFAULTS
 
+    if name not in VARIANTS:
+        raise SystemExit(f"--variants: unknown solver variant {name!r} ({', '.join(VARIANTS)})")
     if name == "default":
         return {}, {}
-    if name == "previous":
-        return dict(PREVIOUS_SOLVER_DEFAULTS["newton"]), dict(PREVIOUS_SOLVER_DEFAULTS["rve"])
-    raise SystemExit(f"--variants: unknown solver variant {name!r} (default, previous)")
+    return dict(PREVIOUS_SOLVER_DEFAULTS["newton"]), dict(PREVIOUS_SOLVER_DEFAULTS["rve"])
 
 
 def network_elements(cfg, name) -> int:
@@ -178,12 +181,23 @@ def print_comparison(a: dict, b: dict, stress_a: np.ndarray, stress_b: np.ndarra
         n_a, n_b = qa["composite_poisson_ratio"], qb["composite_poisson_ratio"]
         ds = abs(s_b - s_a) / max(abs(s_a), 1e-300)
         dn = abs(n_b - n_a) / max(abs(n_a), 1e-300)
-        worst = [max(worst[0], ds), max(worst[1], dn)]
-        diff = np.abs(stress_b[k] - stress_a[k]).reshape(-1, 9).max(axis=1)  # per Gauss point
-        scale = np.abs(stress_a[k]).max()
-        counts = [int(np.count_nonzero(diff > t * scale)) for t in (1e-6, 1e-4, 1e-2)]
+        worst = [np.fmax(worst[0], ds) if np.isfinite(ds) else np.inf,  # a NaN is a difference, never "within"
+                 np.fmax(worst[1], dn) if np.isfinite(dn) else np.inf]
+        # Gauss points without a material (a rigid cell's elements) are NaN in both; a point that is
+        # NaN in one variant only differs
+        sa, sb = stress_a[k].reshape(-1, 9), stress_b[k].reshape(-1, 9)
+        fin_a, fin_b = np.isfinite(sa).all(axis=1), np.isfinite(sb).all(axis=1)
+        both = fin_a & fin_b
+        diff = np.abs(sb[both] - sa[both]).max(axis=1)
+        scale = np.abs(sa[both]).max() if both.any() else 0.0
+        counts = [int(np.count_nonzero(diff > t * scale)) + int(np.count_nonzero(fin_a != fin_b))
+                  for t in (1e-6, 1e-4, 1e-2)]
         print(f" {k:4d}  {s_a:15.6f}  {s_b:15.6f}  {ds:9.2e}  {n_a:8.5f}  {n_b:8.5f}  {dn:9.2e}  "
               f"{counts[0]:10d}  {counts[1]:6d}  {counts[2]:6d}")
+    if len(a["records"]) != len(b["records"]):  # a run that stopped early is not the same answer
+        print(f" [{a['variant']}] recorded {len(a['records']) - 1} steps, [{b['variant']}] "
+              f"{len(b['records']) - 1}: compared over the common ones only")
+        worst = [np.inf, np.inf]
     cpu_ratio = b["cpu_s"] / a["cpu_s"]
     print(f" max relative difference over the steps: sigma11 {worst[0]:.2e}, nu* {worst[1]:.2e} "
           f"({'within' if max(worst) <= 1e-6 else 'NOT within'} 1e-6); factorizations per Gauss point per "
@@ -211,8 +225,11 @@ def main() -> None:
         print(json.dumps(one_run(args)))
         return
     variants = args.variants.split(",")
-    for v in variants:
-        variant_settings(v)  # an unknown name stops here, before any run
+    for v in variants:  # checked here, before any run (without importing netfem into this process)
+        if v not in VARIANTS:
+            raise SystemExit(f"--variants: unknown solver variant {v!r} ({', '.join(VARIANTS)})")
+    if len(set(variants)) != len(variants):
+        raise SystemExit(f"--variants: a variant named twice ({args.variants})")
 
     print(f"cores: {os.cpu_count()}, load average at start: {' '.join(f'{x:.2f}' for x in os.getloadavg())}, "
           f"threads per run: {args.threads}, solver variants: {', '.join(variants)}")
@@ -233,8 +250,8 @@ def main() -> None:
                 print_run(r)
                 results[v].append(r)
                 runs.append((r, np.load(stress_file)))
-            if len(runs) == 2:
-                print_comparison(runs[0][0], runs[1][0], runs[0][1], runs[1][1])
+            for other in runs[1:]:  # every further variant against the first
+                print_comparison(runs[0][0], other[0], runs[0][1], other[1])
     for v in variants:
         project(args, v, results[v])
 

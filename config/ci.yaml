@@ -3,7 +3,7 @@
 results_dir: results/ci
 # Seeds 1 and 3 (two samples are what the t-tests need). Pool 2 used to make every
 # run ~10x slower (rigid_network_00 287 s); since the RVE budget went from 60 to 1000 (2000 now) and the
-# 60-factorization saddle escapes it takes 12.7 s (pool 1: 5-6 s), so any seeds do.
+# 60-factorization saddle escapes it takes 12.7 s (pool 1: 5-6 s; measured at budget 1000), so any seeds do.
 seeds: [1, 3]
 loading:
   final_stretch: 1.10

@@ -222,6 +222,10 @@ def test_the_previous_solver_defaults_reach_the_same_state(runs, cell_mesh, pool
     # Both settings solve the same discrete equations (the macroscopic residual to NewtonOptions.rtol,
     # every RVE to its own force tolerance), so on a path where every RVE stays on its branch they must
     # agree to the solver tolerances, far below the 1e-6 relative the study accepts for sigma11 and nu*.
+    # the settings compared do differ (else this test could not fail): on this tiny mesh no RVE
+    # exhausts a budget of 1000, so the displacement test is what differs in practice
+    assert PREVIOUS_SOLVER_DEFAULTS["newton"]["displacement_test"] != NewtonOptions().displacement_test
+    assert PREVIOUS_SOLVER_DEFAULTS["rve"]["max_factorizations"] != RVEParams().max_factorizations
     prev = run_network(spec("comp", "network", cell_pressure="none"), 3, cell_mesh, pool, prepared=prepared,
                        options=NewtonOptions(**PREVIOUS_SOLVER_DEFAULTS["newton"]),
                        rve_solver=PREVIOUS_SOLVER_DEFAULTS["rve"])
@@ -291,6 +295,22 @@ def test_resume_from_a_checkpoint_is_bit_identical(runs, cell_mesh, pool, prepar
         run_network(sp, 4, cell_mesh, pool, checkpoint=path, after_step=stop_at_1, prepared=prepared)
     assert "belongs to another run" in caplog.text and "resuming" not in caplog.text
     assert ckpt.read_checkpoint(path, {"seed": 4})[0]["step"] == 1  # overwritten by the new run
+
+
+def test_a_checkpoint_made_with_other_rve_settings_is_not_resumed(cell_mesh, pool, prepared, tmp_path, caplog):
+    # Other RVE settings may reach other equilibria (saddle escapes): such a checkpoint is another run.
+    sp = spec("comp", "network", cell_pressure="none")
+    path = tmp_path / "run.nc.checkpoint.npz"
+
+    def stop_at_0(k):
+        raise Killed
+
+    with pytest.raises(Killed):
+        run_network(sp, 3, cell_mesh, pool, checkpoint=path, after_step=stop_at_0, prepared=prepared)
+    with caplog.at_level(logging.WARNING), pytest.raises(Killed):
+        run_network(sp, 3, cell_mesh, pool, checkpoint=path, after_step=stop_at_0, prepared=prepared,
+                    rve_solver=PREVIOUS_SOLVER_DEFAULTS["rve"])
+    assert "rve_params differs" in caplog.text and "resuming" not in caplog.text
 
 
 def test_cli_runs_a_network_case_and_removes_its_checkpoint(cell_mesh, pool, tmp_path):

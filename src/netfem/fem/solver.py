@@ -23,7 +23,8 @@ where δ is, by ``NewtonOptions.displacement_test``,
   up to a second-order term). Its solve is the one the next iteration needs anyway, so the test
   costs no evaluation, and a start that passes it takes no iteration. The result is x_k, whose
   estimated error is up to utol (relative), rather than x_{k+1}: results move by about utol
-  against the "applied" test's (measured on the FE² runs: docs/dev-notes/fe2-performance.md).
+  against the "applied" test's, except where an RVE's saddle escape then reaches another minimum
+  (measured on the FE² runs: docs/dev-notes/fe2-performance.md).
 
 ``‖r‖`` is ``system.residual_norm`` (max |r| over the free dofs / max |f_int|
 over all dofs, reactions included; constraint rows by their own scale) and ``‖δx‖`` is
@@ -126,7 +127,8 @@ class NewtonOptions:
     # residual is already <= rtol needs one more evaluation). "predicted" saves one evaluation in most
     # load steps (measured 1.2 % of the RVE factorizations, 2.1 % CPU, sigma11 and nu* within 7e-12,
     # docs/dev-notes/fe2-performance.md); it accepts another iterate, which moves the results within
-    # utol.
+    # utol and, where a saddle escape of an RVE then takes another minimum, a few runs by more (up to
+    # 1.6e-4 of nu* in the reduced study, docs/dev-notes/fe2-performance.md, session 9).
     displacement_test: str = "predicted"
 
     def __post_init__(self):

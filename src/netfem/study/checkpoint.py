@@ -14,7 +14,8 @@ fsync, rename, fsync of the directory) after every converged load step. It holds
 
 A run restarts from a checkpoint only if its ``meta`` matches the run exactly
 (same spec JSON apart from the thread count, which changes no number; seed, mesh,
-pool, Newton options and the code's git revision, ``netfem.provenance``).
+pool, Newton options, the RVE parameters of every section and the code's git revision,
+``netfem.provenance``).
 Otherwise the run logs a warning naming the file and starts over; the file is
 never left to fail the next attempt again:
 
@@ -23,7 +24,7 @@ never left to fail the next attempt again:
   ``{name}.unreadable-{YYYYmmddTHHMMSS.ffffff}`` beside it (kept to diagnose the
   storage; removed if it cannot be renamed);
 * a readable checkpoint of another run (another spec, seed, mesh, pool, options,
-  code revision or format version) is removed: no run of this code can resume it.
+  RVE parameters, code revision or format version) is removed: no run of this code can resume it.
 
 The checkpoint (and any leftover temporary of a killed checkpoint write) is
 removed when the run's output has been written (``remove_checkpoint``).
