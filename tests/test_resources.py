@@ -87,3 +87,33 @@ def test_a_run_too_large_for_its_memory_is_refused_before_it_starts():
     huge = dataclasses.replace(spec, n_steps=10 ** 9)  # the outputs alone would be ~46 TB
     with pytest.raises(ValueError, match="exceeds the machine's memory"):
         resources.check_memory(huge, 4736, 350.0, 592)
+
+
+def test_runs_are_started_longest_first():
+    """run_case's priority is the expected wall time: the fine mesh before the coarse, a deformable cell
+    (RVEs in the cell too) before a rigid one, a continuum run last; and the workflow uses it."""
+    import re
+    import subprocess
+    import sys
+
+    cfg = load_config(REPO / "config" / "config.yaml")
+    p = {c: resources.run_priority(cfg, c) for c in ("cell_equal_compressible_fine", "cell_equal_compressible",
+                                                    "rigid_network_10", "rigid_linear_10")}
+    assert p["cell_equal_compressible_fine"] > p["cell_equal_compressible"] > p["rigid_network_10"] > 0
+    assert p["rigid_linear_10"] == 0
+    assert p["cell_equal_compressible"] == round(resources.run_expected_s(cfg, "cell_equal_compressible"))
+    # every run_case job of a forced dry run of the full study carries its case's priority
+    snakemake = Path(sys.executable).with_name("snakemake")
+    proc = subprocess.run([str(snakemake), "-n", "-F", "-j1", "--configfile", "config/config.yaml"], cwd=REPO,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    blocks = re.split(r"\n(?=\S*rule )", proc.stdout + proc.stderr)
+    seen = {}
+    for block in blocks:
+        if re.match(r"\S*rule run_case:", block.strip()):
+            case = re.search(r"wildcards: case=([a-z0-9_]+)", block).group(1)
+            prio = re.search(r"priority: (\d+)", block)
+            seen[case] = int(prio.group(1)) if prio else 0
+    assert seen, "no run_case job in the dry run"
+    for case, prio in seen.items():
+        assert prio == resources.run_priority(cfg, case), case

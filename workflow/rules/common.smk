@@ -100,6 +100,10 @@ def run_runtime_min(w):
     return resources.run_runtime_min(config, w.case)
 
 
+def run_priority(w):
+    return resources.run_priority(config, w.case)
+
+
 def run_threads(w):
     return resources.run_threads(config, w.case)
 

@@ -18,6 +18,7 @@ rule run_case:
     benchmark: benchmark_of("run_case", layout.run_name())
     threads: run_threads
     resources: mem_mb=run_mem_mb, runtime=run_runtime_min
+    priority: run_priority  # the longest runs first (netfem.study.resources.run_priority)
     shell:
         "netfem run --spec {params.spec} --seed {wildcards.seed} --threads {threads} --mem-mb {resources.mem_mb}"
         " {params.options} --out {output.nc} > {log} 2>&1"

@@ -153,6 +153,17 @@ def run_expected_s(config: dict, case: str) -> float:
             / run_threads(config, case))
 
 
+def run_priority(config: dict, case: str) -> int:
+    """Snakemake priority of ``run_case`` for ``case``: its expected wall time, s (continuum: 0).
+
+    Among the jobs that are ready Snakemake starts those of higher priority first, so the runs start
+    longest first — list scheduling in the LPT order, whose makespan is within 4/3 − 1/(3m) of the
+    best packing on m cores (Graham 1969). Without it a long run started late (a fine-mesh run takes
+    ~3× a coarse one) can hold one core alone at the end of the study while the others idle.
+    """
+    return int(round(run_expected_s(config, case)))
+
+
 def run_runtime_min(config: dict, case: str) -> int:
     """Wall-time limit of ``run_case`` for ``case``, minutes (Slurm's ``--time``)."""
     n_gp, fibers, _ = run_cost(config, case)
