@@ -89,31 +89,47 @@ def test_a_run_too_large_for_its_memory_is_refused_before_it_starts():
         resources.check_memory(huge, 4736, 350.0, 592)
 
 
-def test_runs_are_started_longest_first():
-    """run_case's priority is the expected wall time: the fine mesh before the coarse, a deformable cell
-    (RVEs in the cell too) before a rigid one, a continuum run last; and the workflow uses it."""
-    import re
-    import subprocess
-    import sys
 
+def test_run_priorities_start_the_longest_runs_first():
+    """run_case's priority is the expected wall time: the fine mesh before the coarse, a deformable cell
+    (RVEs in the cell too) before a rigid one, a continuum run last."""
     cfg = load_config(REPO / "config" / "config.yaml")
     p = {c: resources.run_priority(cfg, c) for c in ("cell_equal_compressible_fine", "cell_equal_compressible",
                                                     "rigid_network_10", "rigid_linear_10")}
     assert p["cell_equal_compressible_fine"] > p["cell_equal_compressible"] > p["rigid_network_10"] > 0
     assert p["rigid_linear_10"] == 0
     assert p["cell_equal_compressible"] == round(resources.run_expected_s(cfg, "cell_equal_compressible"))
-    # every run_case job of a forced dry run of the full study carries its case's priority
+    cfg2 = dict(cfg, run=dict(cfg["run"], threads=2))  # the expected wall time: halved by two threads
+    assert resources.run_priority(cfg2, "cell_equal_compressible") == round(
+        resources.run_expected_s(cfg, "cell_equal_compressible") / 2)
+
+
+@pytest.mark.slow
+def test_every_run_job_of_the_full_study_carries_its_priority(tmp_path):
+    """A dry run of the full study in a copy of the workflow (nothing exists there, so every job is
+    listed): every meshed case has its run_case jobs, each with the priority run_priority gives it
+    (Snakemake leaves out 'priority: 0', so a missing directive fails here)."""
+    import re
+    import shutil
+    import subprocess
+    import sys
+
+    from netfem.study.cases import requested_cases
+
+    shutil.copytree(REPO / "workflow", tmp_path / "workflow", symlinks=True)
+    shutil.copytree(REPO / "config", tmp_path / "config")
+    (tmp_path / "src").symlink_to(REPO / "src")  # target of the schema symlink
     snakemake = Path(sys.executable).with_name("snakemake")
-    proc = subprocess.run([str(snakemake), "-n", "-F", "-j1", "--configfile", "config/config.yaml"], cwd=REPO,
+    proc = subprocess.run([str(snakemake), "-n", "-j1", "--configfile", "config/config.yaml"], cwd=tmp_path,
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    blocks = re.split(r"\n(?=\S*rule )", proc.stdout + proc.stderr)
+    cfg = load_config(REPO / "config" / "config.yaml")
     seen = {}
-    for block in blocks:
+    for block in re.split(r"\n(?=\S*rule )", proc.stdout + proc.stderr):
         if re.match(r"\S*rule run_case:", block.strip()):
-            case = re.search(r"wildcards: case=([a-z0-9_]+)", block).group(1)
-            prio = re.search(r"priority: (\d+)", block)
+            case = re.search(r"^\s+wildcards: .*\bcase=([^,\s]+)", block, re.M).group(1)
+            prio = re.search(r"^\s+priority: (\S+)", block, re.M)
             seen[case] = int(prio.group(1)) if prio else 0
-    assert seen, "no run_case job in the dry run"
+    assert set(seen) == {c for c in requested_cases(cfg) if case_spec(cfg, c).mesh is not None}
     for case, prio in seen.items():
         assert prio == resources.run_priority(cfg, case), case

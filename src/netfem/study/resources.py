@@ -1,4 +1,5 @@
-"""What a run costs: the resource requests (``threads``, ``mem_mb``, ``runtime``) of the workflow's rules.
+"""What a run costs: the resource requests (``threads``, ``mem_mb``, ``runtime``) of the workflow's rules,
+and the ``priority`` that starts the longest runs first.
 
 A multiscale run's cost grows with the RVEs it equilibrates (8 Gauss points ×
 network elements), the fibers per RVE and the load steps, so the requests are derived
@@ -156,10 +157,15 @@ def run_expected_s(config: dict, case: str) -> float:
 def run_priority(config: dict, case: str) -> int:
     """Snakemake priority of ``run_case`` for ``case``: its expected wall time, s (continuum: 0).
 
-    Among the jobs that are ready Snakemake starts those of higher priority first, so the runs start
-    longest first — list scheduling in the LPT order, whose makespan is within 4/3 − 1/(3m) of the
-    best packing on m cores (Graham 1969). Without it a long run started late (a fine-mesh run takes
-    ~3× a coarse one) can hold one core alone at the end of the study while the others idle.
+    Among the jobs that are ready, Snakemake's local schedulers start those of higher priority first,
+    so the runs start longest first: LPT list scheduling. For independent jobs of known times, all
+    ready at once, its makespan is within 4/3 − 1/(3m) of the best on m run slots (cores // threads;
+    Graham 1969); here the calibrated network runs are all released together when the fiber scale is
+    written, but their times are estimates (RVEs × steps; the measured cost of a case differs from it
+    by up to ~2×), so this is a heuristic — any list order is within 2 − 1/m (Graham 1966). What it
+    makes unlikely is a long run (a fine-mesh run takes ~3–5× a coarse one) started last and holding
+    one core alone at the end of the study. On Slurm it only orders the submissions beyond the
+    profile's ``jobs``.
     """
     return int(round(run_expected_s(config, case)))
 
