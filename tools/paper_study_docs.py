@@ -5,9 +5,10 @@
 Copies RESULTS/claims.md, RESULTS/statistics/statistics.md, RESULTS/calibration/fiber_scale.json and every
 RESULTS/figures/*.png into the docs folder, and writes ``calibration.md``: the derived φ and L, the
 calibrated acellular composite's tangent modulus at the target strain (mean ± sd over the seeds), and σ11
-and ν* at the final step of every case beside the values of the uncalibrated study (``uncalibrated.md``),
-with the ratio of the stresses (the scaling identity predicts φ / φ_ref for every all-network case).
-The narrative of docs/paper-study/README.md stays hand-written.
+and ν* at each run's final step (mean ± sd over the seeds) of every case beside the means of the uncalibrated
+study (``uncalibrated.md``), with the ratio of the stresses and, where the case's equilibrium does not depend
+on the stress scale (every element a network, no cell modulus in kPa), the ratio the scaling identity predicts,
+φ / φ_ref. Written atomically. The narrative of docs/paper-study/README.md stays hand-written.
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from netfem.io import atomic_path
+
 
 def _uncalibrated(path: Path) -> dict[str, tuple[float, float]]:
     """{case: (σ11 mean, ν* mean)} from the table of uncalibrated.md."""
@@ -30,6 +33,67 @@ def _uncalibrated(path: Path) -> dict[str, tuple[float, float]]:
         if len(cells) >= 3 and re.match(r"^[a-z0-9_]+$", cells[0]) and cells[0] != "case":
             out[cells[0]] = (float(cells[1].split()[0]), float(cells[2].split()[0]))
     return out
+
+
+def final_values(ds: xr.Dataset, case: str) -> tuple[np.ndarray, np.ndarray]:
+    """σ11 (kPa) and ν* of every seed of ``case`` at its run's last finite step → two arrays (NaN-free)."""
+    sig = ds["composite_stress_11"].sel(case=case).values  # (seed, step), NaN-padded
+    nu = ds["composite_poisson_ratio"].sel(case=case).values
+    s_out, n_out = [], []
+    for s_row, n_row in zip(sig, nu):
+        finite = np.flatnonzero(np.isfinite(s_row))
+        if finite.size and finite[-1] > 0:  # step 0 alone is the undeformed state, not a result
+            s_out.append(s_row[finite[-1]])
+            n_out.append(n_row[finite[-1]])
+    return np.asarray(s_out), np.asarray(n_out)
+
+
+def scales_with_phi(ds: xr.Dataset, case: str) -> bool:
+    """Whether the case's equilibrium is independent of the stress scale: every element a network (or a
+    rigid or no cell in a network matrix) and no pressure law with a modulus of its own (``bulk``, K_c in kPa)."""
+    c = ds.sel(case=case)
+    return (str(c["matrix"].values) == "network" and str(c["cell_model"].values) in ("network", "rigid", "none")
+            and str(c["pressure_model"].values) != "bulk")
+
+
+def _mean_sd(x: np.ndarray, digits: int) -> str:
+    if x.size == 0:
+        return "–"
+    return f"{x.mean():.{digits}g}" + (f" ± {x.std(ddof=1):.2g}" if x.size > 1 else "")
+
+
+def calibration_table(record: dict, ds: xr.Dataset, before: dict[str, tuple[float, float]]) -> str:
+    """Markdown: the calibration's φ, L and reference modulus, and σ11 and ν* of every case at its final step
+    (mean ± sd over the seeds) beside the uncalibrated study's means ``before`` ({case: (σ11, ν*)}), with the
+    ratio of the stresses and, for the cases whose equilibrium does not depend on the scale, the ratio the
+    scaling identity predicts (φ / φ_ref; a rerun at another code revision may differ by its solver moves)."""
+    ratio_expected = record["fiber_volume_fraction"] / record["reference_volume_fraction"]
+    ref = record["reference_case"]
+    lines = [
+        "# The calibration of the network's stress scale, and what it changed", "",
+        f"φ = {record['fiber_volume_fraction']:.5g} (reference {record['reference_volume_fraction']:g}; "
+        f"r_f = {record['fiber_radius_nm']:g} nm), RVE edge L = {record.get('rve_edge_um', float('nan')):.3g} µm "
+        f"(was {record.get('rve_edge_reference_um', float('nan')):.3g} µm): `{ref}` at φ_ref had a tangent modulus "
+        f"at {record['at_strain']:g} strain of {record['reference_tangent_modulus_mean_kPa']:.4g} ± "
+        f"{record['reference_tangent_modulus_sd_kPa']:.3g} kPa (mean ± sd over seeds "
+        f"{', '.join(str(s) for s in record['reference_tangent_modulus_kPa'])}); target "
+        f"{record['target_tangent_modulus_kPa']:g} kPa.", "",
+        f"σ11 and ν* at each run's final step, mean ± sd over the seeds (n), beside the means of the study before "
+        f"the calibration ([`uncalibrated.md`](uncalibrated.md)). For a case whose every element is a network and "
+        f"whose cell has no modulus of its own in kPa the equilibrium does not depend on the stress scale, so its "
+        f"stress ratio is predicted: φ / φ_ref = {ratio_expected:.5g}, and its ν* should not move.", "",
+        "| case | n | σ11 before (kPa) | σ11 after (kPa) | after / before | predicted | ν* before | ν* after |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for case in ds["case"].values:
+        case = str(case)
+        s_after, n_after = final_values(ds, case)
+        predicted = f"{ratio_expected:.4g}" if scales_with_phi(ds, case) else "–"
+        b = before.get(case)
+        ratio = f"{s_after.mean() / b[0]:.4g}" if b and s_after.size else "–"
+        lines.append(f"| {case} | {s_after.size} | {f'{b[0]:.4g}' if b else '–'} | {_mean_sd(s_after, 4)} | {ratio} "
+                     f"| {predicted} | {f'{b[1]:.4g}' if b else '–'} | {_mean_sd(n_after, 4)} |")
+    return "\n".join(lines) + "\n"
 
 
 def main() -> int:
@@ -45,30 +109,10 @@ def main() -> int:
         shutil.copy(png, docs / png.name)
     record = json.loads((res / "calibration" / "fiber_scale.json").read_text())
     before = _uncalibrated(docs / "uncalibrated.md")
-    ratio_expected = record["fiber_volume_fraction"] / record["reference_volume_fraction"]
     with xr.open_dataset(res / "study.nc") as ds:
-        ref = record["reference_case"]
-        lines = [
-            "# The calibration of the network's stress scale, and what it changed", "",
-            f"φ = {record['fiber_volume_fraction']:.5g} (reference {record['reference_volume_fraction']:g}; "
-            f"r_f = {record['fiber_radius_nm']:g} nm), RVE edge L = {record.get('rve_edge_um', float('nan')):.3g} µm "
-            f"(was {record.get('rve_edge_reference_um', float('nan')):.3g} µm): `{ref}` at φ_ref had a tangent modulus "
-            f"at {record['at_strain']:g} strain of {record['reference_tangent_modulus_mean_kPa']:.4g} ± "
-            f"{record['reference_tangent_modulus_sd_kPa']:.3g} kPa (mean ± sd over seeds "
-            f"{', '.join(record['reference_tangent_modulus_kPa'])}); target {record['target_tangent_modulus_kPa']:g} kPa.",
-            "", f"Expected stress ratio for an all-network case: φ / φ_ref = {ratio_expected:.5g}.", "",
-            "| case | σ11 before (kPa) | σ11 after (kPa) | after / before | ν* before | ν* after |",
-            "|---|---|---|---|---|---|",
-        ]
-        for case in ds["case"].values:
-            s = ds["composite_stress_11"].sel(case=case).isel(step=-1).values
-            n = ds["composite_poisson_ratio"].sel(case=case).isel(step=-1).values
-            s_after, n_after = float(np.nanmean(s)), float(np.nanmean(n))
-            b = before.get(str(case))
-            row = (f"| {case} | {b[0]:.4g} | {s_after:.4g} | {s_after / b[0]:.4g} | {b[1]:.4g} | {n_after:.4g} |" if b
-                   else f"| {case} | – | {s_after:.4g} | – | – | {n_after:.4g} |")
-            lines.append(row)
-    (docs / "calibration.md").write_text("\n".join(lines) + "\n")
+        text = calibration_table(record, ds, before)
+    with atomic_path(docs / "calibration.md") as tmp:
+        tmp.write_text(text)
     print(f"wrote {docs / 'calibration.md'} and copied the study's claims, statistics and figures into {docs}")
     return 0
 

@@ -1,0 +1,101 @@
+"""tools/paper_study_docs.py on a hand-built study whose before/after table is known by construction."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+REPO = Path(__file__).resolve().parents[1]
+_spec = importlib.util.spec_from_file_location("paper_study_docs", REPO / "tools" / "paper_study_docs.py")
+paper_study_docs = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(paper_study_docs)
+
+PHI, PHI_REF = 0.016, 0.04  # the scaling identity predicts stresses × 0.4 for the all-network cases
+
+RECORD = {"fiber_volume_fraction": PHI, "reference_volume_fraction": PHI_REF, "fiber_radius_nm": 100.0,
+          "rve_edge_um": 9.35, "rve_edge_reference_um": 5.91, "reference_case": "rigid_network_00",
+          "at_strain": 0.1, "reference_tangent_modulus_mean_kPa": 25.0, "reference_tangent_modulus_sd_kPa": 1.0,
+          "reference_tangent_modulus_kPa": {"1": 24.0, "2": 26.0}, "target_tangent_modulus_kPa": 10.0}
+
+BEFORE = """| case | σ11 at 10 % (kPa), mean ± 95 % CI | ν* at 10 %, mean ± 95 % CI | E tangent at 10 % (kPa) | n |
+|---|---|---|---|---|
+| rigid_network_00 | 1.0 ± 0.1 | 0.86 ± 0.01 | 25.0 | 2 |
+| cell_equal_bulk | 2.0 ± 0.1 | 0.85 ± 0.01 | 25.0 | 2 |
+| rigid_linear_00 | 1.092 | 0.3 | 10.92 | 1 |
+"""
+
+
+def _study() -> xr.Dataset:
+    """Three cases × two seeds × steps 0-2: an all-network case scaled by exactly φ / φ_ref, a bulk-modulus
+    cell (K_c in kPa: not predicted) whose seed 2 stopped after step 1 (NaN-padded), a continuum case (one seed)."""
+    nan = np.nan
+    sigma = np.array([[[0.0, 0.2, 0.38], [0.0, 0.2, 0.42]],  # rigid_network_00: mean 0.4 = 0.4 × 1.0
+                      [[0.0, 0.3, 0.90], [0.0, 0.5, nan]],   # cell_equal_bulk: finals 0.90 and 0.50
+                      [[0.0, 0.5, 1.092], [nan, nan, nan]]])  # rigid_linear_00, seed 1 only
+    nu = np.array([[[0.0, 0.8, 0.85], [0.0, 0.8, 0.87]],
+                   [[0.0, 0.8, 0.84], [0.0, 0.8, nan]],
+                   [[0.0, 0.3, 0.30], [nan, nan, nan]]])
+    cases = ["rigid_network_00", "cell_equal_bulk", "rigid_linear_00"]
+    return xr.Dataset({"composite_stress_11": (("case", "seed", "step"), sigma),
+                       "composite_poisson_ratio": (("case", "seed", "step"), nu)},
+                      coords={"case": cases, "seed": [1, 2], "step": [0, 1, 2],
+                              "matrix": ("case", ["network", "network", "linear"]),
+                              "cell_model": ("case", ["rigid", "network", "rigid"]),
+                              "pressure_model": ("case", ["none", "bulk", "none"])})
+
+
+def _rows(text: str) -> dict[str, list[str]]:
+    rows = {}
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 8 and cells[0] not in ("case", "---"):
+            rows[cells[0]] = cells[1:]
+    return rows
+
+
+def test_the_table_has_the_constructed_ratios(tmp_path):
+    (tmp_path / "uncalibrated.md").write_text(BEFORE)
+    before = paper_study_docs._uncalibrated(tmp_path / "uncalibrated.md")
+    assert before["rigid_network_00"] == (1.0, 0.86)
+    rows = _rows(paper_study_docs.calibration_table(RECORD, _study(), before))
+    # rigid network: n = 2, mean 0.4 ± sd of (0.38, 0.42) = 0.028; ratio 0.4 = the predicted φ / φ_ref
+    n, s_before, s_after, ratio, predicted, nu_before, nu_after = rows["rigid_network_00"]
+    assert (n, s_before, predicted) == ("2", "1", "0.4")
+    assert s_after == f"0.4 ± {np.std([0.38, 0.42], ddof=1):.2g}"
+    assert float(ratio) == pytest.approx(PHI / PHI_REF, rel=1e-12)
+    assert nu_after.startswith("0.86 ±")
+    # bulk cell: its seed 2 ends at step 1 — its last finite step counts (0.5), not a NaN; no prediction
+    n, _, s_after, ratio, predicted, _, _ = rows["cell_equal_bulk"]
+    assert (n, predicted) == ("2", "–") and s_after.startswith("0.7 ±")
+    assert float(ratio) == pytest.approx(0.7 / 2.0, rel=1e-3)
+    # continuum: one seed, no sd, no prediction; the ratio 1 (it does not depend on φ)
+    n, _, s_after, ratio, predicted, _, _ = rows["rigid_linear_00"]
+    assert (n, s_after, ratio, predicted) == ("1", "1.092", "1", "–")
+
+
+def test_a_case_new_since_the_uncalibrated_study_has_no_before(tmp_path):
+    rows = _rows(paper_study_docs.calibration_table(RECORD, _study(), {}))
+    assert rows["rigid_network_00"][1] == "–" and rows["rigid_network_00"][3] == "–"
+    assert rows["rigid_network_00"][4] == "0.4"  # the prediction needs no before value
+
+
+def test_the_tool_copies_the_study_and_writes_the_table(tmp_path, monkeypatch):
+    res, docs = tmp_path / "results", tmp_path / "docs"
+    for d in (res / "statistics", res / "calibration", res / "figures", docs):
+        d.mkdir(parents=True)
+    (res / "claims.md").write_text("claims\n")
+    (res / "statistics" / "statistics.md").write_text("statistics\n")
+    (res / "calibration" / "fiber_scale.json").write_text(json.dumps(RECORD))
+    (res / "figures" / "fig3_stress_strain.png").write_bytes(b"png")
+    _study().to_netcdf(res / "study.nc")
+    (docs / "uncalibrated.md").write_text(BEFORE)
+    monkeypatch.setattr("sys.argv", ["paper_study_docs.py", str(res), "--docs", str(docs)])
+    assert paper_study_docs.main() == 0
+    assert (docs / "claims.md").read_text() == "claims\n" and (docs / "fig3_stress_strain.png").exists()
+    assert "rigid_network_00" in _rows((docs / "calibration.md").read_text())
+    assert not list(docs.glob(".*"))  # no temporary left beside the table
