@@ -93,9 +93,14 @@ def test_the_tool_copies_the_study_and_writes_the_table(tmp_path, monkeypatch):
     (res / "calibration" / "fiber_scale.json").write_text(json.dumps(RECORD))
     (res / "figures" / "fig3_stress_strain.png").write_bytes(b"png")
     _study().to_netcdf(res / "study.nc")
+    run = res / "runs" / "rigid_network_00" / "seed-1.nc"  # one network run for the cost table
+    run.parent.mkdir(parents=True)
+    xr.Dataset({"rve_factorizations": ("step", [8.0, 80.0]), "newton_iterations_total": ("step", [0, 4])},
+               attrs={"n_rves": 8, "resumed": "false"}).to_netcdf(run)
     (docs / "uncalibrated.md").write_text(BEFORE)
     monkeypatch.setattr("sys.argv", ["paper_study_docs.py", str(res), "--docs", str(docs)])
     assert paper_study_docs.main() == 0
     assert (docs / "claims.md").read_text() == "claims\n" and (docs / "fig3_stress_strain.png").exists()
     assert "rigid_network_00" in _rows((docs / "calibration.md").read_text())
+    assert "| rigid_network_00 | 1 | 8 | 10.0 (10.0–10.0) | 4.00 |" in (docs / "cost.md").read_text()  # 80 / (8 × 1)
     assert not list(docs.glob(".*"))  # no temporary left beside the table

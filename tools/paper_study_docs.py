@@ -8,7 +8,8 @@ calibrated acellular composite's tangent modulus at the target strain (mean ± s
 and ν* at each run's final step (mean ± sd over the seeds) of every case beside the means of the uncalibrated
 study (``uncalibrated.md``), with the ratio of the stresses and, where the case's equilibrium does not depend
 on the stress scale (every element a network, no cell modulus in kPa), the ratio the scaling identity predicts,
-φ / φ_ref. Written atomically. The narrative of docs/paper-study/README.md stays hand-written.
+φ / φ_ref; and ``cost.md``, the RVE work, CPU and memory per case (``benchmarks/study_cost.py``). Written
+atomically. The narrative of docs/paper-study/README.md stays hand-written.
 """
 
 from __future__ import annotations
@@ -23,6 +24,17 @@ import numpy as np
 import xarray as xr
 
 from netfem.io import atomic_path
+
+
+def _study_cost():
+    """benchmarks/study_cost.py as a module (benchmarks/ is not a package)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("study_cost", Path(__file__).resolve().parents[1] / "benchmarks"
+                                                  / "study_cost.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def _uncalibrated(path: Path) -> dict[str, tuple[float, float]]:
@@ -113,7 +125,12 @@ def main() -> int:
         text = calibration_table(record, ds, before)
     with atomic_path(docs / "calibration.md") as tmp:
         tmp.write_text(text)
-    print(f"wrote {docs / 'calibration.md'} and copied the study's claims, statistics and figures into {docs}")
+    cost = _study_cost().summary(res)
+    with atomic_path(docs / "cost.md") as tmp:
+        tmp.write_text("# What the study cost\n\nFrom the run files (RVE work) and the Snakemake benchmark files (CPU, "
+                       "memory) of the study: `benchmarks/study_cost.py`.\n\n" + cost)
+    print(f"wrote {docs / 'calibration.md'}, {docs / 'cost.md'} and copied the study's claims, statistics and "
+          f"figures into {docs}")
     return 0
 
 
