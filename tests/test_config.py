@@ -9,11 +9,11 @@ is checked through Snakemake itself to prove no job runs.
 import copy
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import yaml
+from workflow_copy import SNAKEMAKE, copy_workflow
 
 from netfem.study.cases import case_seeds, case_spec, requested_cases
 from netfem.study.config import ConfigError, load_config, validate_config
@@ -59,10 +59,8 @@ def test_defaults_are_filled_from_the_schema():
 
 
 def _copy_workflow(tmp_path):
-    """workflow/ (with its Snakefile) into ``tmp_path`` (runs there write nothing into the repository)."""
-    shutil.copytree(REPO / "workflow", tmp_path / "workflow", symlinks=True)
-    # the schema symlink points into src/; keep the relative target valid
-    (tmp_path / "src").symlink_to(REPO / "src")
+    """workflow/ (with its Snakefile) into ``tmp_path``, without config/ (each test writes its own)."""
+    copy_workflow(tmp_path, config=False)
 
 
 def test_network_generation_defaults_are_the_generators():
@@ -83,10 +81,9 @@ def test_pool_rule_passes_the_short_fiber_tolerance(tmp_path):
     cfg = paper_config()
     cfg["network"]["short_fiber_tol"] = 0.01
     (tmp_path / "c.yaml").write_text(yaml.safe_dump(cfg))
-    snakemake = Path(sys.executable).with_name("snakemake")
     proc = subprocess.run(
         # (the target first: Snakemake 9's --configfile takes every word after it)
-        [str(snakemake), "results/networks/pool-1.nc", "-n", "-p", "-j1", "--configfile", "c.yaml"],
+        [str(SNAKEMAKE), "results/networks/pool-1.nc", "-n", "-p", "-j1", "--configfile", "c.yaml"],
         cwd=tmp_path, capture_output=True, text=True, timeout=120,
     )
     assert proc.returncode == 0, proc.stderr[-2000:]
@@ -205,9 +202,8 @@ def test_snakemake_rejects_bad_config_before_any_job(tmp_path):
     cfg = paper_config()
     cfg["loading"]["final_stretch"] = -0.5
     (tmp_path / "bad.yaml").write_text(yaml.safe_dump(cfg))
-    snakemake = Path(sys.executable).with_name("snakemake")
     proc = subprocess.run(
-        [str(snakemake), "-j1", "--configfile", "bad.yaml"],
+        [str(SNAKEMAKE), "-j1", "--configfile", "bad.yaml"],
         cwd=tmp_path, capture_output=True, text=True, timeout=120,
     )
     assert proc.returncode != 0
@@ -314,13 +310,12 @@ def test_config_overrides_apply_to_the_default_config(tmp_path):
     _copy_workflow(tmp_path)
     (tmp_path / "config").mkdir()
     shutil.copy(REPO / "config" / "config.yaml", tmp_path / "config" / "config.yaml")
-    snakemake = Path(sys.executable).with_name("snakemake")
-    proc = subprocess.run([str(snakemake), "results/runs/rigid_linear_10/seed-1.nc", "-n", "-p", "-j1",
+    proc = subprocess.run([str(SNAKEMAKE), "results/runs/rigid_linear_10/seed-1.nc", "-n", "-p", "-j1",
                            "--config", "loading={n_steps: 10}"], cwd=tmp_path, capture_output=True, text=True,
                           timeout=120)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert '"n_steps": 10' in proc.stdout + proc.stderr
-    bad = subprocess.run([str(snakemake), "-n", "-j1", "--config", "loading={n_steps: 0}"], cwd=tmp_path,
+    bad = subprocess.run([str(SNAKEMAKE), "-n", "-j1", "--config", "loading={n_steps: 0}"], cwd=tmp_path,
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode != 0 and "loading.n_steps" in bad.stdout + bad.stderr
 
@@ -341,8 +336,7 @@ def test_snakemake_rejects_a_configfile_with_a_duplicate_key(tmp_path):
     _copy_workflow(tmp_path)
     text = (REPO / "config" / "ci.yaml").read_text() + "\nseeds: [7]\n"
     (tmp_path / "dup.yaml").write_text(text)
-    snakemake = Path(sys.executable).with_name("snakemake")
-    proc = subprocess.run([str(snakemake), "-n", "-j1", "--configfile", "dup.yaml"], cwd=tmp_path,
+    proc = subprocess.run([str(SNAKEMAKE), "-n", "-j1", "--configfile", "dup.yaml"], cwd=tmp_path,
                           capture_output=True, text=True, timeout=120)
     out = proc.stdout + proc.stderr
     assert proc.returncode != 0 and "duplicate key 'seeds'" in out and "dup.yaml" in out, out[-2000:]

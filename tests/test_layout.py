@@ -4,12 +4,10 @@ figures' registry (which figures a study makes) covers every figure that `netfem
 
 import ast
 import re
-import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from workflow_copy import copy_workflow, dry_run
 
 from netfem.analysis.figures.registry import FIGURES, figures_for
 from netfem.study import layout
@@ -58,13 +56,7 @@ def _which_pattern(relative: str) -> tuple[str, dict] | None:
 def ci_dry_run(tmp_path_factory):
     """The files every job of the reduced study's dry run declares (outputs, logs, benchmarks), relative to
     its results directory."""
-    work = tmp_path_factory.mktemp("layout-dry-run")
-    shutil.copytree(REPO / "workflow", work / "workflow", symlinks=True)
-    shutil.copytree(REPO / "config", work / "config")
-    (work / "src").symlink_to(REPO / "src")  # target of the schema symlink
-    snakemake = Path(sys.executable).with_name("snakemake")
-    proc = subprocess.run([str(snakemake), "-n", "-j1", "--configfile", "config/ci.yaml"], cwd=work,
-                          capture_output=True, text=True, timeout=300)
+    proc = dry_run(copy_workflow(tmp_path_factory.mktemp("layout-dry-run")), "config/ci.yaml")
     assert proc.returncode == 0, proc.stderr[-3000:]
     cfg = load_config(REPO / "config" / "ci.yaml")
     results = cfg["results_dir"] + "/"

@@ -110,18 +110,12 @@ def test_every_run_job_of_the_full_study_carries_its_priority(tmp_path):
     listed): every meshed case has its run_case jobs, each with the priority run_priority gives it
     (Snakemake leaves out 'priority: 0', so a missing directive fails here)."""
     import re
-    import shutil
-    import subprocess
-    import sys
+
+    from workflow_copy import copy_workflow, dry_run
 
     from netfem.study.cases import requested_cases
 
-    shutil.copytree(REPO / "workflow", tmp_path / "workflow", symlinks=True)
-    shutil.copytree(REPO / "config", tmp_path / "config")
-    (tmp_path / "src").symlink_to(REPO / "src")  # target of the schema symlink
-    snakemake = Path(sys.executable).with_name("snakemake")
-    proc = subprocess.run([str(snakemake), "-n", "-j1", "--configfile", "config/config.yaml"], cwd=tmp_path,
-                          capture_output=True, text=True, timeout=300)
+    proc = dry_run(copy_workflow(tmp_path), "config/config.yaml")
     assert proc.returncode == 0, proc.stderr[-3000:]
     cfg = load_config(REPO / "config" / "config.yaml")
     seen = {}

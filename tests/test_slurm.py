@@ -26,20 +26,18 @@ a foreign slurm.conf); NETFEM_REQUIRE_SLURM=1 turns that skip into a failure.
 import json
 import os
 import re
-import shutil
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
+from workflow_copy import SNAKEMAKE, copy_workflow
 
 pytestmark = pytest.mark.slurm
 
 REPO = Path(__file__).resolve().parents[1]
 START = REPO / "tests" / "slurm" / "start-cluster.sh"
 STOP = REPO / "tests" / "slurm" / "stop-cluster.sh"
-SNAKEMAKE = Path(sys.executable).with_name("snakemake")
 CONFIG = ["--configfile", "config/ci.yaml"]
 # A rule without an action (the `all` target only collects inputs) has nothing
 # to submit: Snakemake completes it in the main process.
@@ -107,11 +105,8 @@ WORKFLOW_COPY = {"workflow", "config", "src", ".snakemake", "snakemake.out"}
 
 
 def _workflow_copy(work: Path) -> Path:
-    work.mkdir()
-    shutil.copytree(REPO / "workflow", work / "workflow", symlinks=True)
-    shutil.copytree(REPO / "config", work / "config")
-    (work / "src").symlink_to(REPO / "src")  # target of the schema symlink
-    return work
+    work.mkdir()  # a new directory: WORKFLOW_COPY lists all it holds
+    return copy_workflow(work)
 
 
 def _dag_jobs(work: Path) -> set:

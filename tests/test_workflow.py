@@ -5,14 +5,13 @@ checks that every target of ``all`` exists and is a readable, complete file.
 """
 
 import json
-import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 import xarray as xr
+from workflow_copy import SNAKEMAKE, copy_workflow
 
 from netfem.study.cases import case_seeds, requested_cases
 from netfem.study.config import load_config
@@ -22,13 +21,9 @@ REPO = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="module")
 def ci_workdir(tmp_path_factory):
-    work = tmp_path_factory.mktemp("ci-study")
-    shutil.copytree(REPO / "workflow", work / "workflow", symlinks=True)
-    shutil.copytree(REPO / "config", work / "config")
-    (work / "src").symlink_to(REPO / "src")  # target of the schema symlink
-    snakemake = Path(sys.executable).with_name("snakemake")
+    work = copy_workflow(tmp_path_factory.mktemp("ci-study"))
     proc = subprocess.run(
-        [str(snakemake), "-j2", "--configfile", "config/ci.yaml", "--show-failed-logs"],
+        [str(SNAKEMAKE), "-j2", "--configfile", "config/ci.yaml", "--show-failed-logs"],
         cwd=work, capture_output=True, text=True, timeout=1500,
     )
     if proc.returncode != 0:
@@ -133,9 +128,8 @@ def test_reduced_workflow_produces_every_output(ci_workdir):
 @pytest.mark.workflow
 def test_rerun_is_a_no_op(ci_workdir):
     """Every output is up to date after the run: Snakemake has nothing left to do."""
-    snakemake = Path(sys.executable).with_name("snakemake")
     proc = subprocess.run(
-        [str(snakemake), "-n", "-j1", "--configfile", "config/ci.yaml"],
+        [str(SNAKEMAKE), "-n", "-j1", "--configfile", "config/ci.yaml"],
         cwd=ci_workdir, capture_output=True, text=True, timeout=300,
     )
     assert proc.returncode == 0
@@ -147,8 +141,7 @@ def _dry_run_jobs(work: Path, config: dict) -> list[str]:
     import yaml
 
     (work / "changed.yaml").write_text(yaml.safe_dump(config))
-    snakemake = Path(sys.executable).with_name("snakemake")
-    proc = subprocess.run([str(snakemake), "-n", "-j1", "--configfile", "changed.yaml"],
+    proc = subprocess.run([str(SNAKEMAKE), "-n", "-j1", "--configfile", "changed.yaml"],
                           cwd=work, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-3000:]
     lines = (proc.stdout + proc.stderr).splitlines()
@@ -190,9 +183,8 @@ def test_a_run_reruns_only_when_a_number_it_reads_changes(ci_workdir):
 @pytest.mark.workflow
 def test_report_collects_figures_and_tables(ci_workdir):
     """`snakemake --report` builds one self-contained HTML file from the captions in workflow/report."""
-    snakemake = Path(sys.executable).with_name("snakemake")
     proc = subprocess.run(
-        [str(snakemake), "--configfile", "config/ci.yaml", "--report", "report.html"],
+        [str(SNAKEMAKE), "--configfile", "config/ci.yaml", "--report", "report.html"],
         cwd=ci_workdir, capture_output=True, text=True, timeout=300,
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
