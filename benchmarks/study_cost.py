@@ -16,13 +16,20 @@ whole study's CPU is projected from the RVE factorizations of every network run 
 factorization of the complete ones (the runs' CPU is ≥ 98 % RVE batches, whose cost is dominated by
 the factorizations), plus the measured CPU of every other job. ``snakemake -jJ`` wall ≥ that total / J
 (ideal packing; the real DAG adds the waits for the calibration and the last run's tail).
+
+The timeline: every benchmarked job as the interval that ends at its log's last timestamp and lasts its
+benchmark's wall time; printed are the time any job ran (their union, so the time between two sessions
+of an interrupted study is left out), how long fewer than J jobs ran, and the tail: the time from the
+last moment J jobs ran to the end.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import datetime
 import os
+import re
 from collections import defaultdict
 from pathlib import Path
 
@@ -84,6 +91,56 @@ def other_jobs_cpu(results: Path, network: list[dict]) -> tuple[float, int]:
     return total, n
 
 
+_STAMP = re.compile(r"^(\d{4}-\d\d-\d\d \d\d:\d\d:\d\d),(\d{3}) ")
+
+
+def job_intervals(results: Path) -> list[tuple[str, float, float]]:
+    """(job, start, end) in epoch seconds for every benchmarked job with a log: end = the last timestamp
+    its log holds (``logs/<rule>[/<job>].log``, netfem's logging format; else the log's mtime), start =
+    end − the benchmark's wall time. A job restarted after a kill keeps its last attempt only."""
+    out = []
+    bench = results / "benchmarks"
+    for f in sorted(bench.rglob("*.tsv")):
+        rel = f.relative_to(bench)
+        log = results / "logs" / rel.with_suffix(".log")
+        b = read_benchmark(f)
+        if b is None or not log.exists() or not np.isfinite(b["wall_s"]):
+            continue
+        end = None
+        for line in log.read_text(errors="replace").splitlines():
+            m = _STAMP.match(line)
+            if m:
+                end = datetime.datetime.strptime(m.group(1), "%Y-%m-%d %H:%M:%S").timestamp() + int(m.group(2)) / 1e3
+        end = log.stat().st_mtime if end is None else end
+        out.append((str(rel.with_suffix("")), end - b["wall_s"], end))
+    return out
+
+
+def occupancy(intervals: list[tuple[str, float, float]], jobs: int) -> dict:
+    """How full ``jobs`` slots were over the union of the job intervals: ``active_s`` (time with ≥ 1 job; gaps
+    with none, e.g. between sessions, left out), ``short_s`` (time with fewer than ``jobs`` running), ``idle_s``
+    (slot-seconds left empty in the active time), ``tail_s`` (from the last moment with ``jobs`` running to
+    the end) and ``last`` (the job that ended last)."""
+    events = sorted([(s, 1) for _, s, _ in intervals] + [(e, -1) for _, _, e in intervals])
+    active = short = idle = 0.0
+    running, last_full, prev = 0, None, None
+    for t, d in events:
+        if prev is not None and running > 0:  # the stretch [prev, t] had ``running`` jobs
+            dt = t - prev
+            active += dt
+            if running < jobs:
+                short += dt
+                idle += (jobs - running) * dt
+            elif dt > 0:
+                last_full = t
+        running += d
+        prev = t
+    end = max(e for _, _, e in intervals)
+    last = max(intervals, key=lambda iv: iv[2])[0]
+    return {"active_s": active, "short_s": short, "idle_s": idle, "last": last,
+            "tail_s": end - last_full if last_full is not None else float("nan")}
+
+
 def summary(results: Path, jobs: int = 2) -> str:
     """The Markdown cost table of ``results`` and its totals (module docstring)."""
     runs = network_runs(results)
@@ -124,6 +181,17 @@ def summary(results: Path, jobs: int = 2) -> str:
                   f"- The study's CPU: network runs {network_cpu / 3600:.2f} h (their factorizations at that rate) + "
                   f"{n_other} other jobs {other / 3600:.2f} h (measured) = {(network_cpu + other) / 3600:.2f} h → "
                   f"`snakemake -j{jobs}` ≥ {(network_cpu + other) / jobs / 3600:.2f} h wall (ideal packing)."]
+    intervals = job_intervals(results)
+    if intervals:
+        occ = occupancy(intervals, jobs)
+        lines.append(f"- Timeline of the {len(intervals)} benchmarked jobs (each ends at its log's last timestamp and "
+                     f"lasted its benchmark's wall time): jobs ran for {occ['active_s'] / 3600:.2f} h (the union of "
+                     f"their intervals: time with none running, e.g. between sessions, left out; a pause with the "
+                     f"jobs stopped counts as running); fewer than {jobs} ran for {occ['short_s'] / 3600:.2f} h of it "
+                     f"({occ['idle_s'] / 3600:.2f} h of an empty slot); "
+                     + (f"the end: {occ['tail_s'] / 60:.1f} min with fewer than {jobs} running"
+                        if np.isfinite(occ["tail_s"]) else f"never {jobs} at once")
+                     + f", the last job `{occ['last']}`.")
     return "\n".join(lines) + "\n"
 
 

@@ -74,3 +74,27 @@ def test_no_network_run_is_an_error(tmp_path):
     (tmp_path / "runs").mkdir()
     with pytest.raises(SystemExit, match="no network run files"):
         study_cost.summary(tmp_path)
+
+
+def test_occupancy_of_constructed_intervals():
+    # two slots: A and B together for 50 s, A alone 10 s, A and C 40 s; a gap of 100 s with nothing running
+    # (another session); D alone for 60 s at the end
+    intervals = [("A", 0.0, 100.0), ("B", 0.0, 50.0), ("C", 60.0, 100.0), ("D", 200.0, 260.0)]
+    occ = study_cost.occupancy(intervals, jobs=2)
+    assert occ["active_s"] == pytest.approx(160.0)  # [0, 100] ∪ [200, 260]; the gap left out
+    assert occ["short_s"] == pytest.approx(70.0)  # [50, 60] and [200, 260]
+    assert occ["idle_s"] == pytest.approx(70.0)  # one empty slot each time
+    assert occ["tail_s"] == pytest.approx(160.0) and occ["last"] == "D"  # last full at t = 100 (A and C)
+
+
+def test_job_intervals_end_at_the_logs_last_timestamp(results):
+    log = results / "logs" / "run_case" / "c" / "seed-1.log"
+    log.parent.mkdir(parents=True)
+    log.write_text("2026-12-17 20:00:00,000 INFO netfem.run: start\n"
+                   "2026-12-17 20:01:30,500 INFO netfem.run: wrote results/runs/c/seed-1.nc\n")
+    (job, start, end), = [iv for iv in study_cost.job_intervals(results) if iv[0] == "run_case/c/seed-1"]
+    # the benchmark's wall time is cpu + 5 = 85 s (_bench), so the job started 85 s before its last line
+    assert end - start == pytest.approx(85.0)
+    assert end == pytest.approx(study_cost.datetime.datetime(2026, 12, 17, 20, 1, 30, 500000).timestamp())
+    # jobs without a log are not on the timeline
+    assert [iv[0] for iv in study_cost.job_intervals(results)] == ["run_case/c/seed-1"]
