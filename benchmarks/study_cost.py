@@ -28,7 +28,6 @@ from __future__ import annotations
 import argparse
 import csv
 import datetime
-import os
 import re
 from collections import defaultdict
 from pathlib import Path
@@ -70,6 +69,7 @@ def network_runs(results: Path) -> list[dict]:
                     "newton": int(ds["newton_iterations_total"].values[1:].sum()),
                     "cutbacks": int(ds["cutbacks"].values[1:].sum()) if "cutbacks" in ds else 0,
                     "resumed": str(ds.attrs.get("resumed", "false")).lower() == "true",
+                    "threads": int(ds.attrs.get("threads", 1)),
                     "bench": read_benchmark(results / "benchmarks" / rule / case / f"{seed}.tsv"),
                 })
     return out
@@ -119,15 +119,17 @@ def job_intervals(results: Path) -> list[tuple[str, float, float]]:
 def occupancy(intervals: list[tuple[str, float, float]], jobs: int) -> dict:
     """How full ``jobs`` slots were over the union of the job intervals: ``active_s`` (time with ≥ 1 job; gaps
     with none, e.g. between sessions, left out), ``short_s`` (time with fewer than ``jobs`` running), ``idle_s``
-    (slot-seconds left empty in the active time), ``tail_s`` (from the last moment with ``jobs`` running to
-    the end) and ``last`` (the job that ended last)."""
+    (slot-seconds left empty in the active time), ``tail_s`` (the active time after the last moment with
+    ``jobs`` running) and ``last`` (the job that ended last)."""
     events = sorted([(s, 1) for _, s, _ in intervals] + [(e, -1) for _, _, e in intervals])
     active = short = idle = 0.0
     running, last_full, prev = 0, None, None
+    stretches = []  # (end, duration) of every stretch with ≥ 1 job running
     for t, d in events:
         if prev is not None and running > 0:  # the stretch [prev, t] had ``running`` jobs
             dt = t - prev
             active += dt
+            stretches.append((t, dt))
             if running < jobs:
                 short += dt
                 idle += (jobs - running) * dt
@@ -135,10 +137,9 @@ def occupancy(intervals: list[tuple[str, float, float]], jobs: int) -> dict:
                 last_full = t
         running += d
         prev = t
-    end = max(e for _, _, e in intervals)
     last = max(intervals, key=lambda iv: iv[2])[0]
-    return {"active_s": active, "short_s": short, "idle_s": idle, "last": last,
-            "tail_s": end - last_full if last_full is not None else float("nan")}
+    tail = sum(dt for t, dt in stretches if t > last_full) if last_full is not None else float("nan")
+    return {"active_s": active, "short_s": short, "idle_s": idle, "last": last, "tail_s": tail}
 
 
 def summary(results: Path, jobs: int = 2) -> str:
@@ -150,20 +151,24 @@ def summary(results: Path, jobs: int = 2) -> str:
     by_case = defaultdict(list)
     for r in runs:
         by_case[(r["rule"], r["case"])].append(r)
-    lines = ["| case | seeds | RVEs | factorizations per GP per load step | Newton iterations per load step | "
+    lines = ["| case | seeds | RVEs | factorizations per GP per load step | Newton iterations per load step (cut-back attempts included) | "
              "cut-backs | CPU per run (s) | peak memory (MB) |", "|---|---|---|---|---|---|---|---|"]
     for (rule, case), rs in sorted(by_case.items(), key=lambda kv: (kv[0][0] != "calibration_run", kv[0][1])):
         fact = [r["factorizations"] / (r["n_rves"] * r["steps"]) for r in rs]
         newton = [r["newton"] / r["steps"] for r in rs]
         cpu = [r["bench"]["cpu_s"] for r in rs if r in complete]
-        rss = [r["bench"]["max_rss_mb"] for r in rs if r["bench"] is not None]
+        rss = [r["bench"]["max_rss_mb"] for r in rs if r["bench"] is not None and np.isfinite(r["bench"]["max_rss_mb"])]
         name = f"{case} (calibration, φ_ref)" if rule == "calibration_run" else case
-        if cpu:
-            cpu_text = f"{np.mean(cpu):.0f}" + (f" ({min(cpu):.0f}–{max(cpu):.0f})" if len(cpu) > 1 else "")
-            if len(cpu) < len(rs):
-                cpu_text += f"; {len(rs) - len(cpu)} resumed, left out"
-        else:
-            cpu_text = "– (resumed)"
+        left_out = []  # why a run's CPU is not in the figure
+        n_resumed = sum(r["resumed"] for r in rs)
+        n_unmeasured = sum(not r["resumed"] and r not in complete for r in rs)
+        if n_resumed:
+            left_out.append(f"{n_resumed} resumed")
+        if n_unmeasured:
+            left_out.append(f"{n_unmeasured} without a benchmark")
+        cpu_text = (f"{np.mean(cpu):.0f}" + (f" ({min(cpu):.0f}–{max(cpu):.0f})" if len(cpu) > 1 else "")) if cpu else "–"
+        if left_out:
+            cpu_text += f" ({', '.join(left_out)}: left out)"
         rss_text = f"{max(rss):.0f}" if rss else "–"
         lines.append(f"| {name} | {len(rs)} | {rs[0]['n_rves']} | {np.mean(fact):.1f} ({min(fact):.1f}–{max(fact):.1f}) "
                      f"| {np.mean(newton):.2f} | {sum(r['cutbacks'] for r in rs)} | {cpu_text} | {rss_text} |")
@@ -176,8 +181,9 @@ def summary(results: Path, jobs: int = 2) -> str:
         us = sum(r["bench"]["cpu_s"] for r in complete) / sum(r["factorizations"] for r in complete)
         other, n_other = other_jobs_cpu(results, runs)
         network_cpu = total_fact * us
+        threads = sorted({r["threads"] for r in complete})
         lines += [f"- CPU per RVE factorization, whole runs (imports, output and checkpoints included): {1e6 * us:.0f} µs "
-                  f"({len(complete)} runs; {os.cpu_count()} cores on this machine).",
+                  f"({len(complete)} runs, {'/'.join(map(str, threads))} thread(s) each).",
                   f"- The study's CPU: network runs {network_cpu / 3600:.2f} h (their factorizations at that rate) + "
                   f"{n_other} other jobs {other / 3600:.2f} h (measured) = {(network_cpu + other) / 3600:.2f} h → "
                   f"`snakemake -j{jobs}` ≥ {(network_cpu + other) / jobs / 3600:.2f} h wall (ideal packing)."]

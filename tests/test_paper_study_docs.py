@@ -31,22 +31,30 @@ BEFORE = """| case | σ11 at 10 % (kPa), mean ± 95 % CI | ν* at 10 %, mean ± 
 
 
 def _study() -> xr.Dataset:
-    """Three cases × two seeds × steps 0-2: an all-network case scaled by exactly φ / φ_ref, a bulk-modulus
-    cell (K_c in kPa: not predicted) whose seed 2 stopped after step 1 (NaN-padded), a continuum case (one seed)."""
+    """Five cases × two seeds × steps 0-2: an all-network case scaled by exactly φ / φ_ref; a bulk-modulus cell
+    (K_c in kPa: not predicted) whose seed 2 stopped after step 1 (NaN-padded: left out, the final step is the
+    other seed's); a continuum case (one seed); an Eq. (5) case (its body force ∝ φ^1.5: not predicted) and a
+    network case with a φ of its own (not calibrated: not predicted)."""
     nan = np.nan
     sigma = np.array([[[0.0, 0.2, 0.38], [0.0, 0.2, 0.42]],  # rigid_network_00: mean 0.4 = 0.4 × 1.0
-                      [[0.0, 0.3, 0.90], [0.0, 0.5, nan]],   # cell_equal_bulk: finals 0.90 and 0.50
-                      [[0.0, 0.5, 1.092], [nan, nan, nan]]])  # rigid_linear_00, seed 1 only
+                      [[0.0, 0.3, 0.90], [0.0, 0.5, nan]],   # cell_equal_bulk: seed 1 alone at step 2
+                      [[0.0, 0.5, 1.092], [nan, nan, nan]],  # rigid_linear_00, seed 1 only
+                      [[0.0, 0.2, 0.40], [0.0, 0.2, 0.40]],  # rigid_network_00_eq5
+                      [[0.0, 0.2, 0.40], [0.0, 0.2, 0.40]]])  # rigid_network_00_phi
     nu = np.array([[[0.0, 0.8, 0.85], [0.0, 0.8, 0.87]],
                    [[0.0, 0.8, 0.84], [0.0, 0.8, nan]],
-                   [[0.0, 0.3, 0.30], [nan, nan, nan]]])
-    cases = ["rigid_network_00", "cell_equal_bulk", "rigid_linear_00"]
+                   [[0.0, 0.3, 0.30], [nan, nan, nan]],
+                   [[0.0, 0.8, 0.86], [0.0, 0.8, 0.86]],
+                   [[0.0, 0.8, 0.86], [0.0, 0.8, 0.86]]])
+    cases = ["rigid_network_00", "cell_equal_bulk", "rigid_linear_00", "rigid_network_00_eq5", "rigid_network_00_phi"]
     return xr.Dataset({"composite_stress_11": (("case", "seed", "step"), sigma),
                        "composite_poisson_ratio": (("case", "seed", "step"), nu)},
                       coords={"case": cases, "seed": [1, 2], "step": [0, 1, 2],
-                              "matrix": ("case", ["network", "network", "linear"]),
-                              "cell_model": ("case", ["rigid", "network", "rigid"]),
-                              "pressure_model": ("case", ["none", "bulk", "none"])})
+                              "matrix": ("case", ["network", "network", "linear", "network", "network"]),
+                              "cell_model": ("case", ["rigid", "network", "rigid", "rigid", "rigid"]),
+                              "pressure_model": ("case", ["none", "bulk", "none", "none", "none"]),
+                              "eq5_correction": ("case", [False, False, False, True, False]),
+                              "fiber_volume_fraction": ("case", [PHI, PHI, np.nan, PHI, 0.03])})
 
 
 def _rows(text: str) -> dict[str, list[str]]:
@@ -69,10 +77,12 @@ def test_the_table_has_the_constructed_ratios(tmp_path):
     assert s_after == f"0.4 ± {np.std([0.38, 0.42], ddof=1):.2g}"
     assert float(ratio) == pytest.approx(PHI / PHI_REF, rel=1e-12)
     assert nu_after.startswith("0.86 ±")
-    # bulk cell: its seed 2 ends at step 1 — its last finite step counts (0.5), not a NaN; no prediction
-    n, _, s_after, ratio, predicted, _, _ = rows["cell_equal_bulk"]
-    assert (n, predicted) == ("2", "–") and s_after.startswith("0.7 ±")
-    assert float(ratio) == pytest.approx(0.7 / 2.0, rel=1e-3)
+    # bulk cell: its seed 2 stopped at step 1, so the final step (2) has seed 1 alone; no prediction
+    n, _, s_after, ratio, predicted, _, nu_after = rows["cell_equal_bulk"]
+    assert (n, s_after, predicted, nu_after) == ("1", "0.9", "–", "0.84")
+    assert float(ratio) == pytest.approx(0.9 / 2.0, rel=1e-3)
+    # no prediction for the Eq. (5) case nor for the case with a volume fraction of its own
+    assert rows["rigid_network_00_eq5"][4] == "–" and rows["rigid_network_00_phi"][4] == "–"
     # continuum: one seed, no sd, no prediction; the ratio 1 (it does not depend on φ)
     n, _, s_after, ratio, predicted, _, _ = rows["rigid_linear_00"]
     assert (n, s_after, ratio, predicted) == ("1", "1.092", "1", "–")
@@ -84,7 +94,7 @@ def test_a_case_new_since_the_uncalibrated_study_has_no_before(tmp_path):
     assert rows["rigid_network_00"][4] == "0.4"  # the prediction needs no before value
 
 
-def test_the_tool_copies_the_study_and_writes_the_table(tmp_path, monkeypatch):
+def _finished_study(tmp_path):
     res, docs = tmp_path / "results", tmp_path / "docs"
     for d in (res / "statistics", res / "calibration", res / "figures", docs):
         d.mkdir(parents=True)
@@ -98,9 +108,25 @@ def test_the_tool_copies_the_study_and_writes_the_table(tmp_path, monkeypatch):
     xr.Dataset({"rve_factorizations": ("step", [8.0, 80.0]), "newton_iterations_total": ("step", [0, 4])},
                attrs={"n_rves": 8, "resumed": "false"}).to_netcdf(run)
     (docs / "uncalibrated.md").write_text(BEFORE)
+    return res, docs
+
+
+def test_the_tool_copies_the_study_and_writes_the_table(tmp_path, monkeypatch):
+    res, docs = _finished_study(tmp_path)
     monkeypatch.setattr("sys.argv", ["paper_study_docs.py", str(res), "--docs", str(docs)])
     assert paper_study_docs.main() == 0
     assert (docs / "claims.md").read_text() == "claims\n" and (docs / "fig3_stress_strain.png").exists()
     assert "rigid_network_00" in _rows((docs / "calibration.md").read_text())
     assert "| rigid_network_00 | 1 | 8 | 10.0 (10.0–10.0) | 4.00 |" in (docs / "cost.md").read_text()  # 80 / (8 × 1)
     assert not list(docs.glob(".*"))  # no temporary left beside the table
+
+
+def test_an_unfinished_study_replaces_nothing(tmp_path, monkeypatch):
+    res, docs = _finished_study(tmp_path)
+    (res / "claims.md").unlink()
+    (docs / "statistics.md").write_text("the previous study\n")
+    monkeypatch.setattr("sys.argv", ["paper_study_docs.py", str(res), "--docs", str(docs)])
+    with pytest.raises(SystemExit, match="claims.md"):
+        paper_study_docs.main()
+    assert (docs / "statistics.md").read_text() == "the previous study\n"
+    assert sorted(p.name for p in docs.iterdir()) == ["statistics.md", "uncalibrated.md"]

@@ -89,7 +89,6 @@ def test_a_run_too_large_for_its_memory_is_refused_before_it_starts():
         resources.check_memory(huge, 4736, 350.0, 592)
 
 
-
 def test_run_priorities_start_the_longest_runs_first():
     """run_case's priority is the expected wall time: the fine mesh before the coarse, a deformable cell
     (RVEs in the cell too) before a rigid one, a continuum run last."""

@@ -5,7 +5,7 @@
 Copies RESULTS/claims.md, RESULTS/statistics/statistics.md, RESULTS/calibration/fiber_scale.json and every
 RESULTS/figures/*.png into the docs folder, and writes ``calibration.md``: the derived φ and L, the
 calibrated acellular composite's tangent modulus at the target strain (mean ± sd over the seeds), and σ11
-and ν* at each run's final step (mean ± sd over the seeds) of every case beside the means of the uncalibrated
+and ν* at each case's final step (mean ± sd over the seeds) of every case beside the means of the uncalibrated
 study (``uncalibrated.md``), with the ratio of the stresses and, where the case's equilibrium does not depend
 on the stress scale (every element a network, no cell modulus in kPa), the ratio the scaling identity predicts,
 φ / φ_ref; and ``cost.md``, the RVE work, CPU and memory per case (``benchmarks/study_cost.py``). Written
@@ -48,24 +48,27 @@ def _uncalibrated(path: Path) -> dict[str, tuple[float, float]]:
 
 
 def final_values(ds: xr.Dataset, case: str) -> tuple[np.ndarray, np.ndarray]:
-    """σ11 (kPa) and ν* of every seed of ``case`` at its run's last finite step → two arrays (NaN-free)."""
-    sig = ds["composite_stress_11"].sel(case=case).values  # (seed, step), NaN-padded
+    """σ11 (kPa) and ν* of ``case`` at its last step (the last one any seed reached; steps are NaN-padded to
+    the study's longest path) → two arrays, one value per seed that reached it (so one strain for all)."""
+    sig = ds["composite_stress_11"].sel(case=case).values  # (seed, step)
     nu = ds["composite_poisson_ratio"].sel(case=case).values
-    s_out, n_out = [], []
-    for s_row, n_row in zip(sig, nu):
-        finite = np.flatnonzero(np.isfinite(s_row))
-        if finite.size and finite[-1] > 0:  # step 0 alone is the undeformed state, not a result
-            s_out.append(s_row[finite[-1]])
-            n_out.append(n_row[finite[-1]])
-    return np.asarray(s_out), np.asarray(n_out)
+    reached = np.flatnonzero(np.isfinite(sig).any(axis=0))
+    if reached.size == 0 or reached[-1] == 0:  # step 0 alone is the undeformed state, not a result
+        return np.empty(0), np.empty(0)
+    last = reached[-1]
+    keep = np.isfinite(sig[:, last])
+    return sig[keep, last], nu[keep, last]
 
 
-def scales_with_phi(ds: xr.Dataset, case: str) -> bool:
-    """Whether the case's equilibrium is independent of the stress scale: every element a network (or a
-    rigid or no cell in a network matrix) and no pressure law with a modulus of its own (``bulk``, K_c in kPa)."""
+def scales_with_phi(ds: xr.Dataset, case: str, phi: float) -> bool:
+    """Whether the case's equilibrium is independent of the stress scale, so that its stresses scale with the
+    calibrated φ exactly: every element a network (or a rigid or no cell in a network matrix), no pressure law
+    with a modulus of its own (``bulk``, K_c in kPa), no Eq. (5) body force (∝ φ^1.5: its length is relative
+    to the RVE edge) and the calibrated φ itself (a case with a φ of its own is not calibrated)."""
     c = ds.sel(case=case)
     return (str(c["matrix"].values) == "network" and str(c["cell_model"].values) in ("network", "rigid", "none")
-            and str(c["pressure_model"].values) != "bulk")
+            and str(c["pressure_model"].values) != "bulk" and not bool(c["eq5_correction"].values)
+            and bool(np.isclose(float(c["fiber_volume_fraction"].values), phi, rtol=1e-9)))
 
 
 def _mean_sd(x: np.ndarray, digits: int) -> str:
@@ -90,17 +93,17 @@ def calibration_table(record: dict, ds: xr.Dataset, before: dict[str, tuple[floa
         f"{record['reference_tangent_modulus_sd_kPa']:.3g} kPa (mean ± sd over seeds "
         f"{', '.join(str(s) for s in record['reference_tangent_modulus_kPa'])}); target "
         f"{record['target_tangent_modulus_kPa']:g} kPa.", "",
-        f"σ11 and ν* at each run's final step, mean ± sd over the seeds (n), beside the means of the study before "
-        f"the calibration ([`uncalibrated.md`](uncalibrated.md)). For a case whose every element is a network and "
-        f"whose cell has no modulus of its own in kPa the equilibrium does not depend on the stress scale, so its "
-        f"stress ratio is predicted: φ / φ_ref = {ratio_expected:.5g}, and its ν* should not move.", "",
+        f"σ11 and ν* at the case's final step, mean ± sd over the seeds (n), beside the means of the study before "
+        f"the calibration ([`uncalibrated.md`](uncalibrated.md)). For a case whose every element is a network, "
+        f"whose cell has no modulus of its own in kPa and without the Eq. (5) body force the equilibrium does not "
+        f"depend on the stress scale, so its stress ratio is predicted: φ / φ_ref = {ratio_expected:.5g}, and its ν* should not move.", "",
         "| case | n | σ11 before (kPa) | σ11 after (kPa) | after / before | predicted | ν* before | ν* after |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for case in ds["case"].values:
         case = str(case)
         s_after, n_after = final_values(ds, case)
-        predicted = f"{ratio_expected:.4g}" if scales_with_phi(ds, case) else "–"
+        predicted = f"{ratio_expected:.4g}" if scales_with_phi(ds, case, record["fiber_volume_fraction"]) else "–"
         b = before.get(case)
         ratio = f"{s_after.mean() / b[0]:.4g}" if b and s_after.size else "–"
         lines.append(f"| {case} | {s_after.size} | {f'{b[0]:.4g}' if b else '–'} | {_mean_sd(s_after, 4)} | {ratio} "
@@ -114,21 +117,25 @@ def main() -> int:
     p.add_argument("--docs", type=Path, default=Path("docs/paper-study"))
     args = p.parse_args()
     res, docs = args.results, args.docs
-    for src, dst in ((res / "claims.md", docs / "claims.md"), (res / "statistics" / "statistics.md", docs / "statistics.md"),
-                     (res / "calibration" / "fiber_scale.json", docs / "fiber_scale.json")):
-        shutil.copy(src, dst)
-    for png in sorted((res / "figures").glob("*.png")):
-        shutil.copy(png, docs / png.name)
     record = json.loads((res / "calibration" / "fiber_scale.json").read_text())
     before = _uncalibrated(docs / "uncalibrated.md")
     with xr.open_dataset(res / "study.nc") as ds:
-        text = calibration_table(record, ds, before)
-    with atomic_path(docs / "calibration.md") as tmp:
-        tmp.write_text(text)
-    cost = _study_cost().summary(res)
-    with atomic_path(docs / "cost.md") as tmp:
-        tmp.write_text("# What the study cost\n\nFrom the run files (RVE work) and the Snakemake benchmark files (CPU, "
-                       "memory) of the study: `benchmarks/study_cost.py`.\n\n" + cost)
+        calibration = calibration_table(record, ds, before)
+    cost = ("# What the study cost\n\nFrom the run files (RVE work) and the Snakemake benchmark files (CPU, memory, "
+            "wall time) of the study: `benchmarks/study_cost.py`.\n\n" + _study_cost().summary(res))
+    # every text made (and every input read) before anything in the docs is replaced
+    copies = [(res / "claims.md", docs / "claims.md"), (res / "statistics" / "statistics.md", docs / "statistics.md"),
+              (res / "calibration" / "fiber_scale.json", docs / "fiber_scale.json")]
+    copies += [(png, docs / png.name) for png in sorted((res / "figures").glob("*.png"))]
+    missing = [str(src) for src, _ in copies if not src.exists()]
+    if missing:
+        raise SystemExit(f"not a finished study: missing {', '.join(missing)}")
+    for src, dst in copies:
+        with atomic_path(dst) as tmp:
+            shutil.copyfile(src, tmp)
+    for name, text in (("calibration.md", calibration), ("cost.md", cost)):
+        with atomic_path(docs / name) as tmp:
+            tmp.write_text(text)
     print(f"wrote {docs / 'calibration.md'}, {docs / 'cost.md'} and copied the study's claims, statistics and "
           f"figures into {docs}")
     return 0

@@ -2,6 +2,7 @@ rule numba_cache:
     """Compile (or load from Numba's cache) every kernel once, before any run (netfem.study.warmup)."""
     output: result(layout.numba_cache())
     log: log_of("numba_cache")
+    benchmark: benchmark_of("numba_cache")
     resources: mem_mb=1000, runtime=15
     shell:
         "netfem warmup --out {output} > {log} 2>&1"
