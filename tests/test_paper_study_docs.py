@@ -102,6 +102,7 @@ def _finished_study(tmp_path):
     (res / "statistics" / "statistics.md").write_text("statistics\n")
     (res / "calibration" / "fiber_scale.json").write_text(json.dumps(RECORD))
     (res / "figures" / "fig3_stress_strain.png").write_bytes(b"png")
+    (res / "figures" / "fig4_moduli.png").write_bytes(b"png")
     _study().to_netcdf(res / "study.nc")
     run = res / "runs" / "rigid_network_00" / "seed-1.nc"  # one network run for the cost table
     run.parent.mkdir(parents=True)
@@ -119,6 +120,12 @@ def test_the_tool_copies_the_study_and_writes_the_table(tmp_path, monkeypatch):
     assert "rigid_network_00" in _rows((docs / "calibration.md").read_text())
     assert "| rigid_network_00 | 1 | 8 | 10.0 (10.0–10.0) | 4.00 |" in (docs / "cost.md").read_text()  # 80 / (8 × 1)
     assert not list(docs.glob(".*"))  # no temporary left beside the table
+    # the gallery carries the report's own caption (workflow/report/fig3_stress_strain.rst)
+    caption = " ".join((REPO / "workflow" / "report" / "fig3_stress_strain.rst").read_text().split())
+    gallery = (docs / "figures.md").read_text()
+    assert f"![fig3_stress_strain](fig3_stress_strain.png)\n\n{caption}" in gallery
+    # Fig. 4's caption says ν* more than once: escaped, or Markdown would set the text between in italics
+    assert "ratio ν\\*, (c) ν\\* normalised" in gallery and "ratio ν*," not in gallery
 
 
 def test_an_unfinished_study_replaces_nothing(tmp_path, monkeypatch):
@@ -129,4 +136,4 @@ def test_an_unfinished_study_replaces_nothing(tmp_path, monkeypatch):
     with pytest.raises(SystemExit, match="claims.md"):
         paper_study_docs.main()
     assert (docs / "statistics.md").read_text() == "the previous study\n"
-    assert sorted(p.name for p in docs.iterdir()) == ["statistics.md", "uncalibrated.md"]
+    assert sorted(p.name for p in docs.iterdir()) == ["statistics.md", "uncalibrated.md"]  # nothing new

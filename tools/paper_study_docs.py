@@ -8,8 +8,9 @@ calibrated acellular composite's tangent modulus at the target strain (mean ± s
 and ν* at each case's final step (mean ± sd over the seeds) of every case beside the means of the uncalibrated
 study (``uncalibrated.md``), with the ratio of the stresses and, where the case's equilibrium does not depend
 on the stress scale (every element a network, no cell modulus in kPa), the ratio the scaling identity predicts,
-φ / φ_ref; and ``cost.md``, the RVE work, CPU and memory per case (``benchmarks/study_cost.py``). Written
-atomically. The narrative of docs/paper-study/README.md stays hand-written.
+φ / φ_ref; ``cost.md``, the RVE work, CPU and memory per case (``benchmarks/study_cost.py``); and
+``figures.md``, every figure with its caption from the workflow's report. Every input is read before anything
+is replaced; each file is written atomically. The narrative of docs/paper-study/README.md stays hand-written.
 """
 
 from __future__ import annotations
@@ -35,6 +36,20 @@ def _study_cost():
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+def figure_gallery(pngs: list[Path], report: Path) -> str:
+    """Markdown: every figure (by file name, beside the page) with the caption the Snakemake report gives it
+    (``report/<name>.rst``: what is plotted, what is averaged and over what)."""
+    lines = ["# The study's figures", "",
+             "Each with the caption of the workflow's report (`workflow/report/<name>.rst`).", ""]
+    for png in pngs:
+        caption = report / f"{png.stem}.rst"
+        text = " ".join(caption.read_text().split()) if caption.exists() else "(no caption in the report)"
+        # reStructuredText to Markdown for what the captions use: ``literal`` and a bare * (ν*, "* marks p")
+        text = text.replace("``", "`").replace("*", "\\*")
+        lines += [f"## {png.stem}", "", f"![{png.stem}]({png.name})", "", text, ""]
+    return "\n".join(lines)
 
 
 def _uncalibrated(path: Path) -> dict[str, tuple[float, float]]:
@@ -126,18 +141,20 @@ def main() -> int:
     # every text made (and every input read) before anything in the docs is replaced
     copies = [(res / "claims.md", docs / "claims.md"), (res / "statistics" / "statistics.md", docs / "statistics.md"),
               (res / "calibration" / "fiber_scale.json", docs / "fiber_scale.json")]
-    copies += [(png, docs / png.name) for png in sorted((res / "figures").glob("*.png"))]
+    pngs = sorted((res / "figures").glob("*.png"))
+    copies += [(png, docs / png.name) for png in pngs]
+    gallery = figure_gallery(pngs, Path(__file__).resolve().parents[1] / "workflow" / "report")
     missing = [str(src) for src, _ in copies if not src.exists()]
     if missing:
         raise SystemExit(f"not a finished study: missing {', '.join(missing)}")
     for src, dst in copies:
         with atomic_path(dst) as tmp:
             shutil.copyfile(src, tmp)
-    for name, text in (("calibration.md", calibration), ("cost.md", cost)):
+    for name, text in (("calibration.md", calibration), ("cost.md", cost), ("figures.md", gallery)):
         with atomic_path(docs / name) as tmp:
             tmp.write_text(text)
-    print(f"wrote {docs / 'calibration.md'}, {docs / 'cost.md'} and copied the study's claims, statistics and "
-          f"figures into {docs}")
+    print(f"wrote calibration.md, cost.md and figures.md and copied the study's claims, statistics and figures "
+          f"into {docs}")
     return 0
 
 
