@@ -151,7 +151,8 @@ def summary(results: Path, jobs: int = 2) -> str:
     by_case = defaultdict(list)
     for r in runs:
         by_case[(r["rule"], r["case"])].append(r)
-    lines = ["| case | seeds | RVEs | factorizations per GP per load step | Newton iterations per load step (cut-back attempts included) | "
+    lines = ["| case | seeds | RVEs | factorizations per GP per load step | "
+             "Newton iterations per load step (cut-back attempts included) | "
              "cut-backs | CPU per run (s) | peak memory (MB) |", "|---|---|---|---|---|---|---|---|"]
     for (rule, case), rs in sorted(by_case.items(), key=lambda kv: (kv[0][0] != "calibration_run", kv[0][1])):
         fact = [r["factorizations"] / (r["n_rves"] * r["steps"]) for r in rs]
@@ -166,23 +167,27 @@ def summary(results: Path, jobs: int = 2) -> str:
             left_out.append(f"{n_resumed} resumed")
         if n_unmeasured:
             left_out.append(f"{n_unmeasured} without a benchmark")
-        cpu_text = (f"{np.mean(cpu):.0f}" + (f" ({min(cpu):.0f}–{max(cpu):.0f})" if len(cpu) > 1 else "")) if cpu else "–"
+        cpu_text = "–"
+        if cpu:
+            cpu_text = f"{np.mean(cpu):.0f}" + (f" ({min(cpu):.0f}–{max(cpu):.0f})" if len(cpu) > 1 else "")
         if left_out:
             cpu_text += f" ({', '.join(left_out)}: left out)"
         rss_text = f"{max(rss):.0f}" if rss else "–"
-        lines.append(f"| {name} | {len(rs)} | {rs[0]['n_rves']} | {np.mean(fact):.1f} ({min(fact):.1f}–{max(fact):.1f}) "
+        lines.append(f"| {name} | {len(rs)} | {rs[0]['n_rves']} "
+                     f"| {np.mean(fact):.1f} ({min(fact):.1f}–{max(fact):.1f}) "
                      f"| {np.mean(newton):.2f} | {sum(r['cutbacks'] for r in rs)} | {cpu_text} | {rss_text} |")
     total_fact = sum(r["factorizations"] for r in runs)
     total_rve_steps = sum(r["n_rves"] * r["steps"] for r in runs)
     lines += ["", f"- {len(runs)} network runs ({len(complete)} with the CPU of a whole attempt), "
-              f"{total_fact / 1e6:.3g} M RVE factorizations, {total_fact / total_rve_steps:.1f} per Gauss point per load "
-              f"step over the study."]
+              f"{total_fact / 1e6:.3g} M RVE factorizations, {total_fact / total_rve_steps:.1f} per Gauss point per "
+              f"load step over the study."]
     if complete:
         us = sum(r["bench"]["cpu_s"] for r in complete) / sum(r["factorizations"] for r in complete)
         other, n_other = other_jobs_cpu(results, runs)
         network_cpu = total_fact * us
         threads = sorted({r["threads"] for r in complete})
-        lines += [f"- CPU per RVE factorization, whole runs (imports, output and checkpoints included): {1e6 * us:.0f} µs "
+        lines += [f"- CPU per RVE factorization, whole runs (imports, output and checkpoints included): "
+                  f"{1e6 * us:.0f} µs "
                   f"({len(complete)} runs, {'/'.join(map(str, threads))} thread(s) each).",
                   f"- The study's CPU: network runs {network_cpu / 3600:.2f} h (their factorizations at that rate) + "
                   f"{n_other} other jobs {other / 3600:.2f} h (measured) = {(network_cpu + other) / 3600:.2f} h → "
