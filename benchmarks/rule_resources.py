@@ -16,20 +16,13 @@ runs measured — the constant ``resources.CPU_PER_RVE_STEP_S`` should be close 
 from __future__ import annotations
 
 import argparse
-import csv
 import os
 from collections import defaultdict
 from pathlib import Path
 
-
-def read_tsv(path: Path) -> dict:
-    with open(path, newline="") as fh:
-        rows = list(csv.DictReader(fh, delimiter="\t"))
-    if not rows:
-        raise ValueError(f"{path}: empty benchmark file")
-    r = rows[-1]  # one row per repeat; the last
-    num = lambda k: float(r[k]) if r.get(k) not in (None, "", "NA", "-") else float("nan")
-    return {"s": num("s"), "cpu_s": num("cpu_time"), "max_rss_mb": num("max_rss")}
+# one reader of Snakemake benchmark files, shared with study_cost.py (same folder, so on sys.path
+# when this file runs as a script)
+from study_cost import read_benchmark
 
 
 def main() -> None:
@@ -58,9 +51,12 @@ def main() -> None:
             rule, job = rel.stem, rel.stem
         else:
             rule, job = rel.parts[0], str(rel.with_suffix(""))[len(rel.parts[0]) + 1:]
-        m = read_tsv(f)
-        per_rule[rule].append(m["s"])
-        cols = f"{rule:12s} {job:44s} {m['s']:8.1f} {m['cpu_s']:8.1f} {m['max_rss_mb']:7.0f}"
+        m = read_benchmark(f)
+        if m is None:
+            print(f"{rule:12s} {job:44s}  (empty benchmark file: the job has not finished)")
+            continue
+        per_rule[rule].append(m["wall_s"])
+        cols = f"{rule:12s} {job:44s} {m['wall_s']:8.1f} {m['cpu_s']:8.1f} {m['max_rss_mb']:7.0f}"
         if rule == "run_case":
             case = rel.parts[1]
             if case not in cfg["cases"]:
@@ -69,8 +65,8 @@ def main() -> None:
             mem = resources.run_mem_mb(cfg, case)
             lim = resources.run_runtime_min(cfg, case)
             exp = resources.run_expected_s(cfg, case)
-            cols += (f" {mem:7d} {m['max_rss_mb'] / mem:7.2f} {lim:9d} {m['s'] / (60 * lim):8.2f}"
-                     + (f" {exp:8.0f} {m['s'] / exp:8.2f}" if exp > 0 else ""))
+            cols += (f" {mem:7d} {m['max_rss_mb'] / mem:7.2f} {lim:9d} {m['wall_s'] / (60 * lim):8.2f}"
+                     + (f" {exp:8.0f} {m['wall_s'] / exp:8.2f}" if exp > 0 else ""))
             n_gp, fibers, steps = resources.run_cost(cfg, case)
             if fibers:
                 threads = resources.run_threads(cfg, case)
