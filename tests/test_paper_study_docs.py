@@ -137,3 +137,48 @@ def test_an_unfinished_study_replaces_nothing(tmp_path, monkeypatch):
         paper_study_docs.main()
     assert (docs / "statistics.md").read_text() == "the previous study\n"
     assert sorted(p.name for p in docs.iterdir()) == ["statistics.md", "uncalibrated.md"]  # nothing new
+
+
+def _run(path: Path, sigma, nu, gauss, newton, revision="abc"):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    xr.Dataset({"composite_stress_11": ("step", np.asarray(sigma, float)),
+                "composite_poisson_ratio": ("step", np.asarray(nu, float)),
+                "gauss_stress": (("step", "element", "gauss_point", "i", "j"), gauss),
+                "newton_iterations_total": ("step", np.asarray(newton))},
+               attrs={"netfem_source_revision": revision}).to_netcdf(path)
+
+
+def test_the_identity_check_finds_the_step_where_a_branch_was_taken(tmp_path):
+    """The study run of seed 1 is the reference × φ/φ_ref exactly up to step 2 (the scaling identity); at
+    step 3 one Gauss point of 2 × 2 takes another branch (its stress off by 5 % of the largest) and σ11 moves
+    by 1e-5 relative, ν* by 2e-5. Seed 2 has no study run yet: not listed. Seed 3's study run is of another
+    revision: said under the table."""
+    res, r = tmp_path, PHI / PHI_REF
+    rng = np.random.default_rng(0)
+    gauss = rng.normal(size=(4, 2, 2, 3, 3))
+    gauss[0] = 0.0
+    sigma, nu = np.array([0.0, 1.0, 2.0, 3.0]), np.array([0.0, 0.8, 0.82, 0.84])
+    calib = res / "calibration" / "runs" / "rigid_network_00"
+    for seed in (1, 2, 3):
+        _run(calib / f"seed-{seed}.nc", sigma, nu, gauss, [0, 5, 6, 7])
+    g_study = r * gauss
+    g_study[3, 1, 0, 0, 0] += 0.05 * np.abs(r * gauss[3]).max()
+    s_study = r * sigma * np.array([1.0, 1.0, 1.0, 1.0 + 1e-5])
+    nu_study = nu + np.array([0.0, 0.0, 0.0, 2e-5])
+    _run(res / "runs" / "rigid_network_00" / "seed-1.nc", s_study, nu_study, g_study, [0, 5, 6, 9])
+    _run(res / "runs" / "rigid_network_00" / "seed-3.nc", r * sigma, nu, r * gauss, [0, 5, 6, 7], revision="def")
+    text = paper_study_docs.identity_check(res, RECORD)
+    rows = {c[0]: c[1:] for c in ([x.strip() for x in line.strip().strip("|").split("|")]
+                                  for line in text.splitlines() if line.startswith("| ")) if c[0].isdigit()}
+    assert sorted(rows) == ["1", "3"]
+    first, worst, dnu, final, gps, newton = rows["1"]
+    assert first == "3" and worst == "1e-05 (3)" and newton == "18 → 20"
+    assert float(dnu) == pytest.approx(2e-5, rel=1e-6)
+    assert gps == "1 (1) / 1 (1) of 4"  # the one point on another branch is beyond both thresholds
+    # seed 3 follows its reference to round-off at every step
+    assert rows["3"][0] == "none" and rows["3"][4] == "0 (0) / 0 (0) of 4"
+    assert "seed-3: the study run is of another revision" in text
+
+
+def test_the_identity_check_without_pairs_says_so(tmp_path):
+    assert "No seed of `rigid_network_00` has both runs." in paper_study_docs.identity_check(tmp_path, RECORD)

@@ -8,7 +8,8 @@ calibrated acellular composite's tangent modulus at the target strain (mean ± s
 and ν* at each case's final step (mean ± sd over the seeds) of every case beside the means of the uncalibrated
 study (``uncalibrated.md``), with the ratio of the stresses and, where the case's equilibrium does not depend
 on the stress scale (every element a network, no cell modulus in kPa), the ratio the scaling identity predicts,
-φ / φ_ref; ``cost.md``, the RVE work, CPU and memory per case (``benchmarks/study_cost.py``); and
+φ / φ_ref, and the identity checked run by run on the reference case, which the study ran at both
+scales; ``cost.md``, the RVE work, CPU and memory per case (``benchmarks/study_cost.py``); and
 ``figures.md``, every figure with its caption from the workflow's report. Every input is read before anything
 is replaced; each file is written atomically. The narrative of docs/paper-study/README.md stays hand-written.
 """
@@ -127,6 +128,62 @@ def calibration_table(record: dict, ds: xr.Dataset, before: dict[str, tuple[floa
     return "\n".join(lines) + "\n"
 
 
+ROUND_OFF = 1e-9  # relative: a calibrated run that follows its reference run's path agrees to ~1e-12
+
+
+def identity_check(res: Path, record: dict) -> str:
+    """Markdown: the scaling identity on the study's own runs. The reference case was run at φ_ref (the
+    calibration's input, ``calibration/runs/<ref>/seed-N.nc``) and again at the calibrated φ (``runs/<ref>/``);
+    its equilibrium does not depend on φ, so per seed σ11 must be the reference's × φ/φ_ref and ν* the
+    same, at every step, as long as every RVE follows the same path. Per seed: the first step where σ11
+    leaves round-off (relative deviation > ``ROUND_OFF``: some RVE of a path-dependent network took another
+    branch), the largest relative σ11 deviation and |Δν*| over the steps and at the final step, the Gauss
+    points whose stress deviates by more than 1e-4 and 1e-2 of the step's largest at the final step (and the
+    most at any step: a point off by 1e-2 is on another branch, the rest follow the macroscopic field), and
+    the Newton iterations of both runs. Runs of another code revision than their reference carry its solver moves too (said)."""
+    ref, ratio = record["reference_case"], record["fiber_volume_fraction"] / record["reference_volume_fraction"]
+    lines = ["## The scaling identity on the study's own runs", "",
+             f"`{ref}` was run at φ_ref = {record['reference_volume_fraction']:g} for the calibration and again at "
+             f"φ = {record['fiber_volume_fraction']:.5g} in the study. Its equilibrium does not depend on φ, so σ11 "
+             f"must be {ratio:.5g} × the reference's and ν* the same, at every step, while every RVE follows the "
+             f"same path; rounding (the stress scale is not a power of two) can tip an RVE of a path-dependent "
+             f"network onto another branch, and from then on the two runs are two samples of the same "
+             f"equilibrium problem, not one.", "",
+             "| seed | first step off round-off (> 1e-9) | max rel. Δσ11 (step) | max abs. Δν* | at the final step: "
+             "rel. Δσ11 / abs. Δν* | Gauss points > 1e-4 / > 1e-2 of the largest stress, final step (most at a step) | Newton iterations, reference → study |",
+             "|---|---|---|---|---|---|---|"]
+    pairs = [(p, res / "runs" / ref / p.name) for p in sorted((res / "calibration" / "runs" / ref).glob("seed-*.nc"))]
+    pairs = [(a, b) for a, b in pairs if b.exists()]
+    if not pairs:
+        return "\n".join(lines[:3] + [f"No seed of `{ref}` has both runs.", ""])
+    notes = []
+    for path_ref, path in pairs:
+        with xr.open_dataset(path_ref) as a, xr.open_dataset(path) as b:
+            s_ref, s = a["composite_stress_11"].values, b["composite_stress_11"].values
+            n = min(s_ref.size, s.size)
+            steps = np.arange(1, n)
+            rel = np.abs(s[1:n] / (ratio * s_ref[1:n]) - 1.0)
+            dnu = np.abs(b["composite_poisson_ratio"].values[1:n] - a["composite_poisson_ratio"].values[1:n])
+            g_ref, g = ratio * a["gauss_stress"].values[1:n], b["gauss_stress"].values[1:n]  # (step, e, gp, 3, 3)
+            scale = np.abs(g_ref).reshape(n - 1, -1).max(axis=1)[:, None, None]
+            dev = np.abs(g - g_ref).max(axis=(-2, -1)) / scale  # (step, e, gp)
+            off_4, off_2 = (dev > 1e-4).sum(axis=(1, 2)), (dev > 1e-2).sum(axis=(1, 2))
+            n_gp = dev[0].size
+            it_ref = int(a["newton_iterations_total"].values[1:n].sum())
+            it = int(b["newton_iterations_total"].values[1:n].sum())
+            if a.attrs.get("netfem_source_revision") != b.attrs.get("netfem_source_revision"):
+                notes.append(f"{path.stem}: the study run is of another revision than its reference "
+                             f"({b.attrs.get('netfem_source_revision')} against "
+                             f"{a.attrs.get('netfem_source_revision')}): the deviation includes its solver moves.")
+        off = np.flatnonzero(rel > ROUND_OFF)
+        first = str(steps[off[0]]) if off.size else "none"
+        worst = int(np.argmax(rel))
+        lines.append(f"| {path.stem.removeprefix('seed-')} | {first} | {rel[worst]:.2g} ({steps[worst]}) "
+                     f"| {dnu.max():.2g} | {rel[-1]:.2g} / {dnu[-1]:.2g} | {off_4[-1]} ({off_4.max()}) / {off_2[-1]} ({off_2.max()}) of {n_gp} "
+                     f"| {it_ref} → {it} |")
+    return "\n".join(lines + [""] + notes + ([""] if notes else []))
+
+
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("results", type=Path)
@@ -137,6 +194,7 @@ def main() -> int:
     before = _uncalibrated(docs / "uncalibrated.md")
     with xr.open_dataset(res / "study.nc") as ds:
         calibration = calibration_table(record, ds, before)
+    calibration += "\n" + identity_check(res, record)
     cost = ("# What the study cost\n\nFrom the run files (RVE work) and the Snakemake benchmark files (CPU, memory, "
             "wall time) of the study: `benchmarks/study_cost.py`.\n\n" + _study_cost().summary(res))
     # every text made (and every input read) before anything in the docs is replaced
