@@ -129,6 +129,7 @@ def calibration_table(record: dict, ds: xr.Dataset, before: dict[str, tuple[floa
 
 
 ROUND_OFF = 1e-9  # relative: a calibrated run that follows its reference run's path agrees to ~1e-12
+GP_OFF = (1e-4, 1e-2)  # a Gauss point off by the second of the step's largest stress is on another branch
 
 
 def identity_check(res: Path, record: dict) -> str:
@@ -140,7 +141,8 @@ def identity_check(res: Path, record: dict) -> str:
     branch), the largest relative σ11 deviation and |Δν*| over the steps and at the final step, the Gauss
     points whose stress deviates by more than 1e-4 and 1e-2 of the step's largest at the final step (and the
     most at any step: a point off by 1e-2 is on another branch, the rest follow the macroscopic field), and
-    the Newton iterations of both runs. Runs of another code revision than their reference carry its solver moves too (said)."""
+    the Newton iterations of both runs. A run of another code revision than its reference carries that
+    revision's solver moves too (said under the table)."""
     ref, ratio = record["reference_case"], record["fiber_volume_fraction"] / record["reference_volume_fraction"]
     lines = ["## The scaling identity on the study's own runs", "",
              f"`{ref}` was run at φ_ref = {record['reference_volume_fraction']:g} for the calibration and again at "
@@ -149,8 +151,9 @@ def identity_check(res: Path, record: dict) -> str:
              f"same path; rounding (the stress scale is not a power of two) can tip an RVE of a path-dependent "
              f"network onto another branch, and from then on the two runs are two samples of the same "
              f"equilibrium problem, not one.", "",
-             "| seed | first step off round-off (> 1e-9) | max rel. Δσ11 (step) | max abs. Δν* | at the final step: "
-             "rel. Δσ11 / abs. Δν* | Gauss points > 1e-4 / > 1e-2 of the largest stress, final step (most at a step) | Newton iterations, reference → study |",
+             f"| seed | first step off round-off (> {ROUND_OFF:g}) | max rel. Δσ11 (step) | max abs. Δν* | at the "
+             f"final step: rel. Δσ11 / abs. Δν* | Gauss points > {GP_OFF[0]:g} / > {GP_OFF[1]:g} of the largest "
+             f"stress, final step (most at a step) | Newton iterations, reference → study |",
              "|---|---|---|---|---|---|---|"]
     pairs = [(p, res / "runs" / ref / p.name) for p in sorted((res / "calibration" / "runs" / ref).glob("seed-*.nc"))]
     pairs = [(a, b) for a, b in pairs if b.exists()]
@@ -167,7 +170,7 @@ def identity_check(res: Path, record: dict) -> str:
             g_ref, g = ratio * a["gauss_stress"].values[1:n], b["gauss_stress"].values[1:n]  # (step, e, gp, 3, 3)
             scale = np.abs(g_ref).reshape(n - 1, -1).max(axis=1)[:, None, None]
             dev = np.abs(g - g_ref).max(axis=(-2, -1)) / scale  # (step, e, gp)
-            off_4, off_2 = (dev > 1e-4).sum(axis=(1, 2)), (dev > 1e-2).sum(axis=(1, 2))
+            off_4, off_2 = ((dev > t).sum(axis=(1, 2)) for t in GP_OFF)
             n_gp = dev[0].size
             it_ref = int(a["newton_iterations_total"].values[1:n].sum())
             it = int(b["newton_iterations_total"].values[1:n].sum())
@@ -179,8 +182,8 @@ def identity_check(res: Path, record: dict) -> str:
         first = str(steps[off[0]]) if off.size else "none"
         worst = int(np.argmax(rel))
         lines.append(f"| {path.stem.removeprefix('seed-')} | {first} | {rel[worst]:.2g} ({steps[worst]}) "
-                     f"| {dnu.max():.2g} | {rel[-1]:.2g} / {dnu[-1]:.2g} | {off_4[-1]} ({off_4.max()}) / {off_2[-1]} ({off_2.max()}) of {n_gp} "
-                     f"| {it_ref} → {it} |")
+                     f"| {dnu.max():.2g} | {rel[-1]:.2g} / {dnu[-1]:.2g} "
+                     f"| {off_4[-1]} ({off_4.max()}) / {off_2[-1]} ({off_2.max()}) of {n_gp} | {it_ref} → {it} |")
     return "\n".join(lines + [""] + notes + ([""] if notes else []))
 
 
