@@ -109,11 +109,11 @@ def calibration_table(record: dict, ds: xr.Dataset, before: dict[str, tuple[floa
         f"{record['reference_tangent_modulus_sd_kPa']:.3g} kPa (mean ± sd over seeds "
         f"{', '.join(str(s) for s in record['reference_tangent_modulus_kPa'])}); target "
         f"{record['target_tangent_modulus_kPa']:g} kPa.", "",
-        f"σ11 and ν* at the case's final step, mean ± sd over the seeds (n), beside the means of the study before "
-        f"the calibration ([`uncalibrated.md`](uncalibrated.md)). For a case whose every element is a network, "
+        f"σ11 and ν* at the case's final step, mean ± sd over the seeds (n), beside the means of the study "
+        f"before the calibration ([`uncalibrated.md`](uncalibrated.md)). For a case whose every element is a network, "
         f"whose cell has no modulus of its own in kPa and without the Eq. (5) body force the equilibrium does not "
-        f"depend on the stress scale, so its stress ratio is predicted: φ / φ_ref = {ratio_expected:.5g}, and its ν* "
-        f"should not move.", "",
+        f"depend on the stress scale, so its stress ratio is predicted: φ / φ_ref = {ratio_expected:.5g}, and its "
+        f"ν* should not move.", "",
         "| case | n | σ11 before (kPa) | σ11 after (kPa) | after / before | predicted | ν* before | ν* after |",
         "|---|---|---|---|---|---|---|---|",
     ]
