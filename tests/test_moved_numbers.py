@@ -15,14 +15,16 @@ moved_numbers = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(moved_numbers)
 
 
-def _run(path: Path, case: str, sigma, nu, factorizations=(0, 10, 12), newton=(0, 3, 4), stretch=None) -> None:
+def _run(path: Path, case: str, sigma, nu, factorizations=(0, 10, 12), newton=(0, 3, 4), stretch=None,
+         resumed: bool = False) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     stretch = np.linspace(1.0, 1.1, len(sigma)) if stretch is None else np.asarray(stretch, float)
     ds = xr.Dataset({"applied_stretch": ("step", stretch),
                      "composite_stress_11": ("step", np.asarray(sigma, float)),
                      "composite_poisson_ratio": ("step", np.asarray(nu, float)),
                      "rve_factorizations": ("step", np.asarray(factorizations, np.int64)),
-                     "newton_iterations_total": ("step", np.asarray(newton, np.int64))}, attrs={"case": case})
+                     "newton_iterations_total": ("step", np.asarray(newton, np.int64))},
+                    attrs={"case": case, "resumed": str(resumed).lower()})  # as netfem.study.multiscale writes it
     ds.to_netcdf(path)
 
 
@@ -96,3 +98,16 @@ def test_a_nan_another_path_and_a_calibration_run_are_moved_and_judged_apart(tmp
     sd = np.std([3.2, 3.0, 3.5], ddof=1)
     assert f"sigma11 {0.1 / (sd / 5):.3f}" in lines["runs/c/seed-3.nc"] and "(above)" in lines["runs/c/seed-3.nc"]
     assert "0 within 1e-06" in out and "only in A: 1, only in B: 0" in out
+
+
+def test_a_resumed_run_has_no_cpu_figure(tmp_path):
+    """A run resumed from a checkpoint has a benchmark file of its last attempt only (Snakemake rewrites it per
+    attempt), so its CPU is not the run's: NaN, not a ratio of a part against a whole."""
+    a, b = tmp_path / "a", tmp_path / "b"
+    for root, resumed in ((a, False), (b, True)):
+        _run(root / "runs" / "c" / "seed-1.nc", "c", [0.0, 1.1, 3.2], [0.0, 0.81, 0.92], resumed=resumed)
+        bench = root / "benchmarks" / "run_case" / "c"
+        bench.mkdir(parents=True)
+        (bench / "seed-1.tsv").write_text("s\tcpu_time\n10.0\t8.0\n")
+    row = moved_numbers.moved(a, b)[0]
+    assert row["cpu_a"] == 8.0 and np.isnan(row["cpu_b"])

@@ -7,7 +7,8 @@ For every network run present in both (``runs/<case>/seed-<n>.nc`` and
 the largest relative difference over the steps of the composite σ11 and ν*, the RVE factorizations
 and macroscopic iterations of both, and the CPU time of both from the Snakemake benchmark files
 (``benchmarks/run_case/<case>/seed-<n>.tsv``, ``benchmarks/calibration_run/...``; ``cpu_time``) where
-they exist. A study run that moved by more than ``--tolerance`` (a NaN counts as moved) is set against
+they exist and the run was not resumed from a checkpoint (``resumed`` in its file: its benchmark file holds
+the last attempt only, so its CPU is left out, NaN). A study run that moved by more than ``--tolerance`` (a NaN counts as moved) is set against
 the seed-to-seed standard deviation of its case's final σ11 and ν* in B (over the seeds B has, at
 least two): its move at the final step, |B − A|, over a fifth of that spread — the study accepts a
 move below 1. A calibration run (at the reference φ, not the study's) gets no such verdict. Runs
@@ -38,7 +39,8 @@ def run_numbers(path: Path) -> dict | None:
                 "sigma11": ds["composite_stress_11"].values.astype(float),
                 "nu": ds["composite_poisson_ratio"].values.astype(float),
                 "factorizations": int(ds["rve_factorizations"].values.sum()),
-                "newton": int(ds["newton_iterations_total"].values.sum())}
+                "newton": int(ds["newton_iterations_total"].values.sum()),
+                "resumed": str(ds.attrs.get("resumed", "false")).lower() == "true"}
 
 
 RUN_GLOBS = ("runs/*/seed-*.nc", "calibration/runs/*/seed-*.nc")  # netfem.study.layout.run / calibration_run
@@ -93,7 +95,8 @@ def moved(results_a: Path, results_b: Path) -> list[dict]:
                      "move_nu": abs(b["nu"][-1] - a["nu"][-1]) if a["nu"].size else np.nan,
                      "fact_a": a["factorizations"], "fact_b": b["factorizations"],
                      "newton_a": a["newton"], "newton_b": b["newton"],
-                     "cpu_a": cpu_time(results_a, rel), "cpu_b": cpu_time(results_b, rel)})
+                     "cpu_a": float("nan") if a["resumed"] else cpu_time(results_a, rel),
+                     "cpu_b": float("nan") if b["resumed"] else cpu_time(results_b, rel)})
     return rows
 
 
