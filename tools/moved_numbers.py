@@ -8,9 +8,9 @@ the largest relative difference over the steps of the composite σ11 and ν*, th
 and macroscopic iterations of both, and the CPU time of both from the Snakemake benchmark files
 (``benchmarks/run_case/<case>/seed-<n>.tsv``, ``benchmarks/calibration_run/...``; ``cpu_time``) where
 they exist and the run was not resumed from a checkpoint (``resumed`` in its file: its benchmark file holds
-the last attempt only, so its CPU is left out, NaN). A study run that moved by more than ``--tolerance`` (a NaN counts as moved) is set against
-the seed-to-seed standard deviation of its case's final σ11 and ν* in B (over the seeds B has, at
-least two): its move at the final step, |B − A|, over a fifth of that spread — the study accepts a
+the last attempt only, so its CPU is left out, NaN). A study run that moved by more than ``--tolerance`` (a
+NaN counts as moved) is set against the seed-to-seed standard deviation of its case's final σ11 and ν* in
+B (over the seeds B has, at least two): its move at the final step, |B − A|, over a fifth of that spread — the study accepts a
 move below 1. A calibration run (at the reference φ, not the study's) gets no such verdict. Runs
 whose applied stretches differ are compared over no step and counted as moved; runs in one directory
 only are counted. Continuum runs have no RVE work and are left out. Prints one line per run and a
