@@ -10,8 +10,8 @@ and macroscopic iterations of both, and the CPU time of both from the Snakemake 
 they exist and the run was not resumed from a checkpoint (``resumed`` in its file: its benchmark file holds
 the last attempt only, so its CPU is left out, NaN). A study run that moved by more than ``--tolerance`` (a
 NaN counts as moved) is set against the seed-to-seed standard deviation of its case's final σ11 and ν* in
-B (over the seeds B has, at least two): its move at the final step, |B − A|, over a fifth of that spread — the study accepts a
-move below 1. A calibration run (at the reference φ, not the study's) gets no such verdict. Runs
+B (over the seeds B has, at least two): its move at the final step, |B − A|, over a fifth of that spread —
+the study accepts a move below 1. A calibration run (at the reference φ, not the study's) gets no such verdict. Runs
 whose applied stretches differ are compared over no step and counted as moved; runs in one directory
 only are counted. Continuum runs have no RVE work and are left out. Prints one line per run and a
 summary; exits 0 (a report, not a check: ``compare_results.py`` is the bit-for-bit check).
