@@ -1,9 +1,11 @@
 """The claims added for the paper's finer statements (Fig. 4c significance pattern, Fig. 7 significance
 pattern and ANOVAs, Fig. 8 traction range, Fig. 9 cell shape), on hand-built study datasets.
 
-The tests the verdicts rest on are paired by seed (study_statistics' verdict rows), so the seeds of a case and
-its comparison case are built as pairs whose differences vary from seed to seed (identical differences leave a
-paired test undefined). With D = 0.01, E = D/10 and the 0 % / compressible case ``_base(x)`` = x + (0, D, 2D):
+The verdicts rest on the paper's own tests (§2.3: unpaired t-tests, one-way ANOVA with Bonferroni on its
+pooled MSE; study_statistics' verdict rows); the tests paired by seed stand beside them. Each finding is checked
+on datasets where the two tests disagree, in both directions, so that the verdict must follow the paper's test and
+the row must report both. The seeds of a case and its comparison case are built as pairs whose differences vary
+from seed to seed (identical differences leave a paired test undefined). With D = 0.01, E = D/10 and the 0 % / compressible case ``_base(x)`` = x + (0, D, 2D):
 
 * ``_pair(x, s)`` = x + s + (E, D − E, 2D): differences from ``_base(x)`` s + E (1, −1, 0), mean s, s_d = E, so
   the paired t = √3 s/E on 2 df, p = 1 − t/√(2 + t²) (the closed form of the t_2 tail):
@@ -15,6 +17,8 @@ paired test undefined). With D = 0.01, E = D/10 and the 0 % / compressible case 
 * ``_reversed(x, s)`` = x + s + (2D, D, 0): differences s + (2D, 0, −2D), s_d = 2D, paired t = √3 s/(2D):
   s = 3D: t = 2.60, p = 1 − 2.598/√8.75 = 0.122 (not significant); unpaired: both s = D, t = s/(D √(2/3)) = 3.67
   on 4 df, p = 0.0213 (significant): the paper's test would decide otherwise.
+
+* ``_pair(x, 5 D)``: paired t = 50√3, p ≈ 4e-4; unpaired t = 5/0.798 = 6.26 on 4 df, p = 0.0033: both significant.
 
 ``test_pair_statistics_quoted_in_the_module_docstring`` checks these numbers with scipy.
 """
@@ -63,6 +67,15 @@ def test_pair_statistics_quoted_in_the_module_docstring():
     rev = stats.ttest_rel(_reversed(0.85, 3 * D), b)
     assert rev.statistic == pytest.approx(1.5 * math.sqrt(3), rel=1e-9) and rev.pvalue == pytest.approx(0.122, abs=5e-4)
     assert stats.ttest_ind(_reversed(0.85, 3 * D), b).pvalue == pytest.approx(0.0213, abs=5e-5)
+    assert stats.ttest_ind(_pair(0.85, 5 * D), b).pvalue == pytest.approx(0.0033, abs=5e-5)
+    assert stats.ttest_rel(_pair(0.85, 5 * D), b).pvalue < 1e-3
+
+
+def _unpaired(a, b):
+    """scipy's two-tailed pooled t-test with its 95 % interval of mean(a) − mean(b): the independent reference."""
+    r = stats.ttest_ind(a, b)
+    ci = r.confidence_interval(0.95)
+    return r.pvalue, ci.low, ci.high
 
 
 def _dataset(cases: dict, n_quads: int = 1):
@@ -107,86 +120,99 @@ def _rigid_network(nu: dict, base=None):
     return _dataset(cases)
 
 
-def test_network_nu_significant_only_at_15_percent_is_reproduced_by_the_paired_test():
-    v = _network_nu_significance(_rigid_network({5: _pair(0.85, 0.1 * D), 10: _pair(0.85, 0.1 * D),
-                                                 15: _pair(0.85, D)}))
+def test_network_nu_significant_only_at_15_percent_is_judged_by_the_papers_test():
+    # 15 % significant by the paper's unpaired test (p = 0.0213) and not by the paired one (p = 0.122); 5 and 10 %
+    # significant by neither: the paper's test decides, so the finding is reproduced, and the row says the tests
+    # disagree and what the paired tests would give
+    small = _pair(0.85, 0.1 * D)
+    v = _network_nu_significance(_rigid_network({5: small, 10: small, 15: _reversed(0.85, 3 * D)}))
     assert v.verdict == REPRODUCED
-    # 15 %: means 0.87 and 0.86; Δ = D, CI D ± t_{0.975,2} E/√3, d_z = D/E = 10, p = 0.00332 (module docstring)
-    hw = T975_2 * E / math.sqrt(3)
-    assert (f"15 %: 0.870 vs 0.860, Δ = 0.01 [{D - hw:.3g}, {D + hw:.3g}], d_z = 10 [" in v.measured
-            and "p = 0.00332 (paired by seed, same mesh and pool, n = 3) — unpaired as in the paper: p = 0.278, "
-                "not significant" in v.measured)
-    # 5 %: p = 0.225 by both tests (the unpaired t = 0.1/0.798 = 0.125): no note
-    assert "5 %: 0.861 vs 0.860, Δ = 0.001 [" in v.measured and "p = 0.225 (paired by seed" in v.measured
-    assert v.measured.count("unpaired as in the paper") == 1
-    # the paper's unpaired tests find 15 % not significant: they would not reproduce the finding
-    assert v.measured.endswith("The paper's tests (seeds as independent samples) would give: not reproduced")
-    assert "paired t-test by seed" in v.test
+    p, lo, hi = _unpaired(_reversed(0.85, 3 * D), _base(0.85))
+    # means 0.89 and 0.86: Δ = 3 D; Cohen's d = Δ / s_p = 3 D / D = 3
+    assert (f"15 %: 0.890 vs 0.860, Δ = 0.03 [{lo:.3g}, {hi:.3g}], d = 3 [" in v.measured
+            and f"p = {p:.3g} (unpaired t-test, seeds as independent samples, n = 3 + 3)" in v.measured)
+    assert "p = 0.122 (paired by seed, same mesh and pool, n = 3) — the tests disagree: the paper's test finds it " \
+           "significant, the paired test does not" in v.measured
+    assert "would give: not reproduced" in v.measured
+    # the not-significant fractions: their 95 % intervals of Δ against the equivalence margin
+    _, lo5, hi5 = _unpaired(small, _base(0.85))
+    assert f"5 % [{lo5:.3g}, {hi5:.3g}] within" in v.measured
+    assert "the paper's two-tailed unpaired t-test" in v.test
 
 
 def test_network_nu_significance_known_failures():
-    small, large = _pair(0.85, 0.1 * D), _pair(0.85, D)
+    small, both = _pair(0.85, 0.1 * D), _pair(0.85, 5 * D)
     # the paper: "only statistically significant for the 15 vol. % cell"
-    assert _network_nu_significance(_rigid_network({5: large, 10: small, 15: large})).verdict == NOT_REPRODUCED
+    assert _network_nu_significance(_rigid_network({5: both, 10: small, 15: both})).verdict == NOT_REPRODUCED
     # lower than the 0 % case at 5 % (not significantly): "higher at every fraction" fails
-    assert _network_nu_significance(_rigid_network({5: _pair(0.85, -0.1 * D), 10: small, 15: large})).verdict \
+    assert _network_nu_significance(_rigid_network({5: _pair(0.85, -0.1 * D), 10: small, 15: both})).verdict \
         == NOT_REPRODUCED
     # not significant at 15 %
     assert _network_nu_significance(_rigid_network({5: small, 15: small})).verdict == NOT_REPRODUCED
-    # 15 % significant by the paper's unpaired test only (p = 0.0213), not by the paired one (p = 0.122): the
-    # paired test decides, the row names the other
-    v = _network_nu_significance(_rigid_network({5: small, 10: small, 15: _reversed(0.85, 3 * D)}))
+    # 15 % significant by the paired test only (p = 0.00332; the paper's unpaired p = 0.278): the paper's test
+    # decides, the row names the other and what it would give
+    v = _network_nu_significance(_rigid_network({5: small, 10: small, 15: _pair(0.85, D)}))
     assert v.verdict == NOT_REPRODUCED
-    assert "p = 0.122 (paired by seed, same mesh and pool, n = 3) — unpaired as in the paper: p = 0.0213, " \
-           "significant" in v.measured
-    assert v.measured.endswith("would give: reproduced")
+    assert "p = 0.278 (unpaired t-test" in v.measured
+    assert "p = 0.00332 (paired by seed, same mesh and pool, n = 3) — the tests disagree: the paired test finds " \
+           "it significant, the paper's does not" in v.measured
+    assert "would give: reproduced" in v.measured
 
 
-def test_network_nu_significance_not_testable_with_equal_differences():
+def test_network_nu_significance_with_equal_differences_is_decided_by_the_unpaired_test():
     # every seed of the 15 % case exactly 0.25 above the 0 % case (binary fractions: exact differences): the
-    # paired t statistic is 0/0, the row says so, and the claim has no verdict ("not run")
+    # paired t statistic is 0/0, but the paper's unpaired test is defined: s = 0.125 in both, t = 0.25 /
+    # (0.125 √(2/3)) = 2.449 on 4 df, p = 0.0705 — not significant at 15 %: not reproduced
     base = [0.5, 0.75, 0.625]
     ds = _rigid_network({5: _pair(0.625, 0.1 * D), 15: [0.75, 1.0, 0.875]}, base=base)
     v = _network_nu_significance(ds)
-    assert v.verdict == NOT_RUN
-    assert v.measured.startswith("not testable: network ν* vs the 0 % case: ")
-    assert "15 %: 0.875 vs 0.625, Δ = 0.25, not testable (every pair differs by the same amount" in v.measured
-    # a decided failure is not hidden by the untestable fraction: 5 % below the 0 % case
+    p, _, _ = _unpaired([0.75, 1.0, 0.875], base)
+    assert p == pytest.approx(0.0705, abs=5e-5)
+    assert v.verdict == NOT_REPRODUCED and f"p = {p:.3g} (unpaired" in v.measured
+    assert "beside it, Δ = 0.25, not testable (every pair differs by the same amount" in v.measured
+    # constant samples: neither test is defined, and the claim has no verdict ("not run")
+    ds = _rigid_network({5: _pair(0.5, 0.1 * D), 15: [0.75] * 3}, base=[0.5] * 3)
+    v = _network_nu_significance(ds)
+    assert v.verdict == NOT_RUN and v.measured.startswith("not testable: network ν* vs the 0 % case: ")
+    # a decided failure is not hidden by an untestable fraction: 5 % below the 0 % case
     ds = _rigid_network({5: [0.49, 0.76, 0.6], 15: [0.75, 1.0, 0.875]}, base=base)
     assert _network_nu_significance(ds).verdict == NOT_REPRODUCED
 
 
-def test_nu_trend_network_not_significantly_below_by_the_paired_test():
+def test_nu_trend_network_not_significantly_below_by_the_papers_test():
     from netfem.analysis.claims import _nu_trend
 
-    def ds(net_10):
+    def ds(net_10, net_00=None):
         # the linear matrix's ν* falls with fraction (0.30 → 0.29, one deterministic value per seed); the
-        # network's 0 % case _base(0.85) and its 10 % case ``net_10``
+        # network's 0 % case (default _base(0.85)) and its 10 % case ``net_10``
         return _dataset({"lin_00": dict(matrix="linear", cell_model="none", cell_fraction=0.0, nu=[0.3] * 3),
                          "lin_10": dict(matrix="linear", cell_model="rigid", cell_fraction=0.1, nu=[0.29] * 3),
-                         "net_00": dict(cell_model="none", cell_fraction=0.0, nu=_base(0.85)),
+                         "net_00": dict(cell_model="none", cell_fraction=0.0, nu=net_00 or _base(0.85)),
                          "net_10": dict(cell_model="rigid", cell_fraction=0.1, nu=net_10)})
 
-    # below by 0.1 D: p = 0.225, not significantly below
+    # below by 0.1 D: not significantly below by either test
     v = _nu_trend(ds(_pair(0.85, -0.1 * D)))
     assert v.verdict == REPRODUCED and "network 10 % − 0 %: Δ = -0.001 [" in v.measured
-    # below by D: the paired test finds it (p = 0.00332), the paper's unpaired one not (p = 0.278)
+    # below by D: the paired test finds it (p = 0.00332), the paper's unpaired one not (p = 0.278): reproduced
     v = _nu_trend(ds(_pair(0.85, -D)))
-    assert v.verdict == NOT_REPRODUCED
-    assert "p = 0.00332 (paired by seed, same mesh and pool, n = 3) — unpaired as in the paper: p = 0.278, not " \
-           "significant" in v.measured and v.measured.endswith("would give: reproduced")
-    # above by D (significantly): not below, whatever the test
+    assert v.verdict == REPRODUCED
+    assert "p = 0.278 (unpaired t-test" in v.measured and "p = 0.00332 (paired by seed" in v.measured
+    assert "would give: not reproduced" in v.measured
+    # below by 3 D with the seeds reversed: the paper's test finds it (p = 0.0213), the paired one not (0.122)
+    v = _nu_trend(ds(_reversed(0.85, -3 * D)))
+    assert v.verdict == NOT_REPRODUCED and "p = 0.0213 (unpaired" in v.measured
+    assert "would give: reproduced" in v.measured
+    # above by D (significantly or not): not below, whatever the test
     assert _nu_trend(ds(_pair(0.85, D))).verdict == REPRODUCED
-    # exactly 0.125 below on every seed (binary fractions): the test is undefined and the claim has no verdict;
-    # exactly 0.125 above: not below, decided without the test
-    base = [0.5, 0.75, 0.625]
-    case = ds(base)
-    case["composite_poisson_ratio"].loc[dict(case="net_00", step=1)] = base
-    case["composite_poisson_ratio"].loc[dict(case="net_10", step=1)] = [0.375, 0.625, 0.5]
-    v = _nu_trend(case)
+    # exactly 0.125 below on every seed (binary fractions): the paired test is undefined, the unpaired one gives
+    # t = 0.125 / (0.125 √(2/3)) = 1.22, p = 0.288: not significantly below
+    v = _nu_trend(ds([0.375, 0.625, 0.5], net_00=[0.5, 0.75, 0.625]))
+    assert v.verdict == REPRODUCED and "beside it, Δ = -0.125, not testable (" in v.measured
+    # constant samples below: neither test is defined, and the claim has no verdict
+    v = _nu_trend(ds([0.375] * 3, net_00=[0.5] * 3))
     assert v.verdict == NOT_RUN and "network 10 % − 0 %: Δ = -0.125, not testable (" in v.measured
-    case["composite_poisson_ratio"].loc[dict(case="net_10", step=1)] = [0.625, 0.875, 0.75]
-    assert _nu_trend(case).verdict == REPRODUCED
+    # exactly 0.125 above: not below, decided without the test
+    assert _nu_trend(ds([0.625] * 3, net_00=[0.5] * 3)).verdict == REPRODUCED
 
 
 def test_network_nu_significance_needs_the_15_percent_case():
@@ -211,38 +237,54 @@ def _cells(nu_drop: dict, per_case: dict | None = None, pattern=None):
 
 
 def test_pressure_nu_significance_pattern():
-    # Δ = compressible − incompressible = drop − E (1, −1, 0): the paired t of the module docstring
-    ok = _dataset(_cells({10.0: D, 1.0: 0.1 * D, 0.1: D}))
-    v = _pressure_nu_significance(ok)
-    assert v.verdict == REPRODUCED
-    assert "A_cell/A_matrix = 1: Δ = 0.001 [" in v.measured and "p = 0.225 (paired by seed" in v.measured
-    assert "A_cell/A_matrix = 10: Δ = 0.01 [" in v.measured
-    assert "p = 0.00332 (paired by seed, same mesh and pool, n = 3) — unpaired as in the paper: p = 0.278" \
-        in v.measured
-    assert v.measured.endswith("would give: not reproduced")
-    # significant for equal stiffness too (the paper: "not significant at the 95 % level for the equal case")
-    assert _pressure_nu_significance(_dataset(_cells({10.0: D, 1.0: D, 0.1: D}))).verdict == NOT_REPRODUCED
+    # Δ = compressible − incompressible; the paper's unpaired test decides (module docstring for the numbers)
+    # stiffer cell and matrix 5 D (both tests significant), equal 0.1 D (neither): reproduced, no disagreement
+    v = _pressure_nu_significance(_dataset(_cells({10.0: 5 * D, 1.0: 0.1 * D, 0.1: 5 * D})))
+    assert v.verdict == REPRODUCED and "disagree" not in v.measured and "would give" not in v.measured
+    p, lo, hi = _unpaired(_base(0.85), _pair(0.85, -0.1 * D))
+    assert f"A_cell/A_matrix = 1: Δ = 0.001 [{lo:.3g}, {hi:.3g}], d = " in v.measured
+    assert f"p = {p:.3g} (unpaired t-test, seeds as independent samples, n = 3 + 3); beside it, " in v.measured
+    assert "p = 0.225 (paired by seed" in v.measured
+    # the equal case's interval against the equivalence margin
+    assert f"[{lo:.3g}, {hi:.3g}] within" in v.measured
+    # the stiffer cases significant by the paper's test only (p = 0.0213; paired p = 0.122): reproduced, and
+    # the paired tests would not reproduce it
+    cases = _cells({1.0: 0.1 * D})
+    cases.update(_cells({10.0: 3 * D, 0.1: 3 * D}, pattern=_reversed))
+    v = _pressure_nu_significance(_dataset(cases))
+    assert v.verdict == REPRODUCED and "p = 0.0213 (unpaired" in v.measured
+    assert "the paper's test finds it significant, the paired test does not" in v.measured
+    assert "would give: not reproduced" in v.measured
+    # equal stiffness significant by the paired test only (p = 0.00332; unpaired 0.278): still reproduced
+    v = _pressure_nu_significance(_dataset(_cells({10.0: 5 * D, 1.0: D, 0.1: 5 * D})))
+    assert v.verdict == REPRODUCED and "the paired test finds it significant, the paper's does not" in v.measured
+    assert "would give: not reproduced" in v.measured
+    # equal stiffness significant by the paper's test (the paper: "not significant at the 95 % level")
+    cases = _cells({10.0: 5 * D, 0.1: 5 * D})
+    cases.update(_cells({1.0: 3 * D}, pattern=_reversed))
+    assert _pressure_nu_significance(_dataset(cases)).verdict == NOT_REPRODUCED
+    # stiffer cells significant by the paired test only (the paper's finds nothing): not reproduced
+    v = _pressure_nu_significance(_dataset(_cells({10.0: D, 1.0: 0.1 * D, 0.1: D})))
+    assert v.verdict == NOT_REPRODUCED and "would give: reproduced" in v.measured
     # significant, but ν* *higher* with pressure for the stiffer cell
-    assert _pressure_nu_significance(_dataset(_cells({10.0: -D, 1.0: 0.1 * D, 0.1: D}))).verdict \
+    assert _pressure_nu_significance(_dataset(_cells({10.0: -5 * D, 1.0: 0.1 * D, 0.1: 5 * D}))).verdict \
         == NOT_REPRODUCED
     # a ratio missing: the pattern cannot be checked
-    assert _pressure_nu_significance(_dataset(_cells({10.0: D, 1.0: 0.1 * D}))).verdict == NOT_RUN
-    # equal stiffness significant by the paper's unpaired test only (p = 0.0213; paired p = 0.122): reproduced
-    cases = _cells({10.0: D, 0.1: D})
-    cases.update(_cells({1.0: 3 * D}, pattern=_reversed))
-    v = _pressure_nu_significance(_dataset(cases))
-    assert v.verdict == REPRODUCED
-    assert "A_cell/A_matrix = 1: Δ = 0.03 [" in v.measured and "unpaired as in the paper: p = 0.0213, significant" \
-        in v.measured
+    assert _pressure_nu_significance(_dataset(_cells({10.0: 5 * D, 1.0: 0.1 * D}))).verdict == NOT_RUN
 
 
-def test_pressure_nu_not_testable_when_every_seed_drops_by_the_same_amount():
-    # binary fractions: the incompressible cell exactly 0.125 below the compressible one in every seed
-    cases = _cells({10.0: D, 1.0: 0.1 * D, 0.1: D})
+def test_pressure_nu_when_every_seed_drops_by_the_same_amount():
+    # binary fractions: the incompressible cell exactly 0.125 below the compressible one in every seed: the
+    # paired test is undefined (said beside), the paper's unpaired one gives p = 0.288 (not significant)
+    cases = _cells({10.0: 5 * D, 1.0: 0.1 * D, 0.1: 5 * D})
     cases["comp_1"]["nu"], cases["inc_1"]["nu"] = [0.5, 0.75, 0.625], [0.375, 0.625, 0.5]
     v = _pressure_nu_significance(_dataset(cases))
-    assert v.verdict == NOT_RUN
-    assert "A_cell/A_matrix = 1: Δ = 0.125, not testable (every pair differs by the same amount" in v.measured
+    assert v.verdict == REPRODUCED
+    assert "beside it, Δ = 0.125, not testable (every pair differs by the same amount" in v.measured
+    # constant samples: neither test is defined: no verdict
+    cases["comp_1"]["nu"], cases["inc_1"]["nu"] = [0.5] * 3, [0.375] * 3
+    v = _pressure_nu_significance(_dataset(cases))
+    assert v.verdict == NOT_RUN and "A_cell/A_matrix = 1: Δ = 0.125, not testable (" in v.measured
 
 
 def test_pressure_nu_pairs_cases_of_the_same_mesh():
@@ -250,8 +292,8 @@ def test_pressure_nu_pairs_cases_of_the_same_mesh():
 
     # the fine-mesh compressible refinement case (equal stiffness), listed after the coarse one: ν* 0.76 on
     # average, below the coarse incompressible cell's 0.859 (higher *with* pressure). Paired with it, both claims
-    # would fail; the coarse pair (0.860 vs 0.859, Δ = 0.1 D: p = 0.225) holds.
-    cases = _cells({10.0: D, 1.0: 0.1 * D, 0.1: D})
+    # would fail; the coarse pair (0.860 vs 0.859, Δ = 0.1 D: not significant) holds.
+    cases = _cells({10.0: 5 * D, 1.0: 0.1 * D, 0.1: 5 * D})
     cases["comp_1_fine"] = dict(pressure_model="none", stiffness_ratio=1.0, nu=_base(0.75), mesh="fine")
     ds = _dataset(cases)
     v = _pressure_nu_significance(ds)
@@ -282,55 +324,89 @@ def _blocks(pressure: str, shifts: list[float], m: float = 0.85) -> dict:
             for ratio, mu, res in zip((10.0, 1.0, 0.1), shifts, R)}
 
 
-def test_anova_compressible_by_seed_blocks():
-    # δ = E/2: F = 1/4, p = 1 − 0.5/1.5 = 2/3 (not significant: no difference across ratios)
+def _one_way_p(shifts):
+    """scipy's one-way ANOVA p of ``_blocks`` with these shifts (the independent reference of the paper's test)."""
+    return stats.f_oneway(*(c["nu"] for c in _blocks("none", shifts).values())).pvalue
+
+
+def test_anova_compressible_by_the_papers_one_way_anova():
+    # δ = E/2: one-way F = (E/2)² / MSW = 0.00248, p = (1 + F/3)^(−3) = 0.998; the repeated-measures F = 1/4,
+    # p = 2/3: similar by both
     v = _anova_compressible(_dataset(_blocks("none", [0.0, 0.5 * E, 0.0])))
     assert v.verdict == REPRODUCED
-    assert v.measured.startswith("F = 0.25 (df 2, 4), Greenhouse–Geisser ε = 0.50, p = 0.667, partial η² = 0.111 [")
+    p = _one_way_p([0.0, 0.5 * E, 0.0])
+    assert p == pytest.approx((1 + 0.25 * E ** 2 / (D ** 2 + 2 * E ** 2 / 3) / 3) ** -3, rel=1e-9)
+    assert v.measured.startswith("F = 0.00248 (df 2, 6), p = ") and f"p = {p:.3g}, η² = " in v.measured
+    assert "beside it, F = 0.25 (df 2, 4), Greenhouse–Geisser ε = 0.50, p = 0.667, partial η² = 0.111 [" in v.measured
     assert "(repeated measures, seeds as blocks, same mesh and pool, n = 3)" in v.measured
-    assert "repeated-measures ANOVA" in v.test
-    # δ = D = 10 E: F = 100, p = 1 − 10/√102 = 0.00985: ν* differs across ratios; the one-way ANOVA of the same
-    # runs: F = 1/(1 + 2/300) = 0.993, p = (1 + 0.331)^(−3) = 0.424, which would call them similar
+    assert "the paper's one-way ANOVA" in v.test
+    # δ = D = 10 E: one-way F = 1/(1 + 2/300) = 0.993, p = 0.424: no difference by the paper's test, reproduced;
+    # the repeated-measures ANOVA finds one (F = 100, p = 1 − 10/√102 = 0.00985), and the row says so
     v = _anova_compressible(_dataset(_blocks("none", [0.0, D, 0.0])))
+    assert _one_way_p([0.0, D, 0.0]) == pytest.approx(0.424, abs=5e-4)
     assert 1 - 10 / math.sqrt(102) == pytest.approx(0.00985, abs=5e-6)
-    assert (1 + (1 / (1 + 2 / 300)) / 3) ** -3 == pytest.approx(0.424, abs=5e-4)
-    assert v.verdict == NOT_REPRODUCED
-    assert "F = 100 (df 2, 4)" in v.measured and "p = 0.00985" in v.measured
-    assert "one-way ANOVA as in the paper: F = 0.993 (df 2, 6), p = 0.424, not significant" in v.measured
-    assert v.measured.endswith("would give: reproduced")
+    assert v.verdict == REPRODUCED
+    assert "F = 0.993 (df 2, 6), p = 0.424" in v.measured and "F = 100 (df 2, 4)" in v.measured
+    assert "p = 0.00985" in v.measured and "the paired test finds it significant, the paper's does not" in v.measured
+    assert "would give: not reproduced" in v.measured
+    # δ = 5 D: one-way F = 24.8, p = 0.00125: different by the paper's test too
+    v = _anova_compressible(_dataset(_blocks("none", [0.0, 5 * D, 0.0])))
+    assert _one_way_p([0.0, 5 * D, 0.0]) < 0.05 and v.verdict == NOT_REPRODUCED
 
 
-def test_anova_compressible_not_testable_with_constant_offsets():
-    # every ratio a constant offset from the first on every seed (binary fractions, exact): SS_error = 0
+def test_anova_compressible_equivalence_intervals():
+    # the pooled-MSE Bonferroni intervals of every pair against ±0.05: δ = E/2, half-width t_{1−α/6, 6}
+    # √(2 MSW/3) = 3.29 × 0.0082 = 0.027: within; δ = 5 D: |Δ| = 0.05 plus the half-width: not within
+    v = _anova_compressible(_dataset(_blocks("none", [0.0, 0.5 * E, 0.0])))
+    assert "95 % intervals of Δν* against the equivalence margin ±0.05" in v.measured
+    assert v.measured.count("] within") == 3
+    hw = stats.t.ppf(1 - 0.05 / 6, 6) * math.sqrt(2 * (D ** 2 + 2 * E ** 2 / 3) / 3)
+    assert f"comp_10 − comp_1 [{-0.5 * E - hw:.3g}, {-0.5 * E + hw:.3g}] within" in v.measured
+    v = _anova_compressible(_dataset(_blocks("none", [0.0, 5 * D, 0.0])))
+    assert "comp_10 − comp_1 [" in v.measured and "] not within" in v.measured
+
+
+def test_anova_compressible_constant_offsets_untestable_by_blocks_only():
+    # every ratio a constant offset from the first on every seed (binary fractions, exact): the blocks' SS_error =
+    # 0 (not testable, said beside); the paper's one-way ANOVA: F = 3, p = (1 + 1)^(−3) = 0.125, decides
     cases = {f"comp_{r:g}": dict(pressure_model="none", stiffness_ratio=r, nu=[0.5 + o, 0.75 + o, 0.625 + o])
              for r, o in ((10.0, 0.0), (1.0, 0.25), (0.1, 0.125))}
     v = _anova_compressible(_dataset(cases))
-    assert v.verdict == NOT_RUN and v.measured.startswith("not testable (every treatment differs from the first")
+    assert v.verdict == REPRODUCED and v.measured.startswith("F = 3 (df 2, 6), p = 0.125")
+    assert "beside it, not testable (every treatment differs from the first" in v.measured
 
 
-def test_stiff_cell_nu_by_paired_bonferroni():
-    # pairs (differences over seeds): inc_10 − inc_1 = Δμ + 2E (1, −1, 0), s_d = 2E; inc_10 − inc_0.1 = Δμ + E (1,
-    # −1, 0), s_d = E; t = √3 Δμ/s_d on 2 df, p × 3.
-    # μ = (0.05, 0, 0): t = 43.3 and 86.6, adjusted p = 3 (1 − t/√(2 + t²)) = 1.6e-3, 4.0e-4: both significant
-    ok = _dataset(_blocks("incompressible", [0.05, 0.0, 0.0]))
-    v = _stiff_cell_nu_incompressible(ok)
+def test_stiff_cell_nu_by_the_papers_bonferroni():
+    # the paper's Bonferroni after its one-way ANOVA: pooled MSE = D² + 2E²/3 (df 6) for every pair, se =
+    # √(2 MSW/3), t = Δμ/se, adjusted p = 3 × 2 P(t_6 > |t|)
+    se = math.sqrt(2 * (D ** 2 + 2 * E ** 2 / 3) / 3)
+
+    def p_adj(dmu):
+        return min(1.0, 3 * 2 * stats.t.sf(abs(dmu) / se, 6))
+
+    # μ = (0.05, 0, 0): t = 6.10, adjusted p = 0.0026: significant against both others
+    v = _stiff_cell_nu_incompressible(_dataset(_blocks("incompressible", [0.05, 0.0, 0.0])))
     assert v.verdict == REPRODUCED
-    t = math.sqrt(3) * 0.05 / (2 * E)
-    assert f"inc_10 − inc_1: Δ = 0.05 [" in v.measured and f"p = {3 * p_nu2(t):.3g} (Bonferroni × 3 on paired " \
-        "t-tests by seed, n = 3)" in v.measured
-    assert v.measured.startswith("repeated-measures ANOVA: F = ")
-    # μ = (0.005, 0, 0): inc_10 − inc_1 t = 4.33, adjusted p = 3 (1 − 4.33/√20.75) = 0.148: not significant
-    v = _stiff_cell_nu_incompressible(_dataset(_blocks("incompressible", [0.005, 0.0, 0.0])))
-    assert 3 * p_nu2(math.sqrt(3) * 0.005 / (2 * E)) == pytest.approx(0.148, abs=5e-4)
-    assert v.verdict == NOT_REPRODUCED and "p = 0.148" in v.measured
+    assert v.measured.startswith("one-way ANOVA: F = ")
+    assert "inc_10 − inc_1: Δ = 0.05 [" in v.measured
+    assert f"p = {p_adj(0.05):.3g} (Bonferroni × 3 on the one-way ANOVA's pooled MSE, n = 3 per case)" in v.measured
+    # beside it, the paired Bonferroni: inc_10 − inc_1 differences Δμ + 2E (1, −1, 0), t = √3 Δμ / (2E), × 3
+    assert f"p = {3 * p_nu2(math.sqrt(3) * 0.05 / (2 * E)):.3g} (Bonferroni × 3 on paired t-tests" in v.measured
+    # μ = (D, 0, 0): the paper's test finds nothing (t = 1.22, adjusted p = 0.80); the paired tests both
+    # differences (p = 0.039, 0.0100): not reproduced, and the row says the paired tests would reproduce it
+    v = _stiff_cell_nu_incompressible(_dataset(_blocks("incompressible", [D, 0.0, 0.0])))
+    assert p_adj(D) > 0.05 and 3 * p_nu2(math.sqrt(3) * D / (2 * E)) < 0.05
+    assert v.verdict == NOT_REPRODUCED and f"p = {p_adj(D):.3g} (Bonferroni" in v.measured
+    assert "would give: reproduced" in v.measured
     # the stiffer cell *below* the others, significantly: not the finding
     assert _stiff_cell_nu_incompressible(_dataset(_blocks("incompressible", [-0.05, 0.0, 0.0]))).verdict \
         == NOT_REPRODUCED
-    # constant offsets: the repeated-measures ANOVA and its pairs are not defined
+    # constant offsets: the repeated-measures ANOVA and its pairs are not defined (said beside); the paper's
+    # test is: inc_10 − inc_1 = 0.25 with MSW = 0.125², t = 2.449, adjusted p = 3 × 0.0498 = 0.149: not reproduced
     cases = {f"inc_{r:g}": dict(pressure_model="incompressible", stiffness_ratio=r, nu=[0.5 + o, 0.75 + o, 0.625 + o])
              for r, o in ((10.0, 0.25), (1.0, 0.0), (0.1, 0.125))}
     v = _stiff_cell_nu_incompressible(_dataset(cases))
-    assert v.verdict == NOT_RUN and "inc_10 vs inc_0.1: not testable" in v.measured
+    assert v.verdict == NOT_REPRODUCED and "beside it, not testable" in v.measured
 
 
 # ------------------------------------------------------------------ Fig. 6b: ⟨Ω11⟩ with pressure
@@ -351,6 +427,10 @@ def test_omega_pressure_reports_the_paired_test_of_run_means():
     assert v.verdict == REPRODUCED
     assert "A_cell/A_matrix = 1: ⟨Ω11⟩ 0.4100 → 0.3900 (Δ = 0.02 [" in v.measured
     assert f"d_z = 2 [" in v.measured and f"p = {1 - math.sqrt(6 / 7):.3g} (paired by seed" in v.measured
+    # and the unpaired t-test of the same run means (the paper's two-group test at the unit of replication):
+    # s = 0.01 in both, t = 0.02 / (0.01 √(2/3)) = 2.449, Cohen's d = 2
+    p, _, _ = _unpaired([0.40, 0.42, 0.41], [0.38, 0.39, 0.40])
+    assert f"d = 2 [" in v.measured and f"p = {p:.3g} (unpaired t-test" in v.measured
 
 
 # ------------------------------------------------------------------ Fig. 9: cell shape

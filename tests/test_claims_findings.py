@@ -140,52 +140,94 @@ def _rigid_nu(shifts: dict, values: dict | None = None, run: dict | None = None)
                        "has_run": (("case", "seed"), has_run)}, coords=coords)
 
 
-def test_network_nu_similar_across_fractions_by_repeated_measures_anova():
-    # the runs of one seed share the network pool at every fraction: seeds are blocks. With fraction shifts
-    # (0, δ, 0): SS_fraction = 3 (δ²/9 + 4δ²/9 + δ²/9) = 2 δ² (df 2), SS_error = Σ residual² = 4 E² (df 4), F = δ²/E²;
-    # the residuals have rank 1, so Greenhouse–Geisser ε = 1/2 and p = P(F_{1,2} > F) = 1 − √F/√(2 + F)
-    v = _network_nu_similar_across_fractions(_rigid_nu({5: 0.0, 10: 0.5 * E, 15: 0.0}))
-    assert v.verdict == REPRODUCED
-    # δ = E/2: F = 1/4, p = 1 − 0.5/1.5 = 2/3; partial η² = 2δ²/(2δ² + 4E²) = 1/9
-    assert "F = 0.25 (df 2, 4), Greenhouse–Geisser ε = 0.50, p = 0.667, partial η² = 0.111 [" in v.measured
-    assert "(repeated measures, seeds 1, 2, 3 as blocks, same pool, different meshes, n = 3)" in v.measured
-    # group means 0.88 + D + shift (residuals sum to 0 over the seeds); no 0 % group
-    assert "step: 5 %: 0.89, 10 %: 0.8905, 15 %: 0.89;" in v.measured
-    assert "one-way" not in v.measured        # the paper's test agrees (not significant): not named
-    assert "repeated-measures ANOVA" in v.test
-    # δ = D = 10 E: F = 100, p = 1 − 10/√102 = 0.00985: not similar. The one-way ANOVA of the same runs keeps
-    # the seed spread D in its error: SSW = 6 D² + 4 E² (df 6), F = 2 D²/2 / (D² + 2E²/3) = 0.993, p = (1 + F/3)^(−3)
-    # = 0.424 — it would call them similar
-    v = _network_nu_similar_across_fractions(_rigid_nu({5: 0.0, 10: D, 15: 0.0}))
-    assert v.verdict == NOT_REPRODUCED and "F = 100 (df 2, 4)" in v.measured and "p = 0.00985" in v.measured
-    assert "one-way ANOVA as in the paper: F = 0.993 (df 2, 6), p = 0.424, not significant" in v.measured
-    assert v.measured.endswith("The paper's tests (seeds as independent samples) would give: reproduced")
-    assert (1 + 0.9933774834437087 / 3) ** -3 == pytest.approx(0.424, abs=5e-4)
+def _one_way_reference(ds_values: dict) -> tuple:
+    """scipy's one-way ANOVA of the fractions' runs: the independent reference of the paper's test."""
+    return stats.f_oneway(*ds_values.values())
+
+
+def _values(shifts: dict) -> dict:
+    return {f: [0.88 + s + b + r for b, r in zip((0.0, D, 2 * D), RESIDUALS[f])] for f, s in shifts.items()}
+
+
+def test_network_nu_similar_across_fractions_by_the_papers_one_way_anova():
+    # The paper's one-way ANOVA (runs as independent samples) decides; the repeated-measures ANOVA (seeds as
+    # blocks: every fraction of a seed draws from one pool) stands beside it.
+    # With fraction shifts (0, δ, 0) and seed effects (0, D, 2D): the one-way ANOVA keeps the seed spread D in its
+    # error, SSW = 6 D² + 4 E² (df 6), MSW = D² + 2E²/3, SSB = 2δ² (df 2), F = δ²/MSW, p = (1 + F/3)^(−3) (the
+    # closed-form F_{2,d2} tail). The repeated-measures ANOVA: SS_error = Σ residual² = 4 E² (df 4), F = δ²/E²;
+    # the residuals have rank 1, so Greenhouse–Geisser ε = 1/2 and p = P(F_{1,2} > F) = 1 − √F/√(2 + F).
+    #
+    # δ = D = 10 E: one-way F = 1/(1 + 2/300) = 0.993, p = 0.424 — similar, by the paper's test: reproduced; the
+    # repeated-measures F = 100, p = 0.00985 finds them different: the row says the tests disagree, and the
+    # verdict the paired tests would give
+    shifts = {5: 0.0, 10: D, 15: 0.0}
+    ref = _one_way_reference(_values(shifts))
+    assert ref.statistic == pytest.approx(1 / (1 + 2 / 300), rel=1e-9)
+    assert ref.pvalue == pytest.approx((1 + ref.statistic / 3) ** -3, rel=1e-9)
     assert stats.f.sf(100, 1, 2) == pytest.approx(1 - 10 / np.sqrt(102), rel=1e-9)
+    v = _network_nu_similar_across_fractions(_rigid_nu(shifts))
+    assert v.verdict == REPRODUCED
+    assert f"F = 0.993 (df 2, 6), p = {ref.pvalue:.3g}, η² = " in v.measured and "one-way ANOVA" in v.measured
+    assert "beside it, F = 100 (df 2, 4), Greenhouse–Geisser ε = 0.50, p = 0.00985" in v.measured
+    assert "(repeated measures, seeds 1, 2, 3 as blocks, same pool, different meshes, n = 3)" in v.measured
+    assert "the tests disagree: the repeated-measures ANOVA finds the differences significant" in v.measured
+    assert "would give: not reproduced" in v.measured
+    assert "the paper's one-way ANOVA" in v.test
+    # group means 0.88 + D + shift (residuals sum to 0 over the seeds); no 0 % group
+    assert "step: 5 %: 0.89, 10 %: 0.9, 15 %: 0.89;" in v.measured
+    # δ = 5 D: one-way F = 25/(1 + 2/300) = 24.8, p = (1 + F/3)^(−3) = 0.00125: different by the paper's test too
+    shifts = {5: 0.0, 10: 5 * D, 15: 0.0}
+    ref = _one_way_reference(_values(shifts))
+    v = _network_nu_similar_across_fractions(_rigid_nu(shifts))
+    assert ref.pvalue < 0.05 and v.verdict == NOT_REPRODUCED and f"p = {ref.pvalue:.3g}" in v.measured
+    assert "disagree" not in v.measured
     # one fraction only: nothing to compare
     assert _network_nu_similar_across_fractions(_rigid_nu({10: 0.0})).verdict == NOT_RUN
 
 
+def test_network_nu_across_fractions_reports_equivalence_intervals():
+    # beside the test, each pair's simultaneous 95 % interval of Δν* (Bonferroni on the pooled MSE, the paper's
+    # multiple comparisons) against the ±0.05 margin. δ = E/2: |Δ| ≤ E/2 = 5e-4, the half-width t_{1−α/6, 6}
+    # √(2 MSW/3) ≈ 3.29 × 0.0082 = 0.027 < 0.05: every interval within the margin.
+    v = _network_nu_similar_across_fractions(_rigid_nu({5: 0.0, 10: 0.5 * E, 15: 0.0}))
+    assert v.verdict == REPRODUCED
+    assert "95 % intervals of Δν* against the equivalence margin ±0.05" in v.measured
+    assert v.measured.count(" within") == 3 and "not within" not in v.measured
+    msw = D ** 2 + 2 * E ** 2 / 3
+    hw = stats.t.ppf(1 - 0.05 / 6, 6) * np.sqrt(2 * msw / 3)
+    assert f"5 % − 10 % [{-0.5 * E - hw:.3g}, {-0.5 * E + hw:.3g}] within" in v.measured
+    # a spread of 4 D per fraction widens the intervals past the margin: not shown to be equivalent, though the
+    # ANOVA still finds no difference (absence of evidence is not evidence of absence)
+    wide = {f: [0.88, 0.88 + 4 * D, 0.88 + 8 * D] for f in (5, 10, 15)}
+    wide[10] = [x + E for x in wide[10]]
+    v = _network_nu_similar_across_fractions(_rigid_nu({5: 0.0, 10: 0.0, 15: 0.0}, values=wide))
+    assert v.verdict == REPRODUCED and "not within" in v.measured
+
+
 def test_network_nu_across_fractions_blocks_are_the_seeds_every_fraction_ran():
-    # seed 3 of the 15 % case not run: seeds 1 and 2 are the blocks (two blocks: ε = 1/(k − 1) = 1/2 exactly)
+    # seed 3 of the 15 % case not run: seeds 1 and 2 are the repeated-measures blocks (two blocks: ε = 1/(k − 1) =
+    # 1/2 exactly); the paper's one-way ANOVA takes every run (3 + 3 + 2: df 2, 5)
     v = _network_nu_similar_across_fractions(_rigid_nu({5: 0.0, 10: 0.5 * E, 15: 0.0}, run={15: [True, True, False]}))
     assert "seeds 1, 2 as blocks" in v.measured and "(df 2, 2)" in v.measured and "ε = 0.50" in v.measured
-    # a single common seed: not testable, no verdict (and no crash)
+    assert "(df 2, 5)" in v.measured
+    # a single common seed: the blocks are not testable, the paper's test still is (and decides)
     v = _network_nu_similar_across_fractions(_rigid_nu({5: 0.0, 10: 0.0, 15: 0.0},
                                                        run={10: [True, True, False], 15: [False, True, True]}))
-    assert v.verdict == NOT_RUN and "not testable (needs ≥ 2 seeds run at every fraction, have 1)" in v.measured
+    assert v.verdict == REPRODUCED and "not testable (needs ≥ 2 seeds run at every fraction, have 1)" in v.measured
 
 
-def test_network_nu_across_fractions_not_testable_with_constant_offsets():
-    # every fraction a constant (exact, binary-fraction) offset from the first on every seed: SS_error = 0,
-    # F undefined; the row says so and gives no verdict
+def test_network_nu_across_fractions_constant_offsets_untestable_by_blocks_only():
+    # every fraction a constant (exact, binary-fraction) offset from the first on every seed: the blocks' SS_error
+    # = 0, the repeated-measures F undefined, and the row says so; the paper's one-way ANOVA is defined (within-
+    # fraction spread 0.125) and decides: F = SSB/2 / (SSW/6) with SSB = 3 Σ (m_i − 0.75)² = 0.09375, SSW = 6 ×
+    # 0.125² = 0.09375: F = 3, p = (1 + 1)^(−3) = 0.125, not significant
     exact = {5: [0.5, 0.75, 0.625], 10: [0.75, 1.0, 0.875], 15: [0.625, 0.875, 0.75]}
+    assert stats.f_oneway(*exact.values()).pvalue == pytest.approx(0.125, rel=1e-9)
     v = _network_nu_similar_across_fractions(_rigid_nu({5: 0.0, 10: 0.0, 15: 0.0}, values=exact))
-    assert v.verdict == NOT_RUN
-    assert v.measured.startswith("not testable: network ν* at the final step: 5 %: 0.625, 10 %: 0.875, 15 %: 0.75")
-    assert "not testable (every treatment differs from the first by the same amount" in v.measured
-    # the paper's one-way ANOVA is defined here (within-fraction spread 0.125) and named
-    assert "one-way ANOVA as in the paper: F = " in v.measured
+    assert v.verdict == REPRODUCED
+    assert v.measured.startswith("network ν* at the final step: 5 %: 0.625, 10 %: 0.875, 15 %: 0.75")
+    assert "F = 3 (df 2, 6), p = 0.125" in v.measured
+    assert "beside it, not testable (every treatment differs from the first by the same amount" in v.measured
 
 
 # ============================================================== the study dataset's cell-surface geometry

@@ -14,9 +14,10 @@ import math
 import numpy as np
 import pytest
 import xarray as xr
+from scipy import stats
 
 from netfem.analysis.study_statistics import (
-    ONE_WAY, PAIRED_BONFERRONI, PAIRED_T, POOLED_BONFERRONI, RM_ANOVA, ROLE_ELEMENTS, ROLE_ONE_WAY, ROLE_UNPAIRED,
+    ONE_WAY, PAIRED_BONFERRONI, PAIRED_T, POOLED_BONFERRONI, RM_ANOVA, ROLE_BLOCKS, ROLE_ELEMENTS, ROLE_PAIRED,
     ROLE_VERDICT, SAME_MESH, SAME_POOL, UNPAIRED_T, fig4_rows, fig6b_rows, fig7_rows, study_tables,
 )
 from netfem.analysis.tables import markdown_table
@@ -87,7 +88,7 @@ def test_run_level_omega_test_with_a_known_answer():
     rows = fig6b_rows(_omega_study(), tests="design")
     assert [r["quantity"] for r in rows] == ["<Omega11>", "<Omega33>"]
     o11, o33 = rows
-    assert o11["test"] == PAIRED_T and o11["role"] == ROLE_VERDICT and o11["pairing"] == SAME_MESH
+    assert o11["test"] == PAIRED_T and o11["role"] == ROLE_PAIRED and o11["pairing"] == SAME_MESH
     # seed 4 has no incompressible run: the pairs are seeds 1-3
     assert o11["seeds"] == "1, 2, 3" and o11["n_pairs"] == 3 and o11["df"] == 2
     # Ω11: differences comp − inc per seed 0.02, 0.03, 0.01: mean 0.02, deviations 0, +0.01, −0.01,
@@ -118,8 +119,15 @@ def test_run_level_omega_test_with_a_known_answer():
 def test_element_level_omega_test_is_kept_and_marked():
     rows = fig6b_rows(_omega_study(), tests="all")
     assert [(r["quantity"], r["role"]) for r in rows] == [
-        ("<Omega11>", ROLE_VERDICT), ("<Omega11>", ROLE_ELEMENTS),
-        ("<Omega33>", ROLE_VERDICT), ("<Omega33>", ROLE_ELEMENTS)]
+        ("<Omega11>", ROLE_VERDICT), ("<Omega11>", ROLE_ELEMENTS), ("<Omega11>", ROLE_PAIRED),
+        ("<Omega33>", ROLE_VERDICT), ("<Omega33>", ROLE_ELEMENTS), ("<Omega33>", ROLE_PAIRED)]
+    # the verdict: the unpaired t-test of the runs' cell-element means (comp seeds 1-4, inc seeds 1-3), the
+    # paper's two-group test at the unit of replication; scipy's pooled t-test is the reference
+    run = rows[0]
+    ref = stats.ttest_ind([0.40, 0.42, 0.41, 0.41], [0.38, 0.39, 0.40])
+    assert run["test"] == UNPAIRED_T and (run["n_a"], run["n_b"]) == (4, 3)
+    assert run["statistic"] == pytest.approx(ref.statistic, rel=1e-9)
+    assert run["p_value"] == pytest.approx(ref.pvalue, rel=1e-8)
     el = rows[1]
     assert "not the unit of replication" in el["role"] and el["test"] == UNPAIRED_T
     # each cell element averaged over the case's runs: comp over seeds 1-4, (0.40 + 0.42 + 0.41 + 0.41)/4 = 0.41,
@@ -130,9 +138,9 @@ def test_element_level_omega_test_is_kept_and_marked():
     assert (el["n_a"], el["n_b"], el["df"]) == (3, 3, 4.0)
     assert el["statistic"] == pytest.approx(t, rel=1e-9)
     assert el["p_value"] == pytest.approx(p_nu4(t), rel=1e-8)
-    assert el["significant"] and not rows[0]["significant"]
-    # the paper's default: only the element-level rows, as before
-    assert [r["role"] for r in fig6b_rows(_omega_study())] == [ROLE_ELEMENTS, ROLE_ELEMENTS]
+    assert el["significant"] and not rows[2]["significant"]
+    # the paper's default: the run-level verdict and the element-level row beside it
+    assert [r["role"] for r in fig6b_rows(_omega_study())] == [ROLE_VERDICT, ROLE_ELEMENTS] * 2
 
 
 def test_run_level_omega_needs_two_common_seeds():
@@ -167,8 +175,8 @@ def _fig7_cases():
 def test_fig7_compressible_vs_incompressible_paired_by_seed():
     ds = _study(_fig7_cases(), seeds=(1, 2, 3))
     rows = [r for r in fig7_rows(ds, tests="all") if r.get("stiffness_ratio") == 1.0]
-    assert [(r["test"], r["role"]) for r in rows] == [(PAIRED_T, ROLE_VERDICT), (UNPAIRED_T, ROLE_UNPAIRED)]
-    paired, unpaired = rows
+    assert [(r["test"], r["role"]) for r in rows] == [(UNPAIRED_T, ROLE_VERDICT), (PAIRED_T, ROLE_PAIRED)]
+    unpaired, paired = rows
     assert (paired["group_a"], paired["group_b"]) == ("comp_1", "inc_1") and paired["pairing"] == SAME_MESH
     # differences 0.05, 0.04, 0.05: mean 0.14/3, deviations (1, −2, 1)·0.01/3, s_d² = 6e-4/9/2 = 1e-4/3,
     # se = 0.01/3, t = (0.14/3)/(0.01/3) = 14 on df 2, p = 1 − 14/√198
@@ -211,7 +219,7 @@ def test_fig7_repeated_measures_anova_with_a_known_answer():
         assert r["statistic"] == pytest.approx(2 * math.sqrt(3), rel=1e-9) and r["df"] == 2
         assert r["p_unadjusted"] == pytest.approx(1 - math.sqrt(6 / 7), rel=1e-8)
         assert r["p_value"] == pytest.approx(3 * (1 - math.sqrt(6 / 7)), rel=1e-8)
-        assert r["role"] == ROLE_VERDICT and r["paired"]
+        assert r["role"] == ROLE_BLOCKS and r["paired"]
 
 
 def test_fig7_default_rows_are_the_papers_tests_unchanged():
@@ -222,7 +230,7 @@ def test_fig7_default_rows_are_the_papers_tests_unchanged():
         + ["t-test (two-tailed, pooled)"] * 3
     assert (ONE_WAY, POOLED_BONFERRONI, UNPAIRED_T) == ("one-way ANOVA", "Bonferroni (pooled MSE)",
                                                         "t-test (two-tailed, pooled)")
-    assert all(r["role"] in (ROLE_ONE_WAY, ROLE_UNPAIRED) for r in rows)
+    assert all(r["role"] == ROLE_VERDICT for r in rows)
     anova = rows[0]
     assert anova["cell_pressure"] == "none" and {"statistic", "df", "p_value"} <= set(anova)
     for r in rows[1:4]:
@@ -243,7 +251,7 @@ def test_fig7_repeated_measures_uses_the_seeds_complete_in_every_case():
     cases["comp_0.1"] = dict(cases["comp_0.1"], run=[True, True, False])
     ds = _study(cases, seeds=(1, 2, 3))
     rows = [r for r in fig7_rows(ds, tests="all") if r.get("cell_pressure") == "none"]
-    rm, one_way = rows[0], rows[4]
+    one_way, rm = rows[0], rows[4]
     # seed 3 of comp_0.1 missing: the blocks are seeds 1 and 2; the one-way ANOVA still uses every run
     assert rm["seeds"] == "1, 2" and rm["df"] == "2, 2"
     assert one_way["test"] == "one-way ANOVA" and one_way["df"] == "2, 5"
@@ -270,16 +278,19 @@ def test_fig4_pairs_by_seed_and_names_the_pairing():
     rows = fig4_rows(_study(cases, seeds=(1, 2, 3)), tests="all")
     net = [r for r in rows if r["matrix"] == "network"]
     assert [(r["group_a"], r["quantity"], r["role"]) for r in net] == [
-        ("net_05", "nu*", ROLE_VERDICT), ("net_05", "nu*", ROLE_UNPAIRED),
-        ("net_05", "E* secant (kPa)", ROLE_VERDICT), ("net_05", "E* secant (kPa)", ROLE_UNPAIRED),
-        ("net_10", "nu*", ROLE_VERDICT), ("net_10", "nu*", ROLE_UNPAIRED),
-        ("net_10", "E* secant (kPa)", ROLE_VERDICT), ("net_10", "E* secant (kPa)", ROLE_UNPAIRED)]
-    assert net[0]["pairing"] == SAME_MESH and net[4]["pairing"] == SAME_POOL
+        ("net_05", "nu*", ROLE_VERDICT), ("net_05", "nu*", ROLE_PAIRED),
+        ("net_05", "E* secant (kPa)", ROLE_VERDICT), ("net_05", "E* secant (kPa)", ROLE_PAIRED),
+        ("net_10", "nu*", ROLE_VERDICT), ("net_10", "nu*", ROLE_PAIRED),
+        ("net_10", "E* secant (kPa)", ROLE_VERDICT), ("net_10", "E* secant (kPa)", ROLE_PAIRED)]
+    assert net[1]["pairing"] == SAME_MESH and net[5]["pairing"] == SAME_POOL
     # net_05 − net_00 ν* per seed: 0.02, 0.01, 0.03 → mean 0.02, s_d = 0.01, t = 2√3 on df 2
-    assert net[0]["statistic"] == pytest.approx(2 * math.sqrt(3), rel=1e-9)
-    assert net[0]["p_value"] == pytest.approx(p_nu2(2 * math.sqrt(3)), rel=1e-8)
+    assert net[1]["statistic"] == pytest.approx(2 * math.sqrt(3), rel=1e-9)
+    assert net[1]["p_value"] == pytest.approx(p_nu2(2 * math.sqrt(3)), rel=1e-8)
     # E*: 5.0, 5.5, 6.0 → mean 5.5, s_d = 0.5, t = 5.5/(0.5/√3) = 11√3 on df 2
-    assert net[2]["statistic"] == pytest.approx(11 * math.sqrt(3), rel=1e-9)
+    assert net[3]["statistic"] == pytest.approx(11 * math.sqrt(3), rel=1e-9)
+    # the verdict row: scipy's pooled unpaired t-test of the same runs
+    assert net[0]["p_value"] == pytest.approx(stats.ttest_ind([0.87, 0.88, 0.89], [0.85, 0.87, 0.86]).pvalue,
+                                              rel=1e-8)
     # the continuum cases have one run: both tests n/a, with the exact difference of the two values
     lin = [r for r in rows if r["matrix"] == "linear"]
     assert all(r["test"] == "n/a" for r in lin) and len(lin) == 4
@@ -295,7 +306,7 @@ def test_paired_rows_report_constant_differences_as_not_testable():
         "net_00": dict(cell_model="none", cell_fraction=0.0, nu=[0.5, 0.75, 0.25]),
         "net_05": dict(cell_model="rigid", cell_fraction=0.05, nu=[0.75, 1.0, 0.5]),
     }
-    paired, unpaired = fig4_rows(_study(cases, seeds=(1, 2, 3)), tests="all")[:2]
+    unpaired, paired = fig4_rows(_study(cases, seeds=(1, 2, 3)), tests="all")[:2]
     assert paired["test"] == "n/a" and "same amount" in paired["reason"] and paired["diff"] == 0.25
     assert unpaired["test"] == UNPAIRED_T
 
@@ -312,12 +323,12 @@ def test_study_tables_hold_both_tests_and_render():
     tables = study_tables(ds)
     assert set(tables) == {"summary", "fig7", "fig6b"}
     roles = {r["role"] for rows in (tables["fig7"], tables["fig6b"]) for r in rows}
-    assert roles == {ROLE_VERDICT, ROLE_ONE_WAY, ROLE_UNPAIRED, ROLE_ELEMENTS}
+    assert roles == {ROLE_VERDICT, ROLE_PAIRED, ROLE_BLOCKS, ROLE_ELEMENTS}
     # every test row carries the difference with its CI, or (ANOVA) an effect size with its CI
     # (η² is biased upwards, so its sample value may lie above its interval; d and d_z lie inside theirs);
     # the ratios without Ω values are listed as n/a
     tested = [r for r in tables["fig7"] + tables["fig6b"] if r["test"] != "n/a"]
-    assert len(tested) == len(tables["fig7"]) + 4
+    assert len(tested) == len(tables["fig7"]) + 6
     for r in tested:
         if "ANOVA" in r["test"]:
             assert 0.0 <= r["effect_ci_low"] <= r["effect_ci_high"] < 1.0
@@ -351,10 +362,11 @@ def test_stats_command_writes_both_tests(tmp_path):
         rows = list(csv.DictReader(fh))
     fig4 = [r for r in rows if r["figure"] == "4"]
     # ν* tested both ways; E* has no values in this dataset: both rows n/a
-    assert [(r["quantity"], r["test"]) for r in fig4] == [("nu*", PAIRED_T), ("nu*", UNPAIRED_T),
+    assert [(r["quantity"], r["test"]) for r in fig4] == [("nu*", UNPAIRED_T), ("nu*", PAIRED_T),
                                                           ("E* secant (kPa)", "n/a"), ("E* secant (kPa)", "n/a")]
-    assert fig4[0]["role"] == ROLE_VERDICT and float(fig4[0]["statistic"]) == pytest.approx(2 * math.sqrt(3))
+    assert fig4[1]["role"] == ROLE_PAIRED and float(fig4[1]["statistic"]) == pytest.approx(2 * math.sqrt(3))
+    assert fig4[0]["role"] == ROLE_VERDICT
     # (Fig. 6b rows too: n/a, this dataset has no Ω)
-    assert {r["role"] for r in rows} == {ROLE_VERDICT, ROLE_UNPAIRED, ROLE_ONE_WAY, ROLE_ELEMENTS}
+    assert {r["role"] for r in rows} == {ROLE_VERDICT, ROLE_PAIRED, ROLE_BLOCKS, ROLE_ELEMENTS}
     text = (tmp_path / "out" / "statistics.md").read_text(encoding="utf-8")
-    assert 'role "verdict"' in text and "paired t-tests by seed" in text
+    assert 'role begins "verdict" is the paper\'s own test' in text and "paired t-tests by seed" in text

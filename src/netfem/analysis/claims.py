@@ -12,16 +12,18 @@ number from the study dataset and returns a verdict. Verdicts:
 Criteria are fixed here, stated with each claim, and never tuned to the
 outcome: a finding that is not reproduced is reported as such.
 
-A verdict that rests on a statistical test rests on the test that respects the
-study's design, the "verdict" rows of :mod:`netfem.analysis.study_statistics`:
-every case of one seed draws its elements' networks from the same pool, so two
-cases are compared by a paired t-test by seed, several by a repeated-measures
-ANOVA with the seeds as blocks (Greenhouse–Geisser p) and Bonferroni on paired
-t-tests. The paper's unpaired / one-way tests treat the seeds of two cases as
-independent samples; a row names the paper's test of the same runs where it
-would decide a comparison otherwise, and the verdict the paper's tests would
-give where that differs. A tested comparison reports its effect with the 95 %
-CI, the effect size (d_z, partial η²) with its CI, p and the design.
+A verdict that rests on a statistical test rests on the paper's own test (§2.3),
+the "verdict" rows of :mod:`netfem.analysis.study_statistics`: two-tailed
+unpaired t-tests, one-way ANOVA and Bonferroni on its pooled MSE, over the n = 3
+runs of each case as independent samples, as the paper's design (a different
+pool per run) made them. Every case of one seed here draws its elements'
+networks from the same pool, so beside each stands the test paired by seed (a
+paired t-test, a repeated-measures ANOVA with the seeds as blocks and
+Bonferroni on paired t-tests); where the two decide differently the row says
+so in words, and the verdict the paired tests would give. A tested comparison
+reports its effect with the 95 % CI, the effect size (d, d_z, η², partial η²)
+with its CI, p and the test. A finding of no difference also gives the 95 %
+intervals of the differences against ``NU_EQUIVALENCE_MARGIN``.
 
 A claim sees the paper's cases (``paper_cases``); one with ``full_study`` sees
 the whole study, sweep cases included (the bulk-modulus sweep beyond the
@@ -40,10 +42,11 @@ import xarray as xr
 from netfem.analysis.claims_cell import (bulk_modulus_series, common_seeds, final_mean, region_means,
                                         region_n1_squared, transverse_traction)
 from netfem.analysis.dataset import network_cell_pairs, paper_cases
-from netfem.analysis.statistics import DegenerateSampleError, one_way_anova, repeated_measures_anova
+from netfem.analysis.statistics import (DegenerateSampleError, bonferroni_pairwise, one_way_anova,
+                                        repeated_measures_anova)
 from netfem.analysis.study_statistics import (LEVEL, ONE_WAY, PAIRED_BONFERRONI, PAIRED_T, POOLED_BONFERRONI,
-                                              RM_ANOVA, ROLE_VERDICT, SAME_MESH, SAME_POOL, UNPAIRED_T, fig4_rows,
-                                              fig6b_rows, fig7_rows)
+                                              RM_ANOVA, ROLE_BLOCKS, ROLE_PAIRED, ROLE_VERDICT, SAME_MESH, SAME_POOL,
+                                              UNPAIRED_T, fig4_rows, fig6b_rows, fig7_rows)
 
 REPRODUCED, NOT_REPRODUCED, NOT_RUN = "reproduced", "not reproduced", "not run"
 
@@ -132,9 +135,15 @@ def _strictly_monotone(v, increasing: bool = True) -> bool:
 
 # ----------------------------------------------------------------------------- tests (module docstring)
 
-_ALPHA = 1.0 - LEVEL
-_PAPER_TEST = {UNPAIRED_T: "unpaired as in the paper", ONE_WAY: "one-way ANOVA as in the paper",
-               POOLED_BONFERRONI: "pooled-MSE Bonferroni as in the paper"}
+_ALPHA = 1.0 - LEVEL   # "significant at the 95 % level" (the paper's figures)
+
+# Equivalence margin of ν* for the findings of the form "no (significant) difference": our choice, not the
+# paper's (it states none). 0.05 is a tenth of the elastic limit 0.5 against which the paper reads ν*, about 6 %
+# of the network composite's ν* (≈ 0.86), and about the pressure effect the paper does call significant (Fig. 7);
+# a difference inside ±0.05 changes no qualitative statement of the paper.
+NU_EQUIVALENCE_MARGIN = 0.05
+_MARGIN_TEXT = (f"equivalence margin ±{NU_EQUIVALENCE_MARGIN:g} in ν* (our choice, the paper gives none: a tenth "
+                "of the elastic limit 0.5, about the pressure effect the paper calls significant)")
 
 
 def _significant(r: dict | None) -> bool | None:
@@ -150,18 +159,18 @@ def _is_anova(r: dict) -> bool:
 
 
 def _comparison(r: dict) -> tuple:
-    """What a row compares, the same for the verdict row and the paper's row of one comparison."""
+    """What a row compares, the same for the paper's row and the design's row of one comparison."""
     anova = _is_anova(r)
     kind = "anova" if anova else ("pairwise" if r.get("test") in (PAIRED_BONFERRONI, POOLED_BONFERRONI) else "two")
     return (r.get("figure"), r.get("quantity"), r.get("matrix"), r.get("cell_pressure"), r.get("stiffness_ratio"),
-            kind, None if anova else r.get("group_a"), None if anova else r.get("group_b"))
+            kind, None if anova else r.get("group_a"), None if anova else r.get("group_b"), r.get("unit"))
 
 
-def _design_and_paper(rows: list[dict]) -> list[tuple[dict, dict | None]]:
-    """[(verdict row, the paper's row of the same comparison, or None)] over the verdict rows of ``rows``
-    (a study_statistics table built with ``tests="all"``), in their order."""
-    paper = {_comparison(r): r for r in rows if r.get("role") != ROLE_VERDICT}
-    return [(r, paper.get(_comparison(r))) for r in rows if r.get("role") == ROLE_VERDICT]
+def _paper_and_design(rows: list[dict]) -> list[tuple[dict, dict | None]]:
+    """[(the paper's row, which decides; the design's row of the same comparison, or None)] over the verdict
+    rows of ``rows`` (a study_statistics table built with ``tests="all"``), in their order."""
+    design = {_comparison(r): r for r in rows if r.get("role") in (ROLE_PAIRED, ROLE_BLOCKS)}
+    return [(r, design.get(_comparison(r))) for r in rows if r.get("role") == ROLE_VERDICT]
 
 
 def _g(x) -> str:
@@ -169,7 +178,7 @@ def _g(x) -> str:
 
 
 def _pairing_text(r: dict) -> str:
-    """'same mesh and pool' or 'same pool, different meshes' from a verdict row's ``pairing``."""
+    """'same mesh and pool' or 'same pool, different meshes' from a design row's ``pairing``."""
     return str(r.get("pairing", "")).split(":")[0]
 
 
@@ -177,42 +186,72 @@ def _n_seeds(r: dict) -> int:
     return len([s for s in str(r.get("seeds", "")).split(", ") if s])
 
 
-def _design_text(r: dict) -> str:
-    """A verdict row as the claims report it: effect [95 % CI], effect size [CI], p and the design; an
-    untestable row as 'not testable (why)', after the difference of the means where there is one."""
+def _effect(r: dict, name: str) -> str:
+    return f"{name} = {_g(r['effect_size'])} [{_g(r['effect_ci_low'])}, {_g(r['effect_ci_high'])}]"
+
+
+def _test_text(r: dict) -> str:
+    """A row as the claims report it: effect [95 % CI], effect size [CI], p and the test; an untestable row as
+    'not testable (why)', after the difference of the means where there is one."""
     test = r.get("test")
     if test == "n/a":
         diff = r.get("diff", float("nan"))
         reason = str(r["reason"]).removeprefix("a − b: ")      # the paired test names its samples a and b
         return (f"Δ = {_g(diff)}, " if np.isfinite(diff) else "") + f"not testable ({reason})"
+    delta = f"Δ = {_g(r['diff'])} [{_g(r['ci_low'])}, {_g(r['ci_high'])}]" if "diff" in r else ""
+    if test == UNPAIRED_T:
+        return (f"{delta}, {_effect(r, 'd')}, p = {_g(r['p_value'])} (unpaired t-test, seeds as independent "
+                f"samples, n = {r['n_a']} + {r['n_b']})")
+    if test == POOLED_BONFERRONI:
+        return (f"{delta}, {_effect(r, 'd')} (simultaneous 95 % intervals), p = {_g(r['p_value'])} "
+                f"(Bonferroni × {r['n_comparisons']} on the one-way ANOVA's pooled MSE, n = {r['n_a']} per case)")
+    if test == ONE_WAY:
+        return (f"F = {_g(r['statistic'])} (df {r['df']}), p = {_g(r['p_value'])}, {_effect(r, 'η²')} "
+                f"(one-way ANOVA, seeds as independent samples)")
     if test == PAIRED_T:
-        return (f"Δ = {_g(r['diff'])} [{_g(r['ci_low'])}, {_g(r['ci_high'])}], d_z = {_g(r['effect_size'])} "
-                f"[{_g(r['effect_ci_low'])}, {_g(r['effect_ci_high'])}], p = {_g(r['p_value'])} "
+        return (f"{delta}, {_effect(r, 'd_z')}, p = {_g(r['p_value'])} "
                 f"(paired by seed, {_pairing_text(r)}, n = {r['n_pairs']})")
     if test == PAIRED_BONFERRONI:
-        return (f"Δ = {_g(r['diff'])} [{_g(r['ci_low'])}, {_g(r['ci_high'])}], d_z = {_g(r['effect_size'])} "
-                f"[{_g(r['effect_ci_low'])}, {_g(r['effect_ci_high'])}] (simultaneous 95 % intervals), "
-                f"p = {_g(r['p_value'])} "
+        return (f"{delta}, {_effect(r, 'd_z')} (simultaneous 95 % intervals), p = {_g(r['p_value'])} "
                 f"(Bonferroni × {r['n_comparisons']} on paired t-tests by seed, n = {r['n_a']})")
     if test == RM_ANOVA:
         return (f"F = {_g(r['statistic'])} (df {r['df']}), Greenhouse–Geisser ε = {r['epsilon_gg']:.2f}, "
-                f"p = {_g(r['p_value'])}, partial η² = {_g(r['effect_size'])} [{_g(r['effect_ci_low'])}, "
-                f"{_g(r['effect_ci_high'])}] (repeated measures, seeds as blocks, {_pairing_text(r)}, "
-                f"n = {_n_seeds(r)})")
-    raise ValueError(f"not a verdict row: {test!r}")
+                f"p = {_g(r['p_value'])}, {_effect(r, 'partial η²')} (repeated measures, seeds as blocks, "
+                f"{_pairing_text(r)}, n = {_n_seeds(r)})")
+    raise ValueError(f"not a test row: {test!r}")
 
 
-def _paper_note(design: dict, paper: dict | None) -> str:
-    """' — <the paper's test>: p = …, (not) significant' where the paper's test of the same runs decides the
-    comparison otherwise than the verdict row (significant or not, or testable or not); else ''."""
-    if paper is None or _significant(design) == _significant(paper):
+_WHY_DISAGREE = ("every case of a seed draws from one network pool, so pairing by seed removes the between-pool "
+                 "variance the paper's independent-sample test keeps")
+
+
+def _beside(paper: dict | None, design: dict | None) -> str:
+    """The design's test beside the paper's: '; paired by seed: <text>', and, where the two decide significance
+    differently, the disagreement in words."""
+    if design is None:
         return ""
-    name = _PAPER_TEST.get(paper.get("test"), "the paper's test")
-    if paper.get("test") == "n/a":
-        return f" — the paper's test: not testable ({paper['reason']})"
-    stat = f"F = {_g(paper['statistic'])} (df {paper['df']}), " if paper.get("test") == ONE_WAY else ""
-    return (f" — {name}: {stat}p = {_g(paper['p_value'])}, "
-            f"{'significant' if _significant(paper) else 'not significant'}")
+    text = f"; beside it, {_test_text(design)}"
+    sp, sd = _significant(paper), _significant(design)
+    if sp is not None and sd is not None and sp != sd:
+        if sd:
+            text += f" — the tests disagree: the paired test finds it significant, the paper's does not ({_WHY_DISAGREE})"
+        else:
+            text += (" — the tests disagree: the paper's test finds it significant, the paired test does not (pairs "
+                     "that vary together little gain nothing from pairing, which costs degrees of freedom)")
+    return text
+
+
+def _within_margin(lo: float, hi: float) -> bool:
+    return bool(-NU_EQUIVALENCE_MARGIN <= lo and hi <= NU_EQUIVALENCE_MARGIN)
+
+
+def _equivalence_text(intervals: list[tuple[str, float, float]]) -> str:
+    """The 95 % intervals of ν* differences against the equivalence margin: '[lo, hi] within ±0.05' per interval."""
+    if not intervals:
+        return ""
+    parts = [f"{name}[{_g(lo)}, {_g(hi)}] {'within' if _within_margin(lo, hi) else 'not within'}"
+             for name, lo, hi in intervals]
+    return f"; 95 % intervals of Δν* against the {_MARGIN_TEXT}: " + ", ".join(parts)
 
 
 def _combined(flags: list[bool | None]) -> str:
@@ -222,20 +261,20 @@ def _combined(flags: list[bool | None]) -> str:
     return NOT_RUN if any(f is None for f in flags) else REPRODUCED
 
 
-def _tested_verdict(parts: list[str], flags: list[bool | None], paper_flags: list[bool | None] | None, what: str,
+def _tested_verdict(parts: list[str], flags: list[bool | None], design_flags: list[bool | None] | None, what: str,
                     test: str, prefix: str = "") -> Verdict:
-    """The verdict of flags decided by the design's tests (None: undecided, the test not defined); not run (the
-    study holds no ``what``) without flags. ``paper_flags``, the same flags decided by the paper's tests of the
-    same runs: where they give another verdict, the measured text says which."""
+    """The verdict of flags decided by the paper's tests (None: undecided, the test not defined); not run (the
+    study holds no ``what``) without flags. ``design_flags``, the same flags decided by the tests paired by seed:
+    where they give another verdict, the measured text says so."""
     if not flags:
         return _not_run(what)
     verdict = _combined(flags)
     measured = prefix + "; ".join(parts)
     if verdict == NOT_RUN and not measured.startswith("not testable"):
         measured = "not testable: " + measured
-    if paper_flags is not None and len(paper_flags) == len(flags) and _combined(paper_flags) != verdict:
-        measured += (f". The paper's tests (seeds as independent samples) would give: "
-                     f"{_combined(paper_flags)}")
+    if design_flags is not None and len(design_flags) == len(flags) and _combined(design_flags) != verdict:
+        measured += (f". The tests paired by seed (this study's design) would give: {_combined(design_flags)}, "
+                     f"since {_WHY_DISAGREE}")
     return Verdict(verdict, measured, test)
 
 
@@ -439,13 +478,20 @@ def _network_nu_above_half(ds):
 
 
 def _fig4_network_nu(ds) -> list[tuple[float, dict, dict | None]]:
-    """[(cell fraction, verdict row, the paper's row)] of the network's ν* against its 0 % case (Fig. 4b, c),
+    """[(cell fraction, the paper's row, the design's row)] of the network's ν* against its 0 % case (Fig. 4b, c),
     by fraction, over the rigid-cell cases that ran with their 0 % case (a finite difference of the means)."""
     out = []
-    for d, p in _design_and_paper(fig4_rows(ds, "all")):
-        if d.get("matrix") == "network" and d["quantity"] == "nu*" and np.isfinite(d.get("diff", np.nan)):
-            out.append((float(ds["cell_fraction"].sel(case=d["group_a"])), d, p))
+    for p, d in _paper_and_design(fig4_rows(ds, "all")):
+        if p.get("matrix") == "network" and p["quantity"] == "nu*" and np.isfinite(p.get("diff", np.nan)):
+            out.append((float(ds["cell_fraction"].sel(case=p["group_a"])), p, d))
     return sorted(out, key=lambda t: t[0])
+
+
+def _interval(r: dict | None) -> tuple[float, float] | None:
+    """The 95 % interval of a tested two-group row's Δ, or None."""
+    if r is None or r.get("test") == "n/a" or "ci_low" not in r:
+        return None
+    return float(r["ci_low"]), float(r["ci_high"])
 
 
 def _nu_trend(ds):
@@ -455,7 +501,7 @@ def _nu_trend(ds):
     net = _by_fraction(ds, "network", "composite_poisson_ratio")
     rows = _fig4_network_nu(ds)
     criterion = ("continuum ν* strictly falling with fraction; network ν* not significantly below its 0 % case at "
-                 "any fraction (paired t-test by seed, p < 0.05 with Δ < 0)")
+                 "any fraction (the paper's two-tailed unpaired t-test, p < 0.05 with Δ < 0)")
     if len(net) < 2 or not rows:
         return Verdict(NOT_RUN, "; ".join(parts) + "; network not run", criterion)
 
@@ -469,9 +515,9 @@ def _nu_trend(ds):
         return None if s is None else not s
 
     parts.append(f"network: {_fmt_series(net)}")
-    parts += [f"network {100 * f:.0f} % − 0 %: {_design_text(d)}{_paper_note(d, p)}" for f, d, p in rows]
-    return _tested_verdict(parts, flags + [not_below(d) for _, d, _ in rows],
-                           flags + [not_below(p) for _, _, p in rows], "", criterion)
+    parts += [f"network {100 * f:.0f} % − 0 %: {_test_text(p)}{_beside(p, d)}" for f, p, d in rows]
+    return _tested_verdict(parts, flags + [not_below(p) for _, p, _ in rows],
+                           flags + [not_below(d) for _, _, d in rows], "", criterion)
 
 
 def _network_nu_significance(ds):
@@ -488,22 +534,24 @@ def _network_nu_significance(ds):
         s = _significant(r)
         return None if s is None else s == (f >= 0.15 - 1e-9)
 
-    parts = [f"{100 * f:.0f} %: {d['mean_a']:.3f} vs {d['mean_b']:.3f}, {_design_text(d)}{_paper_note(d, p)}"
-             for f, d, p in rows]
-    return _tested_verdict(parts, [holds(f, d) for f, d, _ in rows], [holds(f, p) for f, _, p in rows], "",
-                           "mean ν* above the 0 % case at every fraction; the paired t-test by seed (Δ = rigid − "
-                           "0 %; both cases of a seed draw from one network pool) significant (p < 0.05) at 15 % "
-                           "and not at the lower fractions",
+    parts = [f"{100 * f:.0f} %: {p['mean_a']:.3f} vs {p['mean_b']:.3f}, {_test_text(p)}{_beside(p, d)}"
+             for f, p, d in rows]
+    low = [(f"{100 * f:.0f} % ", *_interval(p)) for f, p, _ in rows if f < 0.15 - 1e-9 and _interval(p)]
+    parts[-1] += _equivalence_text(low)
+    return _tested_verdict(parts, [holds(f, p) for f, p, _ in rows], [holds(f, d) for f, _, d in rows], "",
+                           "mean ν* above the 0 % case at every fraction; the paper's two-tailed unpaired t-test "
+                           "(Δ = rigid − 0 %, n = 3 runs per case) significant (p < 0.05) at 15 % and not at the "
+                           "lower fractions",
                            prefix="network ν* vs the 0 % case: ")
 
 
 # ----------------------------------------------------------------------------- deformable cell
 
 def _pressure_tests(ds) -> list[tuple[float, dict, dict | None]]:
-    """[(stiffness ratio, verdict row, the paper's row)] of Fig. 7's compressible − incompressible ν*, by
+    """[(stiffness ratio, the paper's row, the design's row)] of Fig. 7's compressible − incompressible ν*, by
     increasing ratio, over the pairs (deformable-cell mesh) whose two cases ran (a finite difference of means)."""
-    out = [(d["stiffness_ratio"], d, p) for d, p in _design_and_paper(fig7_rows(ds, "all"))
-           if d.get("stiffness_ratio") is not None and not _is_anova(d) and np.isfinite(d.get("diff", np.nan))]
+    out = [(p["stiffness_ratio"], p, d) for p, d in _paper_and_design(fig7_rows(ds, "all"))
+           if p.get("stiffness_ratio") is not None and not _is_anova(p) and np.isfinite(p.get("diff", np.nan))]
     return sorted(out, key=lambda t: t[0])
 
 
@@ -511,12 +559,12 @@ def _pressure_lowers_nu(ds):
     rows = _pressure_tests(ds)
     if not rows:
         return _not_run("pair of compressible and incompressible network-cell cases")
-    return Verdict(_ok(all(d["mean_b"] < d["mean_a"] for _, d, _ in rows)),
-                   "; ".join(f"A_cell/A_matrix = {ratio:g}: ν* {d['mean_a']:.3f} → {d['mean_b']:.3f}, "
-                             f"{_design_text(d)}" for ratio, d, _ in rows),
+    return Verdict(_ok(all(p["mean_b"] < p["mean_a"] for _, p, _ in rows)),
+                   "; ".join(f"A_cell/A_matrix = {ratio:g}: ν* {p['mean_a']:.3f} → {p['mean_b']:.3f}, "
+                             f"{_test_text(p)}{_beside(p, d)}" for ratio, p, d in rows),
                    "mean ν* incompressible < compressible for every stiffness ratio (the means decide; reported "
-                   "beside them the paired t-test by seed of Δ = compressible − incompressible, whose "
-                   "significance is the next row's)")
+                   "beside them the tests of Δ = compressible − incompressible, whose significance is the next "
+                   "row's)")
 
 
 _PRESSURE_PAIR = ("none", "incompressible")   # compressible vs incompressible cell
@@ -561,15 +609,16 @@ def _omega_pressure(ds):
     # otherwise be compared with a coarse one), runs only
     rows = _pressure_groups(ds, _PRESSURE_PAIR, lambda c: _cell_mean(ds, c, "element_omega_11"))
     parts, flags = _ratio_parts(rows, lambda a, b: f": ⟨Ω11⟩ {a:.4f} → {b:.4f}", lambda a, b: b < a)
-    # beside each, the design's test of the difference (paired by seed on each run's cell-element mean; not the
+    # beside each, the tests of the difference on each run's cell-element mean (the unit of replication; not the
     # paper's elements-as-replicates test): reported, not judged — the paper claims no significance for Ω
-    tests = {(r["group_a"], r["group_b"]): r for r in fig6b_rows(ds, "design") if r["quantity"] == "<Omega11>"}
+    tests = {(p["group_a"], p["group_b"]): (p, d) for p, d in _paper_and_design(fig6b_rows(ds, "all"))
+             if p["quantity"] == "<Omega11>"}
     pairs = _pressure_groups(ds, _PRESSURE_PAIR)
-    parts = [f"{part} ({_design_text(tests[tuple(cases)])})" if tuple(cases) in tests else part
-             for part, (_, cases) in zip(parts, pairs)]
+    parts = [f"{part} ({_test_text(tests[tuple(cases)][0])}{_beside(*tests[tuple(cases)])})"
+             if tuple(cases) in tests else part for part, (_, cases) in zip(parts, pairs)]
     return _verdict(parts, flags, _NO_PAIR, "cell-element mean Ω11 at the final step lower with pressure (the "
-                    "means decide; reported beside them the paired t-test by seed of the runs' cell-element means, "
-                    "Δ = compressible − incompressible)")
+                    "means decide; reported beside them the unpaired and the paired t-test of the runs' "
+                    "cell-element means, Δ = compressible − incompressible)")
 
 
 def _pressure_raises_cell_stress(ds):
@@ -615,24 +664,32 @@ def _pressure_widens_cell(ds):
 
 
 def _fig7_anova(ds, pressure: str) -> list[tuple[dict, dict | None]]:
-    """[(verdict row, the paper's row)] of Fig. 7's ANOVA of ν* across the stiffness ratios for one cell
-    pressure model (at most one pair: the repeated-measures ANOVA, or its n/a row, and the one-way ANOVA)."""
-    return [(d, p) for d, p in _design_and_paper(fig7_rows(ds, "all"))
-            if d.get("cell_pressure") == pressure and _is_anova(d)]
+    """[(the paper's row, the design's row)] of Fig. 7's ANOVA of ν* across the stiffness ratios for one cell
+    pressure model (at most one pair: the one-way ANOVA, or its n/a row, and the repeated-measures ANOVA)."""
+    return [(p, d) for p, d in _paper_and_design(fig7_rows(ds, "all"))
+            if p.get("cell_pressure") == pressure and _is_anova(p)]
+
+
+def _fig7_pairwise(ds, pressure: str, test: str) -> list[dict]:
+    """Fig. 7's Bonferroni rows of ``test`` (pooled-MSE or paired) across the stiffness ratios of one pressure."""
+    return [r for r in fig7_rows(ds, "all") if r.get("test") == test and r.get("cell_pressure") == pressure]
 
 
 def _anova_compressible(ds):
     rows = _fig7_anova(ds, "none")
     if not rows:
         return _not_run("three compressible network-cell cases with ≥ 2 runs")
-    d, p = rows[0]
+    p, d = rows[0]
 
     def similar(r):
         return None if r is None or r.get("test") == "n/a" else bool(r["p_value"] >= _ALPHA)
 
-    return _tested_verdict([f"{_design_text(d)}{_paper_note(d, p)}"], [similar(d)], [similar(p)], "",
-                           "repeated-measures ANOVA of ν* across the stiffness ratios (seeds as blocks: every case "
-                           "of a seed holds the same networks; Greenhouse–Geisser p) not significant (p ≥ 0.05)")
+    pairs = [(f"{r['group_a']} − {r['group_b']} ", r["ci_low"], r["ci_high"])
+             for r in _fig7_pairwise(ds, "none", POOLED_BONFERRONI)]
+    return _tested_verdict([f"{_test_text(p)}{_beside(p, d)}{_equivalence_text(pairs)} (simultaneous, pooled MSE)"],
+                           [similar(p)], [similar(d)], "",
+                           "the paper's one-way ANOVA of ν* across the stiffness ratios (n = 3 runs per case) not "
+                           "significant (p ≥ 0.05)")
 
 
 def _stiff_cell_nu_incompressible(ds):
@@ -643,7 +700,7 @@ def _stiff_cell_nu_incompressible(ds):
     if not rows or not stiff or len(others) < 2:
         return _not_run("three incompressible network-cell cases with ≥ 2 runs")
     stiff = stiff[0]
-    anova, _ = rows[0]
+    anova, anova_design = rows[0]
     all_rows = fig7_rows(ds, "all")
 
     def pair_row(test, other):
@@ -658,19 +715,20 @@ def _stiff_cell_nu_incompressible(ds):
             return False
         return _significant(r)
 
-    parts, flags, paper_flags = [f"repeated-measures ANOVA: {_design_text(anova)}"], [], []
+    parts, flags, design_flags = [f"one-way ANOVA: {_test_text(anova)}{_beside(anova, anova_design)}"], [], []
     for other in others:
-        d, p = pair_row(PAIRED_BONFERRONI, other), pair_row(POOLED_BONFERRONI, other)
-        if d is None:
-            parts.append(f"{stiff} vs {other}: not testable (no paired comparison: "
-                         f"{anova.get('reason', 'the case is not in the repeated-measures ANOVA')})")
+        p, d = pair_row(POOLED_BONFERRONI, other), pair_row(PAIRED_BONFERRONI, other)
+        if p is None:
+            parts.append(f"{stiff} vs {other}: not testable (no pairwise comparison: "
+                         f"{anova.get('reason', 'the case is not in the one-way ANOVA')})")
         else:
-            parts.append(f"{d['group_a']} − {d['group_b']}: {_design_text(d)}{_paper_note(d, p)}")
-        flags.append(above(d))
-        paper_flags.append(above(p))
-    return _tested_verdict(parts, flags, paper_flags, "",
-                           "Bonferroni on paired t-tests by seed (after the repeated-measures ANOVA): the stiffer "
-                           "cell's ν* significantly (adjusted p < 0.05) above both other incompressible cases")
+            parts.append(f"{p['group_a']} − {p['group_b']}: {_test_text(p)}{_beside(p, d)}")
+        flags.append(above(p))
+        design_flags.append(above(d))
+    return _tested_verdict(parts, flags, design_flags, "",
+                           "the paper's Bonferroni comparisons after its one-way ANOVA (pooled MSE, n = 3 runs per "
+                           "case): the stiffer cell's ν* significantly (adjusted p < 0.05) above both other "
+                           "incompressible cases")
 
 
 def _refinement(ds):
@@ -716,11 +774,13 @@ def _pressure_nu_significance(ds):
         return _significant(r)
 
     rows = sorted(rows, key=lambda t: -t[0])
-    parts = [f"A_cell/A_matrix = {ratio:g}: {_design_text(d)}{_paper_note(d, p)}" for ratio, d, p in rows]
-    return _tested_verdict(parts, [holds(ratio, d) for ratio, d, _ in rows], [holds(ratio, p) for ratio, _, p in rows],
-                           "", "Δ = compressible − incompressible ν*, paired t-test by seed (both cases of a seed "
-                           "hold the same networks): p < 0.05 with Δ > 0 for the stiffer cell and the stiffer "
-                           "matrix, p ≥ 0.05 for equal stiffness",
+    parts = [f"A_cell/A_matrix = {ratio:g}: {_test_text(p)}{_beside(p, d)}"
+             + (_equivalence_text([("", *_interval(p))]) if _ratio_class(ratio) == "equal" and _interval(p) else "")
+             for ratio, p, d in rows]
+    return _tested_verdict(parts, [holds(ratio, p) for ratio, p, _ in rows], [holds(ratio, d) for ratio, _, d in rows],
+                           "", "Δ = compressible − incompressible ν*, the paper's two-tailed unpaired t-test (n = 3 "
+                           "runs per case): p < 0.05 with Δ > 0 for the stiffer cell and the stiffer matrix, "
+                           "p ≥ 0.05 for equal stiffness",
                            prefix="ν* compressible vs incompressible: ")
 
 
@@ -981,12 +1041,11 @@ def _by_seed(ds, case, var) -> dict[int, float]:
 def _network_nu_similar_across_fractions(ds):
     # Discussion: "The multiscale model predicted similar composite Poisson's ratios regardless of the volume
     # fraction of rigid cell." The paper's own test for "similar" is a non-significant difference (§3.2:
-    # "Similar to the rigid cell cases, no significant differences in ν* were observed"): an ANOVA over the
-    # fractions that hold a rigid cell (the cell-free 0 % case is no "volume fraction of rigid cell", and §3.1
-    # reports 15 % significantly above it, p = 0.047, without calling the ratios dissimilar). The runs of one
-    # seed at every fraction draw their networks from the same pool (on different meshes: the "same pool"
-    # pairing of Fig. 4), so the seeds are blocks: a repeated-measures ANOVA over the seeds every fraction ran
-    # decides; the paper's one-way ANOVA (seeds as independent samples) is named where it would decide otherwise.
+    # "Similar to the rigid cell cases, no significant differences in ν* were observed"): its one-way ANOVA over
+    # the fractions that hold a rigid cell (the cell-free 0 % case is no "volume fraction of rigid cell", and §3.1
+    # reports 15 % significantly above it, p = 0.047, without calling the ratios dissimilar) decides. The runs of
+    # one seed at every fraction draw their networks from the same pool (on different meshes: the "same pool"
+    # pairing of Fig. 4), so beside it stands a repeated-measures ANOVA with the seeds as blocks.
     runs: dict[float, dict[int, float]] = {}
     meshes = set()
     for c in _cases(ds, matrix="network", cell_model="rigid"):
@@ -1002,35 +1061,42 @@ def _network_nu_similar_across_fractions(ds):
     seeds = sorted(set.intersection(*(set(v) for v in runs.values())))
     pairing = (SAME_MESH if len(meshes) == 1 else SAME_POOL).split(":")[0]
     means = _fmt_series({f: float(np.mean(list(v.values()))) for f, v in runs.items()})
+    groups = {names[f]: np.array(list(v.values())) for f, v in runs.items()}
+    try:
+        b = one_way_anova(groups, LEVEL)
+        pairs = bonferroni_pairwise(groups, LEVEL)
+    except DegenerateSampleError as err:
+        paper, similar, pairs = f"not testable ({err})", None, []
+    else:
+        paper = (f"F = {_g(b.F)} (df {b.df_between}, {b.df_within}), p = {_g(b.p_value)}, η² = "
+                 f"{_g(b.effect_size)} [{_g(b.effect_ci_low)}, {_g(b.effect_ci_high)}] (one-way ANOVA, seeds as "
+                 f"independent samples)")
+        similar = bool(b.p_value >= _ALPHA)
     if len(seeds) < 2:
-        design = f"not testable (needs ≥ 2 seeds run at every fraction, have {len(seeds)})"
-        similar = None
+        design, design_similar = f"not testable (needs ≥ 2 seeds run at every fraction, have {len(seeds)})", None
     else:
         try:
             a = repeated_measures_anova({names[f]: [v[s] for s in seeds] for f, v in runs.items()}, LEVEL)
         except DegenerateSampleError as err:
-            design, similar = f"not testable ({err})", None
+            design, design_similar = f"not testable ({err})", None
         else:
             design = (f"F = {_g(a.F)} (df {a.df_treatment}, {a.df_error}), Greenhouse–Geisser ε = "
                       f"{a.epsilon_gg:.2f}, p = {_g(a.p_value)}, partial η² = {_g(a.effect_size)} "
                       f"[{_g(a.effect_ci_low)}, {_g(a.effect_ci_high)}] (repeated measures, seeds "
                       f"{', '.join(map(str, seeds))} as blocks, {pairing}, n = {len(seeds)})")
-            similar = bool(a.p_value >= _ALPHA)
-    try:
-        b = one_way_anova({names[f]: np.array(list(v.values())) for f, v in runs.items()}, LEVEL)
-    except DegenerateSampleError as err:
-        paper, paper_similar = f"not testable ({err})", None
-    else:
-        paper, paper_similar = f"F = {_g(b.F)} (df {b.df_between}, {b.df_within}), p = {_g(b.p_value)}", \
-            bool(b.p_value >= _ALPHA)
-    note = ""
-    if paper_similar != similar:
-        note = (f" — one-way ANOVA as in the paper: {paper}"
-                + ("" if paper_similar is None else f", {'not ' if paper_similar else ''}significant"))
-    return _tested_verdict([f"network ν* at the final step: {means}", design + note], [similar], [paper_similar],
-                           "", "repeated-measures ANOVA of the network's ν* across the rigid-cell fractions (0 % "
-                           "excluded; seeds as blocks, every fraction of a seed drawing from one network pool; "
-                           "Greenhouse–Geisser p) not significant (p ≥ 0.05)")
+            design_similar = bool(a.p_value >= _ALPHA)
+    beside = f"; beside it, {design}"
+    if similar is not None and design_similar is not None and similar != design_similar:
+        beside += (" — the tests disagree: the repeated-measures ANOVA finds the differences significant, the "
+                   f"paper's does not ({_WHY_DISAGREE})" if similar else
+                   " — the tests disagree: the paper's ANOVA finds the differences significant, the repeated-"
+                   "measures ANOVA does not")
+    equivalence = _equivalence_text([(f"{r.group_a} − {r.group_b} ", r.ci_low, r.ci_high) for r in pairs])
+    return _tested_verdict([f"network ν* at the final step: {means}",
+                            paper + beside + equivalence + (" (simultaneous, pooled MSE)" if pairs else "")],
+                           [similar], [design_similar], "",
+                           "the paper's one-way ANOVA of the network's ν* across the rigid-cell fractions (0 % "
+                           "excluded; n = 3 runs per fraction) not significant (p ≥ 0.05)")
 
 
 def _monotone_between(values: list[float]) -> bool:
@@ -1273,10 +1339,15 @@ def claims_markdown(rows: list[dict]) -> str:
              f"{n[REPRODUCED]} reproduced, {n[NOT_REPRODUCED]} not reproduced, {n[NOT_RUN]} not run "
              "(the study holds none of the cases they need, or the test they rest on is not defined on its runs: "
              "\"not testable\").", "",
-             "Tests respect the design: every case of one seed draws its networks from the same pool, so cases are "
-             "compared paired by seed (paired t-tests, repeated-measures ANOVA with seeds as blocks, Bonferroni on "
-             "paired t-tests); where the paper's unpaired or one-way test of the same runs decides otherwise, the "
-             "row says so.", "",
+             "A finding about significance is judged by the paper's own test (§2.3: two-tailed unpaired t-tests; "
+             "one-way ANOVA with Bonferroni) on the n = 3 runs of each case. The paper ran each case on a "
+             "different pool of networks per run, so its runs were independent samples. Here every case of one "
+             "seed draws its networks from the same pool, so beside the paper's test stands the test paired by "
+             "seed (paired t-test, repeated-measures ANOVA with seeds as blocks, Bonferroni on paired t-tests): "
+             "pairing removes the between-pool variance, so it finds even a small consistent difference "
+             "significant, and an unpaired test on such positively correlated pairs is conservative. Where the "
+             "two disagree the row says so; a finding of no difference also gives the 95 % interval of the "
+             "difference against a stated equivalence margin.", "",
              "| § | finding | paper | measured here | criterion | verdict |", "|---|---|---|---|---|---|"]
     for r in rows:
         cells = [r["section"], r["claim"], r["paper"], r["measured"], r["criterion"], f"**{r['verdict']}**"]

@@ -34,30 +34,41 @@ instead of 2n − 2 = 4). The unpaired test instead assumes the two samples
 independent, which the shared pool contradicts: its standard error keeps
 the between-seed variance the two runs of a seed share (Var(ā − b̄) =
 Var(ā) + Var(b̄) − 2 Cov(ā, b̄), the covariance ignored), so with positively
-correlated pairs its p is too large, with negatively correlated ones too
-small. Every paired row reports ``r_pairs``,
-the Pearson correlation of the pairs over seeds (n ≥ 3 and both vary; else
-n/a), which shows how much the pairing removes.
+correlated pairs its p is too large (conservative), with negatively correlated
+ones too small. Every paired row reports ``r_pairs``, the Pearson correlation
+of the pairs over seeds (n ≥ 3 and both vary; else n/a), which shows how much
+the pairing removes. With strongly correlated pairs the paired test finds any
+consistent difference significant, however small (d_z in the hundreds at
+n = 3), which is why a finding of the form "no significant difference" is
+judged by the paper's test and read beside an equivalence interval.
 
-Each comparison is therefore tested twice (``tests="all"``, what
-``study_tables`` writes), and ``role`` says which row the verdict rests on:
+The paper's design was different: "a different pool of 100 Voronoi networks
+used for each run", so its runs of two cases were independent samples and its
+tests (§2.3: two-tailed unpaired t-tests; one-way ANOVA with Bonferroni) were
+the right ones there. A finding of the paper is judged by the paper's own test
+(``role = ROLE_VERDICT``); the test that respects this study's pairing is
+reported beside it (``ROLE_PAIRED``, ``ROLE_BLOCKS``), with its effect size and
+interval:
 
 ==========================  ======================================  =======================================
-comparison                  verdict (``role = "verdict"``)          paper's test (beside it)
+comparison                  verdict: the paper's test               beside it: the design's test
 ==========================  ======================================  =======================================
-Fig. 4: each rigid-cell     paired t-test by seed ("same mesh       unpaired pooled t-test (seeds as
-fraction vs 0 % (ν*, E*)    and pool" at 5 %, "same pool" at        independent samples)
-                            10 %, 15 %)
-Fig. 7: compressible vs     paired t-test by seed (same mesh and    unpaired pooled t-test
-incompressible ν*           pool: common random numbers)
-Fig. 7: ν* across the       repeated-measures ANOVA, seeds as       one-way ANOVA + Bonferroni on the
-stiffness ratios            blocks (Greenhouse–Geisser p) +         pooled MSE (df N − k = 6)
-                            Bonferroni on paired t-tests (df 2)
-Fig. 6b: ⟨Ω11⟩, ⟨Ω33⟩ of    paired t-test by seed on the per-run    unpaired t-test over the 112 cell
-the cell, compressible vs   means over the cell elements (n = 3     elements, each averaged over seeds:
-incompressible              pairs)                                  elements as replicates — not the
-                                                                    unit of replication (p ~ 1e-23)
+Fig. 4: each rigid-cell     unpaired pooled t-test (seeds as        paired t-test by seed ("same mesh
+fraction vs 0 % (ν*, E*)    independent samples)                    and pool" at 5 %, "same pool" at
+                                                                    10 %, 15 %)
+Fig. 7: compressible vs     unpaired pooled t-test                  paired t-test by seed (same mesh and
+incompressible ν*                                                   pool: common random numbers)
+Fig. 7: ν* across the       one-way ANOVA + Bonferroni on the       repeated-measures ANOVA, seeds as
+stiffness ratios            pooled MSE (df N − k = 6)               blocks (Greenhouse–Geisser p) +
+                                                                    Bonferroni on paired t-tests (df 2)
+Fig. 6b: ⟨Ω11⟩, ⟨Ω33⟩ of    unpaired t-test on the per-run means    paired t-test by seed on the same
+the cell, compressible vs   over the cell elements (n = 3 runs      per-run means (n = 3 pairs)
+incompressible              per case)
 ==========================  ======================================  =======================================
+
+Fig. 6b also keeps, as ``ROLE_ELEMENTS`` and never as a verdict, the unpaired
+t-test over the 112 cell elements, each averaged over seeds: elements as
+replicates, not the unit of replication (p ~ 1e-23).
 
 The cell elements of one run are not independent replicates: they share the
 run's pool, they are coupled mechanically through the mesh, and the same
@@ -94,10 +105,9 @@ result (``statistics`` result fields: ``mean_a``, ``mean_b``, ``diff`` with
 …), and on paired rows ``pairing``, ``seeds`` and ``r_pairs``.
 
 ``fig4_rows``, ``fig7_rows`` and ``fig6b_rows`` take ``tests``: "paper" (the
-default: the paper's tests, exactly the rows and ``test`` names of before, so
-callers that filter on them see the same rows), "design" (the verdict rows
-only) or "all" (both, each comparison's verdict row first). The verdict rows'
-``test`` names ("paired t-test …", "repeated-measures ANOVA …", "paired
+default: the paper's tests, whose rows decide), "design" (the rows paired by
+seed only) or "all" (both, each comparison's paper rows first). The design
+rows' ``test`` names ("paired t-test …", "repeated-measures ANOVA …", "paired
 Bonferroni …") do not begin like the paper's ("t-test …", "one-way ANOVA",
 "Bonferroni …").
 """
@@ -115,10 +125,10 @@ from netfem.analysis.statistics import (
 
 LEVEL = 0.95
 
-ROLE_VERDICT = "verdict"
-ROLE_UNPAIRED = "paper's test: unpaired, seeds as independent samples (ignores the pairing by seed)"
-ROLE_ONE_WAY = "paper's test: one-way, seeds as independent samples (ignores the seed blocks)"
-ROLE_ELEMENTS = "paper's test: elements as replicates — not the unit of replication"
+ROLE_VERDICT = "verdict: the paper's test, seeds as independent samples (§2.3)"
+ROLE_PAIRED = "beside the verdict: paired by seed (every case of a seed draws from one pool)"
+ROLE_BLOCKS = "beside the verdict: seeds as blocks (every case of a seed draws from one pool)"
+ROLE_ELEMENTS = "not a verdict: elements as replicates — not the unit of replication"
 
 PAIRED_T = "paired t-test (two-tailed, by seed)"
 UNPAIRED_T = "t-test (two-tailed, pooled)"
@@ -207,7 +217,7 @@ def _na(row: dict, reason: str, a: np.ndarray, b: np.ndarray) -> dict:
     return {**row, "test": "n/a", "reason": reason, "mean_a": ma, "mean_b": mb, "diff": ma - mb}
 
 
-def _t_row(label: dict, a: np.ndarray, b: np.ndarray, role: str = ROLE_UNPAIRED) -> dict:
+def _t_row(label: dict, a: np.ndarray, b: np.ndarray, role: str = ROLE_VERDICT) -> dict:
     """The paper's two-tailed pooled t-test of samples ``a`` and ``b``."""
     row = {**label, "role": role}
     if a.size < 2 or b.size < 2:
@@ -230,7 +240,7 @@ def _paired_row(label: dict, a: dict[int, float], b: dict[int, float], pairing: 
     """The paired t-test over the seeds both ``a`` and ``b`` ({seed: value}) have."""
     seeds = sorted(set(a) & set(b))
     va, vb = np.array([a[s] for s in seeds]), np.array([b[s] for s in seeds])
-    row = {**label, "role": ROLE_VERDICT, "pairing": pairing, "seeds": ", ".join(map(str, seeds))}
+    row = {**label, "role": ROLE_PAIRED, "pairing": pairing, "seeds": ", ".join(map(str, seeds))}
     if len(seeds) < 2:
         return _na(row, f"needs ≥ 2 seeds run in both cases (have {len(seeds)})",
                    np.array(list(a.values())), np.array(list(b.values())))
@@ -242,12 +252,13 @@ def _paired_row(label: dict, a: dict[int, float], b: dict[int, float], pairing: 
 
 
 def _select(units: list[tuple[list[dict], list[dict]]], tests: str) -> list[dict]:
-    """Rows of (design rows, paper rows) units: the paper's, the design's, or both (design first)."""
+    """Rows of (design rows, paper rows) units: the paper's, the design's, or both (the paper's, which decide,
+    first)."""
     if tests not in TESTS:
         raise ValueError(f"tests must be one of {TESTS}, got {tests!r}")
     out: list[dict] = []
     for design, paper in units:
-        out += (design if tests != "paper" else []) + (paper if tests != "design" else [])
+        out += (paper if tests != "design" else []) + (design if tests != "paper" else [])
     return out
 
 
@@ -264,8 +275,8 @@ def _pairing(ds, case_a: str, case_b: str) -> str:
 def fig4_rows(ds: xr.Dataset, tests: str = "paper") -> list[dict]:
     """Each rigid-cell fraction vs the no-cell case of the same matrix (Fig. 4): ν* and E* secant.
 
-    Verdict: paired t-test by seed (module docstring: "same mesh and pool" when the two cases share
-    a mesh, "same pool" otherwise); paper's: unpaired pooled t-test."""
+    Verdict: the paper's unpaired pooled t-test; beside it the paired t-test by seed (module docstring: "same
+    mesh and pool" when the two cases share a mesh, "same pool" otherwise)."""
     units = []
     cases = [str(c) for c in ds["case"].values]
     for matrix in dict.fromkeys(str(m) for m in ds["matrix"].values):
@@ -298,7 +309,7 @@ def _cell_cases(ds: xr.Dataset) -> list[str]:
 
 def _one_way_rows(label: dict, group: dict[str, np.ndarray]) -> list[dict]:
     """The paper's one-way ANOVA row and its pooled-MSE Bonferroni rows."""
-    row = {**label, "role": ROLE_ONE_WAY}
+    row = {**label, "role": ROLE_VERDICT}
     try:
         a = one_way_anova(group, LEVEL)
     except DegenerateSampleError as err:
@@ -314,7 +325,7 @@ def _one_way_rows(label: dict, group: dict[str, np.ndarray]) -> list[dict]:
 def _repeated_rows(label: dict, by_seed: dict[str, dict[int, float]]) -> list[dict]:
     """The repeated-measures ANOVA (seeds as blocks) row and its paired Bonferroni rows."""
     seeds = sorted(set.intersection(*(set(v) for v in by_seed.values())))
-    row = {**label, "role": ROLE_VERDICT, "pairing": SAME_MESH + "; seeds as blocks",
+    row = {**label, "role": ROLE_BLOCKS, "pairing": SAME_MESH + "; seeds as blocks",
            "seeds": ", ".join(map(str, seeds))}
     if len(seeds) < 2:
         return [{**row, "test": "n/a", "reason": f"needs ≥ 2 seeds run in every case (have {len(seeds)})"}]
@@ -336,8 +347,8 @@ def _repeated_rows(label: dict, by_seed: dict[str, dict[int, float]]) -> list[di
 def fig7_rows(ds: xr.Dataset, tests: str = "paper") -> list[dict]:
     """ν* across stiffness ratios (ANOVA + Bonferroni) and compressible vs incompressible (Fig. 7).
 
-    Verdict: repeated-measures ANOVA over seed blocks + paired Bonferroni; paired t-test by seed.
-    Paper's: one-way ANOVA + pooled-MSE Bonferroni; unpaired pooled t-test."""
+    Verdict: the paper's one-way ANOVA + pooled-MSE Bonferroni; unpaired pooled t-test. Beside them:
+    repeated-measures ANOVA over seed blocks + paired Bonferroni; paired t-test by seed."""
     units = []
     cases = _cell_cases(ds)
     var = "composite_poisson_ratio"
@@ -366,9 +377,10 @@ def fig7_rows(ds: xr.Dataset, tests: str = "paper") -> list[dict]:
 def fig6b_rows(ds: xr.Dataset, tests: str = "paper") -> list[dict]:
     """⟨Ω11⟩, ⟨Ω33⟩ of the cell elements at the final step, compressible vs incompressible (Fig. 6b).
 
-    Verdict: paired t-test by seed on each run's mean over its cell elements (n = 3 pairs).
-    Paper's: unpaired t-test over the cell elements, each averaged over seeds (n = 112 per case):
-    elements as replicates, not the unit of replication."""
+    Verdict: unpaired t-test on each run's mean over its cell elements (n = 3 runs per case, the paper's
+    two-group test at the unit of replication). Beside it: the paired t-test by seed on the same means. Kept
+    as ``ROLE_ELEMENTS``, never a verdict: the unpaired t-test over the cell elements, each averaged over
+    seeds (n = 112 per case), elements as replicates, not the unit of replication."""
     units = []
     for ratio, d in sorted(network_cell_pairs(ds, runs_only=False).items()):
         if "none" not in d or "incompressible" not in d:
@@ -376,18 +388,20 @@ def fig6b_rows(ds: xr.Dataset, tests: str = "paper") -> list[dict]:
         comp, inc = d["none"], d["incompressible"]
         for var, q in (("element_omega_11", "<Omega11>"), ("element_omega_33", "<Omega33>")):
             label = {"figure": "6b", "quantity": q, "stiffness_ratio": ratio, "group_a": comp, "group_b": inc}
+            runs_a, runs_b = _cell_run_means(ds, comp, var), _cell_run_means(ds, inc, var)
+            run_unit = {**label, "unit": "run (mean over its cell elements)"}
             units.append((
-                [_paired_row({**label, "unit": "run (mean over its cell elements)"},
-                             _cell_run_means(ds, comp, var), _cell_run_means(ds, inc, var),
-                             _pairing(ds, comp, inc))],
-                [_t_row({**label, "unit": "cell element (mean over runs)"}, _cell_element_means(ds, comp, var),
+                [_paired_row(run_unit, runs_a, runs_b, _pairing(ds, comp, inc))],
+                [_t_row(run_unit, np.array(list(runs_a.values())), np.array(list(runs_b.values()))),
+                 _t_row({**label, "unit": "cell element (mean over runs)"}, _cell_element_means(ds, comp, var),
                         _cell_element_means(ds, inc, var), role=ROLE_ELEMENTS)],
             ))
     return _select(units, tests)
 
 
 def study_tables(ds: xr.Dataset) -> dict[str, list[dict]]:
-    """All tables, every comparison with its verdict row and the paper's test; empty ones are omitted."""
+    """All tables, every comparison with the paper's test (its verdict) and the design's beside it; empty ones are
+    omitted."""
     ds = paper_cases(ds)
     tables = {"summary": summary_rows(ds), "fig4": fig4_rows(ds, "all"), "fig7": fig7_rows(ds, "all"),
               "fig6b": fig6b_rows(ds, "all")}

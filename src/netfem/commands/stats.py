@@ -38,14 +38,19 @@ def run(args) -> int:
                     out / layout.STATISTICS_FILES["tests"])
     parts = ["# Statistics of the study\n",
              "Means ± 95 % confidence intervals (t distribution); tests two-tailed. Each comparison is "
-             "tested twice: the row with role \"verdict\" respects the design (the cases of one seed draw "
-             "their networks from the same pool, so their runs are paired and form a block), the paper's "
-             "test beside it does not. Effect sizes (Cohen's d, d_z, η², partial η²) with 95 % CIs.\n",
+             "tested twice. The row whose role begins \"verdict\" is the paper's own test (§2.3: unpaired "
+             "t-test, one-way ANOVA with Bonferroni on the pooled MSE, the runs of a case as independent "
+             "samples, as in the paper's design of a different pool per run); it decides the findings. Beside "
+             "it stands the test that respects this study's design: the cases of one seed draw their networks "
+             "from the same pool, so their runs are paired and form a block (paired t-test, repeated-measures "
+             "ANOVA). Pairing removes the between-pool variance, so the paired test finds small consistent "
+             "differences significant; an unpaired test of positively correlated pairs is conservative. Effect "
+             "sizes (Cohen's d, d_z, η², partial η²) with 95 % CIs.\n",
              "## Summary at the final step\n", markdown_table(summary)]
     for name, rows in tables.items():
         parts += [f"\n## {TITLES[name]}\n", markdown_table(rows)]
     parts.append("\n\\* p < 0.05; pairwise p after an ANOVA are Bonferroni-adjusted (the paper's: pooled MSE; "
-                 "the verdict's: paired t-tests by seed).\n")
+                 "the design's: paired t-tests by seed).\n")
     with atomic_path(out / layout.STATISTICS_FILES["markdown"]) as tmp:
         tmp.write_text("\n".join(parts), encoding="utf-8")
     log.info("wrote %s (%s): %d tests", out, ", ".join(layout.STATISTICS_FILES.values()), len(tests))

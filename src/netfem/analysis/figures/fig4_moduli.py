@@ -4,9 +4,8 @@ Hashin's rigid-inclusion moduli (Eqs. 6-7, converted to E*, ν*) are drawn for
 the continuum matrix (G_m, ν_m of the study). Network matrices show mean and
 95 % CI over runs; ``*`` marks a fraction whose ν* (panels b and c) or E* (a)
 differs from the 0 % case of the same matrix, as the paper marks panel c, by the
-test that respects the study's design: the two-tailed paired t-test by seed
-(p < 0.05; the verdict rows of ``study_statistics.fig4_rows``: both cases of a
-seed draw their networks from one pool), not the paper's unpaired t-test.
+paper's own test: the two-tailed unpaired t-test on the n = 3 runs of each case
+(p < 0.05; the verdict rows of ``study_statistics.fig4_rows``).
 
 Panel (c) is the paper's ν*/ν_m with one normalisation for every curve: each
 matrix's ν* divided by the ν* of its own 0 % case at the same (final) step — the
@@ -47,7 +46,7 @@ def plot(ds: xr.Dataset, results="results"):
     config = json.loads(ds.attrs.get("config", "{}"))
     G_m = config.get("continuum", {}).get("G_m_kPa", 4.2)
     nu_m = config.get("continuum", {}).get("nu_m", 0.3)
-    sig = {(r["group_a"], r["quantity"]) for r in fig4_rows(ds, tests="design") if r.get("significant")}
+    sig = {(r["group_a"], r["quantity"]) for r in fig4_rows(ds, tests="paper") if r.get("significant")}
 
     fig, axes = figure(7.0, 2.4, ncols=3)
     ax_e, ax_nu, ax_ratio = axes[0]

@@ -3,12 +3,12 @@
 Markers: mean over runs (seeds); error bars: 95 % CI; small open dots: the
 individual runs. The paper draws bars, but its values (and these) lie within
 0.80-0.90: bars must start at 0 and then hide the differences the figure is
-about, so the y axis spans the data instead. The marks follow the tests that respect the
-study's design (the verdict rows of ``study_statistics.fig7_rows``: every case of one seed
-holds the same networks), not the paper's unpaired ones: ``*`` above a pair: compressible vs
-incompressible differ (two-tailed paired t-test by seed, p < 0.05; a bracket joins the two); a
-bracket with ``#`` and its Bonferroni-adjusted p: two stiffness ratios differ within one pressure
-model (Bonferroni on paired t-tests by seed, after the repeated-measures ANOVA).
+about, so the y axis spans the data instead. The marks follow the paper's own tests (the
+verdict rows of ``study_statistics.fig7_rows``), the tests that decide the findings: a bracket
+with ``*`` and its p joins a compressible and an incompressible cell that differ (two-tailed
+unpaired t-test on the n = 3 runs of each, p < 0.05); a bracket with ``#`` and its
+Bonferroni-adjusted p joins two stiffness ratios of one pressure model that differ (Bonferroni
+on the pooled MSE, after the one-way ANOVA). A note inside the axes says so.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from netfem.analysis.dataset import paper_cases
 from netfem.analysis.figures._data import final_mean_ci, final_values
 from netfem.analysis.figures.fig6_orientation import _pairs
 from netfem.analysis.figures.style import PRESSURE_LABELS, figure
-from netfem.analysis.study_statistics import PAIRED_BONFERRONI, PAIRED_T, fig7_rows
+from netfem.analysis.study_statistics import POOLED_BONFERRONI, UNPAIRED_T, fig7_rows
 
 # light blue, dark blue, and green for the bulk-modulus cell (a third blue was hard to tell from the first)
 COLOURS = {"none": "#6baed6", "incompressible": "#08519c", "bulk": "#31a354"}
@@ -32,7 +32,7 @@ def plot(ds: xr.Dataset, results="results"):
     pairs = _pairs(ds)
     if not pairs:
         return None
-    rows = fig7_rows(ds, tests="design")
+    rows = fig7_rows(ds, tests="paper")
     ratios = sorted(pairs, reverse=True)
     pressures = [p for p in ("none", "bulk", "incompressible") if any(p in pairs[r] for r in ratios)]
     width = 0.8 / len(pressures)
@@ -70,7 +70,7 @@ def plot(ds: xr.Dataset, results="results"):
     star_top = level
     for r in rows:
         test = r.get("test", "")
-        if test == PAIRED_T and r.get("significant"):
+        if test == UNPAIRED_T and r.get("significant"):
             ratio = r["stiffness_ratio"]
             xs = [tops[ratio, p][0] for p in ("none", "incompressible") if (ratio, p) in tops]
             if len(xs) < 2:
@@ -78,12 +78,12 @@ def plot(ds: xr.Dataset, results="results"):
             # a bracket from the compressible to the incompressible cell, over any marker between them
             y = max(t for (q, _), (_, t) in tops.items() if q == ratio) + 0.4 * step
             ax.plot([xs[0], xs[0], xs[1], xs[1]], [y - 0.3 * step, y, y, y - 0.3 * step], color="k", lw=0.7)
-            ax.text(np.mean(xs), y, "*", ha="center", va="bottom", fontsize=12)
+            ax.text(np.mean(xs), y, f"* p = {r['p_value']:.2g}", ha="center", va="bottom", fontsize=7)
             star_top = max(star_top, y + step)
     # Bonferroni-significant pairs within one pressure model: a bracket over the two bars, "#" and p;
     # narrow brackets below wide ones, so no bracket's leg crosses another's label
     brackets = sorted((sorted((at[r["group_a"]][0], at[r["group_b"]][0])), r["p_value"]) for r in rows
-                      if r.get("test") == PAIRED_BONFERRONI and r.get("significant")
+                      if r.get("test") == POOLED_BONFERRONI and r.get("significant")
                       and r["group_a"] in at and r["group_b"] in at)
     brackets.sort(key=lambda b: b[0][1] - b[0][0])
     level = max(level, star_top)
@@ -98,5 +98,8 @@ def plot(ds: xr.Dataset, results="results"):
     ax.set_xticks(range(len(ratios)))
     ax.set_xticklabels([f"A$_c$/A$_m$ = {r:g}" for r in ratios])
     ax.set_ylabel("ν* at the final step")
+    ax.text(0.01, 0.01, "brackets, the paper's tests (n = 3 runs per case): * unpaired t-test, compressible vs "
+            "incompressible;\n# Bonferroni after one-way ANOVA, two stiffness ratios of one pressure model",
+            transform=ax.transAxes, ha="left", va="bottom", fontsize=5.5, color="0.3")
     fig.legend(loc="outside upper center", ncols=len(pressures), frameon=False, fontsize=8)
     return fig
