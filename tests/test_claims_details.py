@@ -30,6 +30,7 @@ import pytest
 import xarray as xr
 from scipy import stats
 
+from netfem.analysis import claims
 from netfem.analysis.claims import (NOT_REPRODUCED, NOT_RUN, REPRODUCED, _anova_compressible,
                                     _compressible_cell_shape, _network_nu_significance, _omega_pressure,
                                     _pressure_nu_significance, _pressure_shortens_cell,
@@ -78,9 +79,10 @@ def _unpaired(a, b):
     return r.pvalue, ci.low, ci.high
 
 
-def _dataset(cases: dict, n_quads: int = 1):
+def _dataset(cases: dict, n_quads: int = 1, normals=None):
     """cases: name -> dict(matrix, cell_model, pressure_model, stiffness_ratio, cell_fraction,
-    nu (3 seeds), r1, r3 (final cell dimension ratios), t_net, t_p (final traction per quad))."""
+    nu (3 seeds), r1, r3 (final cell dimension ratios), t_net, t_p (final traction per quad)); ``normals``
+    (n_quads, 3): the quads' outward normals, the same in every case, each of unit area (NaN: padding)."""
     names = list(cases)
     get = lambda k, default=np.nan: [cases[c].get(k, default) for c in names]
 
@@ -93,8 +95,15 @@ def _dataset(cases: dict, n_quads: int = 1):
     r3 = final([[cases[c].get("r3", np.nan)] * 3 for c in names])
     tq = lambda k: np.array([[[np.full(n_quads, np.nan), np.asarray(cases[c].get(k, [np.nan] * n_quads), float)]] * 3
                              for c in names])  # (case, seed, step, quad)
+    geometry = {}
+    if normals is not None:
+        n = np.asarray(normals, dtype=float)
+        area = np.where(np.isfinite(n).all(axis=1), 1.0, np.nan)
+        geometry = {"cell_quad_normal": (("case", "cell_quad", "i"), np.tile(n, (len(names), 1, 1))),
+                    "cell_quad_area": (("case", "cell_quad"), np.tile(area, (len(names), 1)))}
     return xr.Dataset(
-        {"composite_poisson_ratio": (("case", "seed", "step"), nu),
+        {**geometry,
+         "composite_poisson_ratio": (("case", "seed", "step"), nu),
          "cell_dimension_ratio_1": (("case", "seed", "step"), r1),
          "cell_dimension_ratio_3": (("case", "seed", "step"), r3),
          "cell_traction_network": (("case", "seed", "step", "cell_quad"), tq("t_net")),
@@ -467,31 +476,77 @@ def test_pressure_shortens_cell_ignores_equal_stiffness():
 
 # ------------------------------------------------------------------ Fig. 8: traction magnitudes
 
+AXES = [[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]]   # one quad of unit area per region: A, B, C
+
+
 def test_pressure_traction_uses_network_minus_pressure():
-    # two quads; compressible: network range [-0.1, 1.0]; incompressible: network [0.5, 1.6], pressure part
-    # -p = -0.4 on both -> network - p range [0.1, 1.2]: tensile larger, but no more compression -> not reproduced
-    per = {("none", 1.0): dict(t_net=[-0.1, 1.0], t_p=[0.0, 0.0]),
-           ("incompressible", 1.0): dict(t_net=[0.5, 1.6], t_p=[-0.4, -0.4])}
-    ds = _dataset(_cells({1.0: 0.0}, per), n_quads=2)
+    # one quad per region (A, B, C), so region means and single quads coincide; compressible: network
+    # [1.0, -0.1, 0.2] (range [-0.1, 1.0]); incompressible: network [1.6, 0.5, 0.6] and pressure part -p = -0.4
+    # on every quad -> network - p = [1.2, 0.1, 0.2]: tensile larger, but no more compression -> not reproduced
+    per = {("none", 1.0): dict(t_net=[1.0, -0.1, 0.2], t_p=[0.0] * 3),
+           ("incompressible", 1.0): dict(t_net=[1.6, 0.5, 0.6], t_p=[-0.4] * 3)}
+    ds = _dataset(_cells({1.0: 0.0}, per), n_quads=3, normals=AXES)
     v = _pressure_traction_magnitudes(ds)
-    assert v.verdict == NOT_REPRODUCED and "[-0.1, 1] → [0.1, 1.2] kPa" in v.measured
-    # a larger p (1.0): network - p = [-0.5, 0.6]: more compression but less tension -> not reproduced
-    per[("incompressible", 1.0)]["t_p"] = [-1.0, -1.0]
-    assert _pressure_traction_magnitudes(_dataset(_cells({1.0: 0.0}, per), n_quads=2)).verdict == NOT_REPRODUCED
-    # network [-0.2, 2.0] with -p = -0.3: [-0.5, 1.7] -> both magnitudes larger -> reproduced
-    per[("incompressible", 1.0)] = dict(t_net=[-0.2, 2.0], t_p=[-0.3, -0.3])
-    assert _pressure_traction_magnitudes(_dataset(_cells({1.0: 0.0}, per), n_quads=2)).verdict == REPRODUCED
+    assert v.verdict == NOT_REPRODUCED and "region means [-0.1, 1] → [0.1, 1.2] kPa" in v.measured
+    assert v.measured.endswith("By the single-quad range too: not reproduced")
+    # a larger p (1.0): network - p = [0.6, -0.5, -0.4]: more compression but less tension -> not reproduced
+    per[("incompressible", 1.0)]["t_p"] = [-1.0] * 3
+    assert _pressure_traction_magnitudes(_dataset(_cells({1.0: 0.0}, per), n_quads=3, normals=AXES)).verdict \
+        == NOT_REPRODUCED
+    # network [2.0, -0.2, 0.3] with -p = -0.3: [1.7, -0.5, 0.0] -> both magnitudes larger -> reproduced
+    per[("incompressible", 1.0)] = dict(t_net=[2.0, -0.2, 0.3], t_p=[-0.3] * 3)
+    v = _pressure_traction_magnitudes(_dataset(_cells({1.0: 0.0}, per), n_quads=3, normals=AXES))
+    assert v.verdict == REPRODUCED and "[-0.5, 1.7]" in v.measured
+    # without the quad geometry the regions are undefined
+    assert _pressure_traction_magnitudes(_dataset(_cells({1.0: 0.0}, per), n_quads=3)).verdict == NOT_RUN
+
+
+def test_pressure_traction_regions_decide_and_a_flip_of_measures_is_said():
+    # region A of two unit quads: compressible [1.0, 1.0] (mean 1.0), incompressible network − p [0.4, 1.6]
+    # (mean 1.0, not larger); B, C: -0.1, 0.2 -> -0.5, 0.0 (more compression). By the region means the tension
+    # is not larger: not reproduced; by the single quads (max 1.0 -> 1.6, min -0.1 -> -0.5) it would be
+    per = {("none", 1.0): dict(t_net=[1.0, 1.0, -0.1, 0.2], t_p=[0.0] * 4),
+           ("incompressible", 1.0): dict(t_net=[0.7, 1.9, -0.2, 0.3], t_p=[-0.3] * 4)}
+    v = _pressure_traction_magnitudes(_dataset(_cells({1.0: 0.0}, per), n_quads=4, normals=[AXES[0], *AXES]))
+    assert v.verdict == NOT_REPRODUCED
+    assert "region means [-0.1, 1] → [-0.5, 1] kPa (single quads: [-0.1, 1] → [-0.5, 1.6] kPa)" in v.measured
+    assert "By the single-quad range instead: reproduced — the verdict flips between the measures" in v.measured
+
+
+def test_negligible_compression_judged_by_regions_with_the_quads_beside():
+    # compressible cell, quads A, A, B, C: tractions [2.0, 1.0, 0.05, -0.5]. Region means A 1.5, B 0.05, C -0.5:
+    # C below -10 % of A (-0.15): not reproduced by either measure (single quads: -0.5 < -0.1 × 2.0)
+    normals = [AXES[0], *AXES]
+    per = {("none", 1.0): dict(t_net=[2.0, 1.0, 0.05, -0.5])}
+    cases = {k: v for k, v in _cells({1.0: 0.0}, per).items() if k.startswith("comp")}
+    v = claims._negligible_compression(_dataset(cases, n_quads=4, normals=normals))
+    assert v.verdict == NOT_REPRODUCED and "By the single-quad extremes too: not reproduced" in v.measured
+    # the paper's own words against each other are quoted in the row
+    assert "its abstract says" in v.measured and "the matrix pushed in on the cell" in v.measured
+    # region C of two quads [0.3, -0.25] (mean 0.025): no large compression by region; the single quad -0.25 is
+    # below -10 % of the largest (2.0): the verdict flips between the measures, and the row says so
+    normals = [AXES[0], AXES[0], AXES[1], AXES[2], AXES[2]]
+    per = {("none", 1.0): dict(t_net=[2.0, 1.0, 0.05, 0.3, -0.25])}
+    cases = {k: v for k, v in _cells({1.0: 0.0}, per).items() if k.startswith("comp")}
+    v = claims._negligible_compression(_dataset(cases, n_quads=5, normals=normals))
+    assert v.verdict == REPRODUCED
+    assert "A 1.5, B 0.05, C 0.025 kPa (single quads: min -0.25, max 2 kPa)" in v.measured
+    assert "By the single-quad extremes instead: not reproduced — the verdict flips between the measures" \
+        in v.measured
+    assert "our threshold, the paper gives none" in v.test
 
 
 def test_traction_quads_padded_for_a_larger_mesh_are_left_out():
-    # a third quad that is NaN in every run (another case's mesh is larger): no warning, same range
-    per = {("none", 1.0): dict(t_net=[-0.1, 1.0, np.nan], t_p=[0.0, 0.0, np.nan]),
-           ("incompressible", 1.0): dict(t_net=[-0.2, 2.0, np.nan], t_p=[-0.3, -0.3, np.nan])}
+    # a fourth quad that is NaN in every run and has no geometry (another case's mesh is larger): no warning,
+    # same ranges
+    per = {("none", 1.0): dict(t_net=[1.0, -0.1, 0.2, np.nan], t_p=[0.0, 0.0, 0.0, np.nan]),
+           ("incompressible", 1.0): dict(t_net=[2.0, -0.2, 0.3, np.nan], t_p=[-0.3, -0.3, -0.3, np.nan])}
     with np.errstate(all="raise"):
         import warnings
         with warnings.catch_warnings():
             warnings.simplefilter("error")
-            v = _pressure_traction_magnitudes(_dataset(_cells({1.0: 0.0}, per), n_quads=3))
+            v = _pressure_traction_magnitudes(_dataset(_cells({1.0: 0.0}, per), n_quads=4,
+                                                       normals=[*AXES, [np.nan] * 3]))
     assert v.verdict == REPRODUCED and "[-0.5, 1.7]" in v.measured
 
 

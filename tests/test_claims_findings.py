@@ -392,32 +392,39 @@ def test_traction_regions_large_on_a_small_on_b_and_c(cell_mesh):
 
 def test_traction_lateral_regions_stress_free_or_net_tensile(cell_mesh):
     # σ = diag(s, τ, τ): region means A = s a + τ (1 − a), B = C = s b + τ (1 − b) with b = (1 − a)/2, so the
-    # transverse traction B − A b/a = τ [(1 − b) − (1 − a) b/a]: zero for τ = 0, ≈ 0.81 τ on this mesh
+    # transverse traction B − A b/a = τ [(1 − b) − (1 − a) b/a]: zero for τ = 0, ≈ 0.81 τ on this mesh. The region
+    # means decide (every Fig. 8 finding is judged by them); the transverse traction stands beside.
     a = _n1sq(cell_mesh)
     b = (1 - a) / 2
     transverse = lambda tau: tau * ((1 - b) - (1 - a) * b / a)
     A = lambda s, tau: s * a + tau * (1 - a)
+    B = lambda s, tau: s * b + tau * (1 - b)
     assert transverse(1.0) == pytest.approx(0.81, abs=0.01)
+    # equal stiffness pushed in just enough that its lateral region means vanish: τ = −b/(1 − b)
+    tau0 = -b / (1 - b)
     paper = {("none", 10.0): (2.0, 0.5, 0.5),   # stiffer cell: τ = 0.5
-             ("none", 1.0): (1.0, 0.0, 0.0),    # equal: uniaxial, transverse 0 (raw B/A ≈ 0.19)
+             ("none", 1.0): (1.0, tau0, tau0),  # equal: B = C = 0 by region means
              ("none", 0.1): (1.0, 0.3, 0.3)}    # stiffer matrix: τ = 0.3
-    assert transverse(0.5) > 0.1 * A(2.0, 0.5) and transverse(0.3) > 0.1 * A(1.0, 0.3)   # 0.40 > 0.16, 0.24 > 0.08
+    assert B(2.0, 0.5) > 0.1 * A(2.0, 0.5) and B(1.0, 0.3) > 0.1 * A(1.0, 0.3)
     v = _traction_lateral_regions(_surface(cell_mesh, paper))
     assert v.verdict == REPRODUCED
-    assert f"A_cell/A_matrix = 1: A {a:.3g}, B {b:.3g} (transverse " in v.measured
-    assert f"A_cell/A_matrix = 0.1: A {A(1.0, 0.3):.3g}, B {1.0 * b + 0.3 * (1 - b):.3g} (transverse " \
+    assert f"A_cell/A_matrix = 0.1: A {A(1.0, 0.3):.3g}, B {B(1.0, 0.3):.3g} (transverse " \
            f"{transverse(0.3):.3g})" in v.measured
-    # equal stiffness with a transverse pull τ = 0.3: 0.24 > 0.08, not stress-free
-    assert _traction_lateral_regions(_surface(cell_mesh, {**paper, ("none", 1.0): (1.0, 0.3, 0.3)})).verdict \
-        == NOT_REPRODUCED
-    # the stiffer cell pushed in (τ = −0.3): a negative transverse traction, not net tensile
-    assert _traction_lateral_regions(_surface(cell_mesh, {**paper, ("none", 10.0): (2.0, -0.3, -0.3)})).verdict \
-        == NOT_REPRODUCED
-    # only direction 2 pulled (σ = diag(2, 0.5, 0)): C = 2 b + 0.5 b, its transverse traction 0.5 b (1 − b/a)
-    # ≈ 0.06 below 10 % of A = 2 a + 0.5 b ≈ 0.15: not net tensile in C
-    assert 0.5 * b * (1 - b / a) < 0.1 * (2 * a + 0.5 * b)
-    assert _traction_lateral_regions(_surface(cell_mesh, {**paper, ("none", 10.0): (2.0, 0.5, 0.0)})).verdict \
-        == NOT_REPRODUCED
+    # by the transverse traction the equal cell is pushed in (0.81 τ0 ≈ −0.13 beyond −10 % of A): the verdict
+    # flips between the measures, and the row says so and where
+    assert abs(transverse(tau0)) > 0.1 * A(1.0, tau0)
+    assert "By the transverse traction instead: not reproduced — the verdict flips between the measures (the " \
+           "stiffness ratios judged differently by the two measures: 1)" in v.measured
+    # equal stiffness under a uniaxial stress: the raw B/A ≈ 0.19 is beyond the band by region means (not
+    # reproduced), while its transverse traction is 0 (stress-free by that measure): the other flip
+    uni = {**paper, ("none", 1.0): (1.0, 0.0, 0.0)}
+    v = _traction_lateral_regions(_surface(cell_mesh, uni))
+    assert v.verdict == NOT_REPRODUCED and f"A_cell/A_matrix = 1: A {a:.3g}, B {b:.3g} (transverse " in v.measured
+    assert "By the transverse traction instead: reproduced" in v.measured
+    # the stiffer cell pushed in (τ = −0.3): B = 2b − 0.3 (1 − b) < 10 % of A, not net tensile by either measure
+    v = _traction_lateral_regions(_surface(cell_mesh, {**paper, ("none", 10.0): (2.0, -0.3, -0.3)}))
+    assert v.verdict == NOT_REPRODUCED
+    assert "our threshold, the paper gives none" in v.test
 
 
 def test_pressure_puts_lateral_regions_under_compression(cell_mesh):

@@ -314,7 +314,8 @@ def _continuum_curves_coincide(ds):
     if not parts:
         return _not_run("pair of linear and Neo-Hookean cases")
     return Verdict(_ok(worst < 0.10), "; ".join(parts),
-                   "linear and Neo-Hookean σ11 curves within 10 % of each other at every step and fraction")
+                   "linear and Neo-Hookean σ11 curves within 10 % of each other at every step and fraction (10 % is our "
+                   "reading of 'largely coincide', the paper gives no number)")
 
 
 def _curvature(ds, case) -> float:
@@ -340,7 +341,8 @@ def _continuum_linear_network_nonlinear(ds):
         return Verdict(NOT_RUN, "final/initial tangent modulus: " + "; ".join(parts) if parts else "", 
                        "needs the network cases")
     return Verdict(_ok(all(flags)), "final/initial tangent modulus: " + "; ".join(parts),
-                   "continuum: ratio within (0.8, 1.25); network: ratio > 2")
+                   "continuum: ratio within (0.8, 1.25); network: ratio > 2 (our thresholds, the paper gives none: "
+                   "'nearly linear' as within 25 % either way, 'strongly nonlinear' as at least doubling)")
 
 
 def _hashin_agreement(ds):
@@ -358,7 +360,8 @@ def _hashin_agreement(ds):
     grows = _strictly_monotone(v)
     return Verdict(_ok(grows and v[0] < 0.05),
                    "|E*/E*_Hashin − 1|: " + _fmt_series({c: 100 * x for c, x in dev.items()}, " %"),
-                   "deviation < 5 % at the lowest fraction and growing with fraction")
+                   "deviation < 5 % at the lowest fraction and growing with fraction (5 % is our reading of 'close "
+                   "agreement', the paper gives no number)")
 
 
 _CONTINUUM = ("linear", "neohookean")
@@ -643,15 +646,33 @@ def _traction_range(ds, case, with_pressure: bool = False) -> list[float]:
     return [float(t.min()), float(t.max())]
 
 
+_ABSTRACT_VS_FIG9 = ("the paper contradicts itself here: its abstract says \"the ECM network exerted negligible "
+                     "compression on the cell, even when the stiffness of fibers in the network was increased "
+                     "relative to the cell\", its §3.2 on Fig. 9(c) says \"for the stiff cell, the matrix pushed in "
+                     "on the cell\"")
+
+
 def _negligible_compression(ds):
-    if "cell_traction_network" not in ds:
-        return _not_run("network-cell cases with cell-surface tractions")
-    rows = [(ratio, _traction_range(ds, case)) for ratio, (case,) in _pressure_groups(ds, ("none",))]
-    parts, flags = _ratio_parts(rows, lambda tmin, tmax: f": min {tmin:.3g}, max {tmax:.3g} kPa",
-                                lambda tmin, tmax: tmin >= -0.1 * tmax)
-    return _verdict(parts, flags, "compressible network-cell cases",
-                    "most compressive traction ≥ −10 % of the largest tensile traction, every stiffness ratio",
-                    prefix="compressible cell, n·σ·n on the cell surface at the final step: ")
+    # The Fig. 8 caption judges regions: "The cell surface region under the Poisson effect (regions B and C) did
+    # not exhibit large compressive stresses." So the region means decide; the single-quad extremes stand beside.
+    if "cell_quad_normal" not in ds or "cell_traction_network" not in ds:
+        return _not_run("network-cell cases with cell-surface tractions and quad geometry")
+    parts, flags, quad_flags = [], [], []
+    for ratio, case, m in _compressible_regions(ds):
+        tmin, tmax = _traction_range(ds, case)
+        flags.append(min(m["B"], m["C"]) >= -_SMALL_TRACTION * m["A"])
+        quad_flags.append(tmin >= -_SMALL_TRACTION * tmax)
+        parts.append(f"A_cell/A_matrix = {ratio:g}: A {m['A']:.3g}, B {m['B']:.3g}, C {m['C']:.3g} kPa "
+                     f"(single quads: min {tmin:.3g}, max {tmax:.3g} kPa)")
+    verdict = _verdict(parts, flags, "compressible network-cell cases",
+                       f"region means of B and C ≥ −{100 * _SMALL_TRACTION:.0f} % of region A's, every stiffness "
+                       f"ratio ({_SMALL_TEXT}; {_REGIONS_TEXT}); the single-quad extremes beside: most compressive "
+                       f"quad ≥ −{100 * _SMALL_TRACTION:.0f} % of the most tensile",
+                       prefix="compressible cell, network n·σ·n on the cell surface at the final step, region means: ")
+    quad = _ok(all(quad_flags))
+    note = (f". By the single-quad extremes instead: {quad} — the verdict flips between the measures"
+            if quad != verdict.verdict else f". By the single-quad extremes too: {quad}")
+    return Verdict(verdict.verdict, verdict.measured + note + f"; {_ABSTRACT_VS_FIG9}", verdict.test)
 
 
 def _pressure_widens_cell(ds):
@@ -739,7 +760,7 @@ def _refinement(ds):
         return _not_run("case run on both the coarse and the fine mesh")
     d = refinement_difference(ds, *pair)
     return Verdict(_ok(d < 0.03), f"{pair[0]} vs {pair[1]}: mean |Δσ11|/σ11 = {100 * d:.2f} %",
-                   "mean relative difference of the σ11-strain curves < 3 %")
+                   "mean relative difference of the σ11-strain curves < 3 % (the paper's number, §2.2.2)")
 
 
 def _bulk_between(ds):
@@ -803,8 +824,9 @@ def _compressible_cell_shape(ds):
     parts = [f"A_cell/A_matrix = {ratio:g}: {r1:.4f}, {r3:.4f}" for ratio, (r1, r3) in rows]
     flags = [holds(ratio, r1, r3) for ratio, (r1, r3) in rows]
     return _verdict(parts, flags, "compressible network-cell cases",
-                    "equal: both ratios within 1 % of 1; stiffer matrix: ratio 1 > 1 and |ratio 3 − 1| < "
-                    "|ratio 1 − 1|; stiffer cell: ratio 1 < 1 and ratio 3 > 1",
+                    "equal: both ratios within 1 % of 1 (our reading of 'little change in cell proportion', the "
+                    "paper gives no number); stiffer matrix: ratio 1 > 1 and |ratio 3 − 1| < |ratio 1 − 1|; "
+                    "stiffer cell: ratio 1 < 1 and ratio 3 > 1",
                     prefix="compressible cell / composite dimension in directions 1, 3 at the final step: ")
 
 
@@ -838,17 +860,34 @@ def _pressure_shortens_cell(ds):
 
 
 def _pressure_traction_magnitudes(ds):
-    if "cell_traction_pressure" not in ds:
-        return _not_run("network-cell cases with cell-surface tractions")
-    rows = [(ratio, _traction_range(ds, comp) + _traction_range(ds, inc, with_pressure=True))
-            for ratio, (comp, inc) in _pressure_groups(ds, _PRESSURE_PAIR)]
-    parts, flags = _ratio_parts(
-        rows, lambda cmin, cmax, imin, imax: f": [{cmin:.3g}, {cmax:.3g}] → [{imin:.3g}, {imax:.3g}] kPa",
-        lambda cmin, cmax, imin, imax: imax > cmax and imin < cmin)
-    return _verdict(parts, flags, _NO_PAIR, "the incompressible cell's most tensile traction larger and its most "
-                    "compressive traction more negative than the compressible cell's, every stiffness ratio",
-                    prefix="n·σ·n range on the cell surface at the final step, compressible (network) → "
-                    "incompressible (network − p): ")
+    # §3.2: "addition of pressure had the effect of increasing the magnitudes of both the tensile and compressive
+    # stresses on the cell": judged, as the Fig. 8 caption does, by regions — the most tensile and the most
+    # compressive region mean; the single-quad range stands beside
+    if "cell_quad_normal" not in ds or "cell_traction_pressure" not in ds:
+        return _not_run("network-cell cases with cell-surface tractions and quad geometry")
+    parts, flags, quad_flags = [], [], []
+    for ratio, (comp, inc) in _pressure_groups(ds, _PRESSURE_PAIR):
+        c, i = region_means(ds, comp), region_means(ds, inc, with_pressure=True)
+        if not all(np.isfinite(v) for v in (*c.values(), *i.values())):
+            raise NothingToMeasure(f"{comp}, {inc}: a cell-surface region without tractions")
+        cmin, cmax, imin, imax = min(c.values()), max(c.values()), min(i.values()), max(i.values())
+        qcmin, qcmax = _traction_range(ds, comp)
+        qimin, qimax = _traction_range(ds, inc, with_pressure=True)
+        flags.append(imax > cmax and imin < cmin)
+        quad_flags.append(qimax > qcmax and qimin < qcmin)
+        parts.append(f"A_cell/A_matrix = {ratio:g}: region means [{cmin:.3g}, {cmax:.3g}] → [{imin:.3g}, {imax:.3g}] "
+                     f"kPa (single quads: [{qcmin:.3g}, {qcmax:.3g}] → [{qimin:.3g}, {qimax:.3g}] kPa)")
+    verdict = _verdict(parts, flags, _NO_PAIR, "the incompressible cell's most tensile region mean larger and its "
+                       "most compressive region mean lower than the compressible cell's, every stiffness ratio "
+                       f"({_REGIONS_TEXT}); the single-quad range beside",
+                       prefix="n·σ·n on the cell surface at the final step, lowest and highest region mean, "
+                       "compressible (network) → incompressible (network − p): ")
+    if verdict.verdict == NOT_RUN:
+        return verdict
+    quad = _ok(all(quad_flags))
+    note = (f". By the single-quad range instead: {quad} — the verdict flips between the measures"
+            if quad != verdict.verdict else f". By the single-quad range too: {quad}")
+    return Verdict(verdict.verdict, verdict.measured + note, verdict.test)
 
 
 def _ahead_above_elements(ds, case) -> tuple[np.ndarray, np.ndarray]:
@@ -949,34 +988,50 @@ def _traction_regions(ds):
                     prefix="compressible cell, network n·σ·n on the cell surface at the final step, region means: ")
 
 
-_STRESS_FREE = 0.10   # "about stress-free": a transverse traction below 10 % of region A's mean
+# Our choice, not the paper's (it gives no number): a region traction within a tenth of region A's, the largest
+# on the surface, is "about stress-free" / "no large compression"; beyond it, "net tensile".
+_SMALL_TRACTION = 0.10
+_SMALL_TEXT = (f"{100 * _SMALL_TRACTION:.0f} % of region A is our threshold, the paper gives none: a tenth of the "
+               "largest traction on the surface")
 
 
 def _traction_lateral_regions(ds):
     # §3.2: "Since the transverse surfaces were stress free, the cell regions B and C were expected to be stress
     # free regardless of the relative stiffness [...]. In the 10× stiffer cell and 10× stiffer matrix cases,
     # however, these regions exhibited nonzero tensile stresses [...] a net positive traction even in these
-    # transverse regions" — so with equal stiffness they are (about) stress free. "Stress free" is the uniaxial
-    # state's: B and C are judged by their transverse traction, the region mean beyond the uniaxial share
-    # (claims_cell module docstring: for a uniaxial stress the raw B/A is already 0.19-0.21 on these meshes).
+    # transverse regions" — so with equal stiffness they are (about) stress free. The region means decide, as for
+    # every Fig. 8 finding; beside them the transverse traction, the region mean beyond the share a uniaxial
+    # stress puts on the oblique quads of B and C (claims_cell module docstring: 0.19-0.21 of A on these meshes).
     if "cell_quad_normal" not in ds or "cell_traction_network" not in ds:
         return _not_run("network-cell cases with cell-surface tractions and quad geometry")
-    parts, flags = [], []
+
+    def holds(ratio, a, b, c):
+        band = _SMALL_TRACTION * a
+        if _ratio_class(ratio) == "equal":
+            return a > 0 and abs(b) < band and abs(c) < band
+        return a > 0 and b > band and c > band     # net tensile: beyond the stress-free band
+
+    parts, flags, share_flags = [], [], []
     for ratio, case, m in _compressible_regions(ds):
         tr = transverse_traction(m, region_n1_squared(ds, case))
-        band = _STRESS_FREE * m["A"]
-        if _ratio_class(ratio) == "equal":
-            flags.append(m["A"] > 0 and abs(tr["B"]) < band and abs(tr["C"]) < band)
-        else:      # net tensile: beyond the stress-free band
-            flags.append(m["A"] > 0 and tr["B"] > band and tr["C"] > band)
+        flags.append(holds(ratio, m["A"], m["B"], m["C"]))
+        share_flags.append(holds(ratio, m["A"], tr["B"], tr["C"]))
         parts.append(f"A_cell/A_matrix = {ratio:g}: A {m['A']:.3g}, B {m['B']:.3g} (transverse {tr['B']:.3g}), "
                      f"C {m['C']:.3g} (transverse {tr['C']:.3g}) kPa")
-    return _verdict(parts, flags, "compressible network-cell cases",
-                    f"transverse traction of B and C (region mean − A ⟨n1²⟩_region / ⟨n1²⟩_A: beyond the share of a "
-                    f"uniaxial stress, whose transverse surfaces are stress free): equal stiffness within ±"
-                    f"{100 * _STRESS_FREE:.0f} % of A (about stress-free); stiffer cell and stiffer matrix above "
-                    f"+{100 * _STRESS_FREE:.0f} % of A (net tensile); A > 0 ({_REGIONS_TEXT})",
-                    prefix="compressible cell, network n·σ·n on the cell surface at the final step, region means: ")
+    verdict = _verdict(parts, flags, "compressible network-cell cases",
+                       f"region means of B and C: equal stiffness within ±{100 * _SMALL_TRACTION:.0f} % of A's "
+                       f"(about stress-free); stiffer cell and stiffer matrix above +{100 * _SMALL_TRACTION:.0f} % "
+                       f"of A's (net tensile); A > 0 ({_SMALL_TEXT}; {_REGIONS_TEXT}). Beside them the transverse "
+                       "traction (region mean − A ⟨n1²⟩_region / ⟨n1²⟩_A: beyond the share of a uniaxial stress, "
+                       "whose transverse surfaces are stress free)",
+                       prefix="compressible cell, network n·σ·n on the cell surface at the final step, region means: ")
+    share = _ok(all(share_flags))
+    flips = [f"{ratio:g}" for (ratio, _, _), f, g in zip(_compressible_regions(ds), flags, share_flags) if f != g]
+    note = (f". By the transverse traction instead: {share} — the verdict flips between the measures"
+            if share != verdict.verdict else f". By the transverse traction too: {share}")
+    if flips:
+        note += f" (the stiffness ratios judged differently by the two measures: {', '.join(flips)})"
+    return Verdict(verdict.verdict, verdict.measured + note, verdict.test)
 
 
 def _pressure_lateral_compression(ds):
