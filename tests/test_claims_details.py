@@ -91,8 +91,9 @@ def _dataset(cases: dict, n_quads: int = 1, normals=None):
         return np.stack([np.zeros_like(f), f], axis=-1)
 
     nu = final([cases[c].get("nu", [np.nan] * 3) for c in names])
-    r1 = final([[cases[c].get("r1", np.nan)] * 3 for c in names])
-    r3 = final([[cases[c].get("r3", np.nan)] * 3 for c in names])
+    per_seed = lambda v: list(v) if isinstance(v, (list, tuple)) else [v] * 3
+    r1 = final([per_seed(cases[c].get("r1", np.nan)) for c in names])
+    r3 = final([per_seed(cases[c].get("r3", np.nan)) for c in names])
     tq = lambda k: np.array([[[np.full(n_quads, np.nan), np.asarray(cases[c].get(k, [np.nan] * n_quads), float)]] * 3
                              for c in names])  # (case, seed, step, quad)
     geometry = {}
@@ -474,6 +475,24 @@ def test_pressure_shortens_cell_ignores_equal_stiffness():
     assert v.verdict == NOT_REPRODUCED and "A_cell/A_matrix = 0.1: 1.0240 → 1.0260" in v.measured
 
 
+def test_pressure_shortens_cell_reports_the_seeds_and_both_tests():
+    # stiffer matrix: compressible 1.024 + (0, D, 2D) by seed, incompressible ``_reversed`` about 1.027: longer
+    # with pressure on average (Δ = −0.003) and at 2 of 3 seeds (1.047 > 1.024, 1.037 > 1.034; 1.027 < 1.044); the
+    # means decide (not reproduced); beside them the seeds and the paper's unpaired t-test with the paired one
+    comp_r1, inc_r1 = _base(1.024), _reversed(1.024, 0.003)
+    cases = {"comp_0.1": dict(pressure_model="none", stiffness_ratio=0.1, r1=comp_r1, r3=1.0),
+             "inc_0.1": dict(pressure_model="incompressible", stiffness_ratio=0.1, r1=inc_r1, r3=1.02),
+             "comp_10": dict(pressure_model="none", stiffness_ratio=10.0, r1=0.97, r3=1.03),
+             "inc_10": dict(pressure_model="incompressible", stiffness_ratio=10.0, r1=0.957, r3=1.06)}
+    v = _pressure_shortens_cell(_dataset(cases))
+    assert v.verdict == NOT_REPRODUCED
+    assert ("A_cell/A_matrix = 0.1: 1.0340 → 1.0370 (by seed 1: 1.0240, 2: 1.0340, 3: 1.0440 → 1: 1.0470, "
+            "2: 1.0370, 3: 1.0270, smaller with pressure at 1 of 3 seeds") in v.measured
+    p, lo, hi = _unpaired(comp_r1, inc_r1)
+    assert f"Δ = -0.003 [{lo:.3g}, {hi:.3g}], d = " in v.measured and f"p = {p:.3g} (unpaired" in v.measured
+    assert f"p = {stats.ttest_rel(comp_r1, inc_r1).pvalue:.3g} (paired by seed" in v.measured
+
+
 # ------------------------------------------------------------------ Fig. 8: traction magnitudes
 
 AXES = [[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]]   # one quad of unit area per region: A, B, C
@@ -683,3 +702,27 @@ def test_stress_gradient_without_tension_above_the_cell_is_nothing_to_measure():
     ds = _rigid({"lin_10": ("linear", 0.1, 1.0, 3.0, 1.5), "net_10": ("network", 0.1, 1.0, 6.0, -0.5)})
     with pytest.raises(NothingToMeasure, match="net_10"):
         _network_stress_gradient(ds)
+
+
+# ------------------------------------------------------------------ §2.2.2: mesh refinement, seed by seed
+
+def test_refinement_gives_each_seeds_difference_beside_the_mean_curves():
+    # σ11 at steps 0, 1, 2; coarse (608 elements) 1 and 2 kPa on every seed; fine (1812) (1 + e_s) × coarse with
+    # e = (0.01, 0.02, 0.05) by seed: seed differences 1, 2, 5 %; the mean curves differ by mean(e) = 2.67 %, below
+    # the paper's 3 % although one seed is not
+    from netfem.analysis.claims import _refinement
+
+    coarse = np.array([[0.0, 1.0, 2.0]] * 3)
+    fine = coarse * (1 + np.array([0.01, 0.02, 0.05]))[:, None]
+    ds = xr.Dataset({"composite_stress_11": (("case", "seed", "step"), np.stack([coarse, fine])),
+                     "has_run": (("case", "seed"), np.ones((2, 3), bool)),
+                     "n_elements": ("case", [608, 1812])},
+                    coords={"case": ["c", "c_fine"], "seed": [1, 2, 3], "step": [0, 1, 2],
+                            **{k: ("case", np.array([v, v], dtype=object)) for k, v in
+                               (("matrix", "network"), ("cell_model", "network"), ("pressure_model", "none"))},
+                            "stiffness_ratio": ("case", [1.0, 1.0]), "cell_fraction": ("case", [0.1, 0.1])})
+    v = _refinement(ds)
+    assert "mean |Δσ11|/σ11 = 2.67 % between the seed-mean curves" in v.measured
+    assert "seed by seed, coarse against fine of the same pool: 1: 1.00 %, 2: 2.00 %, 3: 5.00 % (2 of 3 below 3 %)" \
+        in v.measured
+    assert v.verdict == REPRODUCED

@@ -198,46 +198,48 @@ def _stars(ax, mark="*"):
     return [t for t in ax.texts if t.get_text().startswith(mark)]
 
 
-def test_fig4_stars_follow_the_paired_test_by_seed():
+def test_fig4_stars_follow_the_papers_unpaired_test():
     from scipy import stats
 
     assert stats.ttest_rel(PAIRED, BASE).pvalue == pytest.approx(0.0033, abs=5e-5)
     assert stats.ttest_ind(PAIRED, BASE).pvalue == pytest.approx(0.278, abs=5e-4)
     assert stats.ttest_rel(REVERSED, BASE).pvalue == pytest.approx(0.122, abs=5e-4)
     assert stats.ttest_ind(REVERSED, BASE).pvalue == pytest.approx(0.0213, abs=5e-5)
-    # the network's 10 % ν* significantly above its 0 % case by the paired test only: starred in (b) and (c)
-    fig = fig4_moduli.plot(_with_final(study(), {"rigid_network_00": BASE, "rigid_network_10": PAIRED}))
+    # the network's 10 % ν* significantly above its 0 % case by the paper's unpaired test only: starred in (b), (c)
+    fig = fig4_moduli.plot(_with_final(study(), {"rigid_network_00": BASE, "rigid_network_10": REVERSED}))
     assert len(_stars(fig.axes[1])) == 1 and len(_stars(fig.axes[2])) == 1
     (star,) = _stars(fig.axes[1])
     assert 9.5 < star.xy[0] < 10.5                     # at 10 % (shifted by the matrix's offset)
-    # significant by the paper's unpaired test only: no star
-    fig = fig4_moduli.plot(_with_final(study(), {"rigid_network_00": BASE, "rigid_network_10": REVERSED}))
+    # significant by the paired test only: no star (the figure shows the test that decides the findings)
+    fig = fig4_moduli.plot(_with_final(study(), {"rigid_network_00": BASE, "rigid_network_10": PAIRED}))
     assert _stars(fig.axes[1]) == [] and _stars(fig.axes[2]) == []
 
 
-def test_fig7_marks_follow_the_paired_tests_by_seed():
+def test_fig7_marks_follow_the_papers_tests():
     from netfem.analysis.dataset import paper_cases
     from netfem.analysis.study_statistics import fig7_rows
 
-    # compressible BASE − incompressible (0.839, 0.851, 0.86) = (0.011, 0.009, 0.01) = D + E (1, −1, 0): a star over
-    # the pair; the bulk cells of ratio 10 (PAIRED) and 1 (BASE): two cases, Bonferroni × 1 on the paired t-test,
-    # p = 0.0033: a bracket "# p = 0.0033"
-    paired = {"cell_equal_compressible": BASE, "cell_equal_incompressible": [0.839, 0.851, 0.86],
-              "cell_equal_bulk": BASE, "cell_stiffer_cell_bulk": PAIRED}
-    fig = fig7_poisson.plot(_with_final(study(), paired))
-    ax = fig.axes[0]
-    assert len(_stars(ax)) == 1
-    assert [t.get_text() for t in _stars(ax, "#")] == ["# p = 0.0033"]
-    # differences that only the paper's unpaired tests find: BASE − (0.84, 0.83, 0.82) = (0.01, 0.03, 0.05), both
-    # samples with sd D (the REVERSED − BASE numbers), and the bulk cells REVERSED against BASE: no marks
+    # differences that the paper's unpaired tests find: BASE − (0.84, 0.83, 0.82) = (0.01, 0.03, 0.05), both samples
+    # with sd D (the REVERSED − BASE numbers: unpaired p = 0.0213), and the bulk cells REVERSED against BASE (two
+    # cases: one-way ANOVA, Bonferroni × 1 on the pooled MSE, the same t-test): a bracket "* p = 0.021" over the
+    # pair and a bracket "# p = 0.021"
     reversed_ = {"cell_equal_compressible": BASE, "cell_equal_incompressible": [0.84, 0.83, 0.82],
                  "cell_equal_bulk": BASE, "cell_stiffer_cell_bulk": REVERSED}
     ds = _with_final(study(), reversed_)
     ax = fig7_poisson.plot(ds).axes[0]
+    assert [t.get_text() for t in _stars(ax)] == ["* p = 0.021"]
+    assert [t.get_text() for t in _stars(ax, "#")] == ["# p = 0.021"]
+    # a note inside the axes names the tests the brackets show
+    assert any("the paper's tests" in t.get_text() and "unpaired t-test" in t.get_text() for t in ax.texts)
+    # differences that only the paired tests find (p = 0.0033 paired, 0.278 unpaired): no marks
+    paired = {"cell_equal_compressible": BASE, "cell_equal_incompressible": [0.839, 0.851, 0.86],
+              "cell_equal_bulk": BASE, "cell_stiffer_cell_bulk": PAIRED}
+    ds = _with_final(study(), paired)
+    ax = fig7_poisson.plot(ds).axes[0]
     assert _stars(ax) == [] and _stars(ax, "#") == []
-    paper = fig7_rows(paper_cases(ds))       # the paper's tests would have marked both
-    assert [r["significant"] for r in paper if r.get("stiffness_ratio") == 1.0] == [True]
-    assert [r["significant"] for r in paper if r["test"].startswith("Bonferroni")] == [True]
+    design = fig7_rows(paper_cases(ds), tests="design")      # the paired tests would have marked both
+    assert [r["significant"] for r in design if r.get("stiffness_ratio") == 1.0] == [True]
+    assert [r["significant"] for r in design if r["test"].startswith("paired Bonferroni")] == [True]
 
 
 def test_fig9_letters_only_for_the_papers_panels():

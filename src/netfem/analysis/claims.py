@@ -759,7 +759,13 @@ def _refinement(ds):
     if pair is None:
         return _not_run("case run on both the coarse and the fine mesh")
     d = refinement_difference(ds, *pair)
-    return Verdict(_ok(d < 0.03), f"{pair[0]} vs {pair[1]}: mean |Δσ11|/σ11 = {100 * d:.2f} %",
+    seeds = ds["has_run"].sel(case=pair[0]).values & ds["has_run"].sel(case=pair[1]).values
+    per_seed = {int(ds["seed"].values[k]): refinement_difference(ds, *pair, seed=k) for k in np.flatnonzero(seeds)}
+    by_seed = ", ".join(f"{s}: {100 * v:.2f} %" for s, v in per_seed.items())
+    below = sum(v < 0.03 for v in per_seed.values())
+    return Verdict(_ok(d < 0.03), f"{pair[0]} vs {pair[1]}: mean |Δσ11|/σ11 = {100 * d:.2f} % between the seed-mean "
+                   f"curves (the paper's statement, a difference of the mean responses of its three runs); seed by "
+                   f"seed, coarse against fine of the same pool: {by_seed} ({below} of {len(per_seed)} below 3 %)",
                    "mean relative difference of the σ11-strain curves < 3 % (the paper's number, §2.2.2)")
 
 
@@ -848,14 +854,41 @@ def _pressure_stretches_fibers(ds):
                     prefix="representative cell RVE, mean fiber stretch at the last snapshot: ")
 
 
+def _two_tests(label: dict, a: dict[int, float], b: dict[int, float], pairing: str) -> str:
+    """'<the paper's unpaired t-test>; beside it, <the paired t-test by seed>' of the runs {seed: value} of two
+    cases (reported beside a verdict the means decide)."""
+    from netfem.analysis.study_statistics import _paired_row, _t_row
+
+    paper = _t_row(label, np.array(list(a.values())), np.array(list(b.values())))
+    return f"{_test_text(paper)}{_beside(paper, _paired_row(label, a, b, pairing))}"
+
+
+def _per_seed(values: dict[int, float], fmt: str = ".4f") -> str:
+    return ", ".join(f"{s}: {format(v, fmt)}" for s, v in sorted(values.items()))
+
+
 def _pressure_shortens_cell(ds):
     if "cell_dimension_ratio_1" not in ds:
         return _not_run("network-cell cases with cell dimensions")
-    rows = [(ratio, v) for ratio, v in _pressure_groups(ds, _PRESSURE_PAIR, lambda c: _mean_final(
-        ds, c, "cell_dimension_ratio_1")) if _ratio_class(ratio) != "equal"]
-    parts, flags = _ratio_parts(rows, lambda a, b: f": {a:.4f} → {b:.4f}", lambda a, b: b < a)
+    var = "cell_dimension_ratio_1"
+    parts, flags = [], []
+    for ratio, (comp, inc) in _pressure_groups(ds, _PRESSURE_PAIR):
+        if _ratio_class(ratio) == "equal":
+            continue
+        a, b = _mean_final(ds, comp, var), _mean_final(ds, inc, var)
+        runs_a, runs_b = _by_seed(ds, comp, var), _by_seed(ds, inc, var)
+        flags.append(b < a)
+        seeds = sorted(set(runs_a) & set(runs_b))
+        lower = [s for s in seeds if runs_b[s] < runs_a[s]]
+        by_seed = (f"by seed {_per_seed(runs_a)} → {_per_seed(runs_b)}, smaller with pressure at "
+                   f"{len(lower)} of {len(seeds)} seeds")
+        label = {"quantity": var, "group_a": comp, "group_b": inc}
+        parts.append(f"A_cell/A_matrix = {ratio:g}: {a:.4f} → {b:.4f} ({by_seed}; Δ = compressible − "
+                     f"incompressible: {_two_tests(label, runs_a, runs_b, SAME_MESH)})")
     return _verdict(parts, flags, "pair of compressible and incompressible cells with unequal stiffness",
-                    "smaller with pressure for the stiffer cell and the stiffer matrix",
+                    "mean smaller with pressure for the stiffer cell and the stiffer matrix (the means decide, as "
+                    "the paper reads Fig. 9; beside them the values by seed and the paper's unpaired t-test with "
+                    "the paired one)",
                     prefix="cell/composite dimension in direction 1 at the final step: ")
 
 

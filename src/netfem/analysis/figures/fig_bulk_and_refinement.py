@@ -48,10 +48,15 @@ def plot_bulk(ds: xr.Dataset, results="results"):
     return fig
 
 
-def refinement_difference(ds: xr.Dataset, coarse: str, fine: str) -> float:
-    """Mean over steps 1.. of |σ11_fine − σ11_coarse| / σ11_coarse (run means)."""
-    a = seed_mean(ds, coarse, "composite_stress_11")[1:]
-    b = seed_mean(ds, fine, "composite_stress_11")[1:]
+def refinement_difference(ds: xr.Dataset, coarse: str, fine: str, seed: int | None = None) -> float:
+    """Mean over steps 1.. of |σ11_fine − σ11_coarse| / σ11_coarse: of the run means, or with ``seed`` (an index
+    along ``seed``) of that seed's two runs (the same pool on both meshes)."""
+    if seed is None:
+        a = seed_mean(ds, coarse, "composite_stress_11")[1:]
+        b = seed_mean(ds, fine, "composite_stress_11")[1:]
+    else:
+        a = ds["composite_stress_11"].sel(case=coarse).isel(seed=seed).values[1:]
+        b = ds["composite_stress_11"].sel(case=fine).isel(seed=seed).values[1:]
     return float(np.mean(np.abs(b - a) / np.abs(a)))
 
 
