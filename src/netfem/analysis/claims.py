@@ -42,6 +42,7 @@ import xarray as xr
 from netfem.analysis.claims_cell import (bulk_modulus_series, common_seeds, final_mean, region_means,
                                         region_n1_squared, transverse_traction)
 from netfem.analysis.dataset import network_cell_pairs, paper_cases
+from netfem.analysis.robustness import seed_verdicts, target_sensitivity
 from netfem.analysis.statistics import (DegenerateSampleError, bonferroni_pairwise, one_way_anova,
                                         repeated_measures_anova)
 from netfem.analysis.study_statistics import (LEVEL, ONE_WAY, PAIRED_BONFERRONI, PAIRED_T, POOLED_BONFERRONI,
@@ -1344,12 +1345,14 @@ _SECTION_ORDER = {"3.1": 0, "3.2": 1, "2.2.2": 2, "4": 3}
 CLAIMS.sort(key=lambda c: _SECTION_ORDER.get(c.section, len(_SECTION_ORDER)))
 
 
-def evaluate_claims(ds: xr.Dataset) -> list[dict]:
-    """Every claim's row on the study ``ds``: a claim sees the paper's cases (:func:`paper_cases`), one with
-    ``full_study`` the whole study (the K_c sweep's cases)."""
+def _evaluate(ds: xr.Dataset, keys: list[str] | None = None) -> list[dict]:
+    """The rows of the claims ``keys`` (None: every claim) on the study ``ds``: a claim sees the paper's cases
+    (:func:`paper_cases`), one with ``full_study`` the whole study (the K_c sweep's cases)."""
     paper = paper_cases(ds)
     rows = []
     for claim in CLAIMS:
+        if keys is not None and claim.key not in keys:
+            continue
         try:
             v = claim.check(ds if claim.full_study else paper)
         except KeyError as err:  # a variable the claim needs is not in this study
@@ -1359,6 +1362,26 @@ def evaluate_claims(ds: xr.Dataset) -> list[dict]:
         rows.append({"key": claim.key, "section": claim.section, "claim": claim.statement,
                      "paper": claim.paper, "measured": v.measured, "criterion": v.test, "verdict": v.verdict})
     return rows
+
+
+def evaluate_claims(ds: xr.Dataset, by_seed: bool = True) -> list[dict]:
+    """Every claim's row on the study ``ds`` (:func:`_evaluate`); with ``by_seed``, a row whose verdict differs
+    between the seeds evaluated alone says so (:func:`netfem.analysis.robustness.seed_verdicts`)."""
+    rows = _evaluate(ds)
+    if by_seed and ds.sizes.get("seed", 0) > 1:
+        flips = seed_verdicts(ds, _evaluate, undecided=NOT_RUN)
+        for r in rows:
+            if r["key"] in flips:
+                by = ", ".join(f"{s}: {v}" for s, v in sorted(flips[r["key"]].items()))
+                r["measured"] += f". The verdict differs between the seeds, each evaluated alone: {by}"
+    return rows
+
+
+def sensitivity_rows(ds: xr.Dataset) -> list[dict]:
+    """The claims whose verdict moves with the calibration target (:func:`netfem.analysis.robustness.
+    target_sensitivity`), each with its section."""
+    sections = {c.key: c.section for c in CLAIMS}
+    return [{**r, "section": sections[r["key"]]} for r in target_sensitivity(ds, _evaluate)]
 
 
 def eq5_effect_rows(ds: xr.Dataset) -> list[dict]:

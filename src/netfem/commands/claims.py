@@ -19,14 +19,21 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from netfem.analysis.claims import claims_markdown, eq5_effect_rows, eq5_markdown, evaluate_claims
+    from netfem.analysis.claims import (claims_markdown, eq5_effect_rows, eq5_markdown, evaluate_claims,
+                                        sensitivity_rows)
+    from netfem.analysis.robustness import sensitivity_markdown
     from netfem.io import atomic_path
 
     ds = load_study(args.study)
     rows = evaluate_claims(ds)
+    sensitivity = sensitivity_rows(ds)
     eq5 = eq5_effect_rows(ds)
     with atomic_path(args.out) as tmp:
-        tmp.write_text(claims_markdown(rows) + eq5_markdown(eq5), encoding="utf-8")
+        tmp.write_text(claims_markdown(rows) + sensitivity_markdown(sensitivity) + eq5_markdown(eq5),
+                       encoding="utf-8")
+    for r in sensitivity:
+        log.info("%-20s moves with the calibration target: %s", r["key"],
+                 "; ".join(f"{v} {a:.3f}-{b:.3f} kPa" for a, b, v in r["segments"]))
     for r in eq5:
         log.info("Eq. (5) correction, %s vs %s: sigma11 %+.2f %%, nu* %+.2f %%", r["case"], r["reference"],
                  100 * r["sigma11_rel_change"], 100 * r["nu_rel_change"])
