@@ -15,6 +15,16 @@ _spec = importlib.util.spec_from_file_location("paper_study_docs", REPO / "tools
 paper_study_docs = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(paper_study_docs)
 
+from netfem.analysis.findings_summary import BEGIN, END  # noqa: E402
+
+CLAIMS = """# The paper's findings, checked
+
+| § | finding | paper | measured here | criterion | verdict |
+|---|---|---|---|---|---|
+| 3.1 | Stress rises. | Fig. 2 | 1, 2 | rising | **reproduced** |
+| 3.2 | Pressure lowers ν*. | Fig. 7 | 0.86 → 0.81 | lower | **not reproduced** |
+"""
+
 PHI, PHI_REF = 0.016, 0.04  # the scaling identity predicts stresses × 0.4 for the all-network cases
 
 RECORD = {"fiber_volume_fraction": PHI, "reference_volume_fraction": PHI_REF, "fiber_radius_nm": 100.0,
@@ -48,7 +58,8 @@ def _study() -> xr.Dataset:
                    [[0.0, 0.8, 0.86], [0.0, 0.8, 0.86]]])
     cases = ["rigid_network_00", "cell_equal_bulk", "rigid_linear_00", "rigid_network_00_eq5", "rigid_network_00_phi"]
     return xr.Dataset({"composite_stress_11": (("case", "seed", "step"), sigma),
-                       "composite_poisson_ratio": (("case", "seed", "step"), nu)},
+                       "composite_poisson_ratio": (("case", "seed", "step"), nu),
+                       "has_run": (("case", "seed"), np.isfinite(sigma[:, :, 1]))},
                       coords={"case": cases, "seed": [1, 2], "step": [0, 1, 2],
                               "matrix": ("case", ["network", "network", "linear", "network", "network"]),
                               "cell_model": ("case", ["rigid", "network", "rigid", "rigid", "rigid"]),
@@ -98,7 +109,7 @@ def _finished_study(tmp_path):
     res, docs = tmp_path / "results", tmp_path / "docs"
     for d in (res / "statistics", res / "calibration", res / "figures", docs):
         d.mkdir(parents=True)
-    (res / "claims.md").write_text("claims\n")
+    (res / "claims.md").write_text(CLAIMS)
     (res / "statistics" / "statistics.md").write_text("statistics\n")
     (res / "calibration" / "fiber_scale.json").write_text(json.dumps(RECORD))
     (res / "figures" / "fig3_stress_strain.png").write_bytes(b"png")
@@ -109,14 +120,30 @@ def _finished_study(tmp_path):
     xr.Dataset({"rve_factorizations": ("step", [8.0, 80.0]), "newton_iterations_total": ("step", [0, 4])},
                attrs={"n_rves": 8, "resumed": "false"}).to_netcdf(run)
     (docs / "uncalibrated.md").write_text(BEFORE)
+    (docs / "README.md").write_text(f"# the study\n\n{BEGIN}\n{END}\n")
+    (tmp_path / "README.md").write_text(f"# netfem\n\n{BEGIN}\n{END}\n")
+    # the first run file of every other case, for the reduced data (the figures' geometry)
+    for case in _study()["case"].values:
+        if case != "rigid_network_00":
+            path = res / "runs" / str(case) / "seed-1.nc"
+            path.parent.mkdir(parents=True)
+            xr.Dataset({"engineering_strain": ("step", [0.0, 0.05, 0.1])}).to_netcdf(path)
     return res, docs
 
 
 def test_the_tool_copies_the_study_and_writes_the_table(tmp_path, monkeypatch):
     res, docs = _finished_study(tmp_path)
-    monkeypatch.setattr("sys.argv", ["paper_study_docs.py", str(res), "--docs", str(docs)])
+    monkeypatch.setattr("sys.argv", ["paper_study_docs.py", str(res), "--docs", str(docs),
+                                     "--readme", str(tmp_path / "README.md")])
     assert paper_study_docs.main() == 0
-    assert (docs / "claims.md").read_text() == "claims\n" and (docs / "fig3_stress_strain.png").exists()
+    assert (docs / "claims.md").read_text() == CLAIMS and (docs / "fig3_stress_strain.png").exists()
+    # the findings blocks of both READMEs made from the claims table
+    assert "**1 of 2 reproduced**" in (docs / "README.md").read_text()
+    assert "**1 of 2 reproduced**" in (tmp_path / "README.md").read_text()
+    # the reduced data: the study and one run file per case, enough to remake the claims without a rerun
+    with xr.open_dataset(docs / "data" / "study.nc") as reduced:
+        assert "reduced" in reduced.attrs and reduced.sizes["case"] == _study().sizes["case"]
+    assert (docs / "data" / "runs" / "rigid_linear_00" / "seed-1.nc").is_file()
     assert "rigid_network_00" in _rows((docs / "calibration.md").read_text())
     assert "| rigid_network_00 | 1 | 8 | 10.0 (10.0–10.0) | 4.00 |" in (docs / "cost.md").read_text()  # 80 / (8 × 1)
     assert not list(docs.glob(".*"))  # no temporary left beside the table
@@ -132,11 +159,12 @@ def test_an_unfinished_study_replaces_nothing(tmp_path, monkeypatch):
     res, docs = _finished_study(tmp_path)
     (res / "claims.md").unlink()
     (docs / "statistics.md").write_text("the previous study\n")
-    monkeypatch.setattr("sys.argv", ["paper_study_docs.py", str(res), "--docs", str(docs)])
+    monkeypatch.setattr("sys.argv", ["paper_study_docs.py", str(res), "--docs", str(docs),
+                                     "--readme", str(tmp_path / "README.md")])
     with pytest.raises(SystemExit, match="claims.md"):
         paper_study_docs.main()
     assert (docs / "statistics.md").read_text() == "the previous study\n"
-    assert sorted(p.name for p in docs.iterdir()) == ["statistics.md", "uncalibrated.md"]  # nothing new
+    assert sorted(p.name for p in docs.iterdir()) == ["README.md", "statistics.md", "uncalibrated.md"]  # nothing new
 
 
 def _run(path: Path, sigma, nu, gauss, newton, revision="abc"):

@@ -10,8 +10,11 @@ study (``uncalibrated.md``), with the ratio of the stresses and, where the case'
 on the stress scale (every element a network, no cell modulus in kPa), the ratio the scaling identity predicts,
 φ / φ_ref, and the identity checked run by run on the reference case, which the study ran at both
 scales; ``cost.md``, the RVE work, CPU and memory per case (``benchmarks/study_cost.py``); and
-``figures.md``, every figure with its caption from the workflow's report. Every input is read before anything
-is replaced; each file is written atomically. The narrative of docs/paper-study/README.md stays hand-written.
+``figures.md``, every figure with its caption from the workflow's report; ``data/``, the reduced study data the
+claims, statistics and figures are made from again without a rerun (``netfem.analysis.reduced``); and the
+generated findings blocks of docs/paper-study/README.md and the repository's README
+(``netfem.analysis.findings_summary``). Every input is read before anything is replaced; each file is written
+atomically. The rest of the narrative of docs/paper-study/README.md stays hand-written.
 """
 
 from __future__ import annotations
@@ -25,7 +28,11 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from netfem.analysis.findings_summary import read_claims, replace_block
+from netfem.analysis.reduced import reduced_data, write_reduced_data
 from netfem.io import atomic_path
+
+REPO = Path(__file__).resolve().parents[1]
 
 
 def _study_cost():
@@ -191,6 +198,8 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("results", type=Path)
     p.add_argument("--docs", type=Path, default=Path("docs/paper-study"))
+    p.add_argument("--readme", type=Path, default=REPO / "README.md",
+                   help="the repository README, whose findings block links to DOCS/claims.md")
     args = p.parse_args()
     res, docs = args.results, args.docs
     record = json.loads((res / "calibration" / "fiber_scale.json").read_text())
@@ -209,14 +218,24 @@ def main() -> int:
     missing = [str(src) for src, _ in copies if not src.exists()]
     if missing:
         raise SystemExit(f"not a finished study: missing {', '.join(missing)}")
+    rows = read_claims((res / "claims.md").read_text(encoding="utf-8"))
+    readme_link = f"{docs.as_posix()}/claims.md" if not docs.is_absolute() else "docs/paper-study/claims.md"
+    blocks = [(path, replace_block(path.read_text(encoding="utf-8"), rows, link))
+              for path, link in ((args.readme, readme_link), (docs / "README.md", "claims.md"))]
+    data = reduced_data(res / "study.nc", res)
     for src, dst in copies:
         with atomic_path(dst) as tmp:
             shutil.copyfile(src, tmp)
     for name, text in (("calibration.md", calibration), ("cost.md", cost), ("figures.md", gallery)):
         with atomic_path(docs / name) as tmp:
             tmp.write_text(text)
-    print(f"wrote calibration.md, cost.md and figures.md and copied the study's claims, statistics and figures "
-          f"into {docs}")
+    for path, text in blocks:
+        with atomic_path(path) as tmp:
+            tmp.write_text(text, encoding="utf-8")
+    data = write_reduced_data(data, docs / "data")
+    size = sum(f.stat().st_size for f in data) / 2**20
+    print(f"wrote calibration.md, cost.md, figures.md, the findings blocks and data/ ({len(data)} files, "
+          f"{size:.1f} MiB) and copied the study's claims, statistics and figures into {docs}")
     return 0
 
 
