@@ -9,9 +9,10 @@ import pytest
 import xarray as xr
 from matplotlib.container import ErrorbarContainer
 
-from netfem.analysis.figures import fig4_moduli, fig7_poisson, fig9_cell_shape, fig_bulk_modulus_sweep
+from netfem.analysis.figures import (fig3_stress_strain, fig4_moduli, fig7_poisson, fig9_cell_shape,
+                                     fig_bulk_modulus_sweep, fig_sweeps)
 from netfem.analysis.figures._data import cell_surface_regions, quad_normals
-from netfem.analysis.figures.fig2_stress_maps import outline_segments
+from netfem.analysis.figures.fig2_stress_maps import outline_segments, scale_limits
 from netfem.analysis.figures.fig8_traction import region_borders, traction_norm
 from netfem.analysis.statistics import mean_ci
 
@@ -284,8 +285,21 @@ def test_traction_norm_symmetric_about_zero():
     norm = traction_norm([-0.035, 0.2, 6.5])
     assert norm.vmin == -norm.vmax == -6.5
     assert norm(0.0) == pytest.approx(0.5)
-    assert norm(-0.035) < 0.4 < 0.6 < norm(0.035)     # small tractions keep a visible sign
-    assert norm.linthresh == pytest.approx(0.01)
+    assert norm(-0.035) < 0.5 < norm(0.035)            # small tractions keep their sign
+    assert norm.linthresh == pytest.approx(0.1)         # 10^floor(log10(6.5 / 10))
+
+
+def test_traction_norm_keeps_a_hundredth_of_the_largest_faint():
+    # the compressible stiffer cell's range, −0.145 to 1.15 kPa: linear within ±0.1 kPa. matplotlib's symmetric
+    # log maps |x| ≤ t to (x / t) c with c = linscale / (1 − 1/base) = 1/0.9 "decades", beyond to c + log10(|x|/t);
+    # so −0.01 kPa sits at 0.5 − 0.5 (0.1 c / (c + log10 11.5)) = 0.474 of the map (faint), −1 kPa at
+    # 0.5 − 0.5 (c + 1) / (c + log10 11.5) = 0.014 (strong)
+    c = 1 / 0.9
+    norm = traction_norm([-0.145, 1.15])
+    assert norm.linthresh == pytest.approx(0.1)
+    assert abs(norm(-0.01) - 0.5) < 0.05 < 0.4 < abs(norm(-1.0) - 0.5)
+    assert norm(-0.01) == pytest.approx(0.5 - 0.5 * 0.1 * c / (c + np.log10(11.5)), rel=1e-9)
+    assert norm(-1.0) == pytest.approx(0.5 - 0.5 * (c + 1) / (c + np.log10(11.5)), rel=1e-9)
 
 
 def test_outline_segments_box_and_cell_border():
@@ -294,3 +308,45 @@ def test_outline_segments_box_and_cell_border():
     polys = np.array([sq(0, 0), sq(1, 0), sq(0, 1), sq(1, 1)])
     segs = outline_segments(polys, np.array([True, False, False, False]))
     assert len(segs) == 8 + 2          # the box's 8 unit edges and the cell's 2 inner edges
+
+
+# ----------------------------------------------------------------------------- axes, legends, scales
+
+def test_fig2_shared_scale_spans_every_value_and_the_default_clips_the_tails():
+    v = np.concatenate([np.linspace(0.0, 1.0, 101), [25.0, np.nan]])     # one network peak far above the rest
+    assert scale_limits(v, clip=False) == (0.0, 25.0)                      # the peak is not hidden
+    lo, hi = scale_limits(v, clip=True)
+    assert (lo, hi) == pytest.approx(tuple(np.percentile(v[np.isfinite(v)], [1, 99])))
+    assert hi < 25.0
+    assert scale_limits(np.array([np.nan]), clip=True) == (0.0, 1.0)
+
+
+def test_fig3_legend_lies_inside_its_axes():
+    fig = fig3_stress_strain.plot(study())
+    fig.canvas.draw()
+    ax = fig.axes[0]
+    box, frame = ax.get_legend().get_window_extent(), ax.get_window_extent()
+    assert frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
+
+
+def test_bulk_modulus_sweep_labels_every_modulus():
+    fig = fig_bulk_modulus_sweep.plot(study())
+    ticks = sorted(k for k, _ in fig_bulk_modulus_sweep.bulk_series(study())[0])
+    assert ticks == [0.1, 1.0, 10.0, 100.0, 1000.0]        # the sweep's four and the paper's K_c = 1
+    fig.canvas.draw()
+    for ax in fig.axes:
+        assert list(ax.get_xticks()) == pytest.approx(ticks)
+    for ax in fig.axes[2:]:            # the bottom row carries the shared axis's labels
+        assert [t.get_text() for t in ax.get_xticklabels()] == [f"{k:g}" for k in ticks]
+
+
+def test_sweep_axes_are_labelled_in_words_with_units():
+    import json
+
+    ds = study()
+    ds.attrs["config"] = json.dumps({"sweeps": {"cell_bulk_modulus": {"base": "cell_equal_bulk",
+                                                                      "vary": {"K_cell_kPa": SWEEP_K}}}})
+    fig = fig_sweeps.plot(ds)
+    assert [ax.get_xlabel() for ax in fig.axes] == ["cell bulk modulus K$_c$ (kPa)"] * 2
+    assert fig.axes[0].get_ylabel() == "composite stress σ$_{11}$ at the final step (kPa)"
+    assert fig.axes[1].get_ylabel() == "composite Poisson's ratio ν* at the final step"

@@ -81,10 +81,23 @@ def _mesh_panel(ax, run):
     _frame(ax)
 
 
-def _grid(ds, results, columns, rows, title, scale_groups=None, meshes=None):
+def scale_limits(values: np.ndarray, clip: bool) -> tuple[float, float]:
+    """(vmin, vmax) of a colour scale over the finite ``values``: their 1st-99th percentile with ``clip``, else
+    their whole range; (0, 1) without a finite value."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if not v.size:
+        return 0.0, 1.0
+    lo, hi = np.percentile(v, [1, 99]) if clip else (v.min(), v.max())
+    return float(lo), float(hi)
+
+
+def _grid(ds, results, columns, rows, title, scale_groups=None, meshes=None, clip=True):
     """columns: the column labels; rows: list of (row label, {column label: case});
     scale_groups: one key per row, rows with the same key share a colour scale (default: one per row);
-    meshes: {column label: case} whose undeformed mesh is drawn in a first row (none without).
+    meshes: {column label: case} whose undeformed mesh is drawn in a first row (none without);
+    clip: a scale spans the 1st-99th percentile of its elements (the tails clipped, the colour bar's arrows
+    say so), else their whole range (no value hidden).
 
     A case sits in its own column (a row without it shows "not run" there), so a
     column is one model whatever ran. One colour scale per row (1st-99th
@@ -98,8 +111,7 @@ def _grid(ds, results, columns, rows, title, scale_groups=None, meshes=None):
     for g in dict.fromkeys(groups):
         v = np.concatenate([seed_mean(ds, c, "element_stress_11")[-1] for (_, cs), gr in zip(rows, groups)
                             if gr == g for c in cs.values()])
-        v = v[np.isfinite(v)]
-        limits[g] = tuple(np.percentile(v, [1, 99])) if v.size else (0.0, 1.0)
+        limits[g] = scale_limits(v, clip)
     top = 1 if meshes else 0
     n_rows = len(rows) + top
     fig, all_axes = figure(max(4.0, 1.9 * cols + 1.6), 1.9 * n_rows + 0.3, ncols=cols, nrows=n_rows)
@@ -137,8 +149,8 @@ def _grid(ds, results, columns, rows, title, scale_groups=None, meshes=None):
                     ax.set_xlabel("x$_1$")
             if k == 0:
                 ax.set_ylabel(f"{row_label}\nx$_2$")
-        # the scale clips the 1 % tails: the arrows say so
-        fig.colorbar(pc, ax=list(axes[r]), shrink=0.9, label="σ$_{11}$ (kPa)", extend="both")
+        # a clipped scale leaves out the 1 % tails: the arrows say so
+        fig.colorbar(pc, ax=list(axes[r]), shrink=0.9, label="σ$_{11}$ (kPa)", extend="both" if clip else "neither")
     fig.suptitle(title, fontsize=9)
     return fig
 
@@ -147,7 +159,10 @@ def _fraction_label(fraction: float) -> str:
     return f"{100 * fraction:.0f} % cell"
 
 
-def plot_rigid(ds: xr.Dataset, results="results"):
+def plot_rigid(ds: xr.Dataset, results="results", shared_scale: bool = False):
+    """Fig. 2: one colour scale for the two continuum rows and one for the network's (the network carries
+    a fraction of their stresses, so one shared scale would leave it in one colour); with ``shared_scale``,
+    the version the paper's comparison asks for: every row on one scale spanning all values, unclipped."""
     ds = paper_cases(ds)
     if "element_stress_11" not in ds:
         return None
@@ -162,14 +177,22 @@ def plot_rigid(ds: xr.Dataset, results="results"):
     columns = [_fraction_label(f) for f in fractions]
     # the two continuum rows share one scale (their fields nearly coincide); the network has its own
     groups = ["network" if label == MATRIX_LABELS["network"] else "continuum" for label, _ in rows]
+    if shared_scale:
+        groups = ["all"] * len(rows)
     # the undeformed mesh of each fraction from any of its cases (every matrix meshes a fraction alike)
     meshes = {}
     for _, cs in rows:
         for col_label, c in cs.items():
             meshes.setdefault(col_label, c)
-    return _grid(ds, results, columns, rows,
-                 "undeformed meshes, and σ$_{11}$ at the final step on x$_3$ = 0 (rigid cell removed)",
-                 scale_groups=groups, meshes=meshes)
+    title = "undeformed meshes, and σ$_{11}$ at the final step on x$_3$ = 0 (rigid cell removed)"
+    if shared_scale:
+        title += "\none colour scale for every matrix, spanning all values (none clipped)"
+    return _grid(ds, results, columns, rows, title, scale_groups=groups, meshes=meshes, clip=not shared_scale)
+
+
+def plot_rigid_shared_scale(ds: xr.Dataset, results="results"):
+    """Fig. 2 with the continuum and network matrices on one unclipped colour scale (:func:`plot_rigid`)."""
+    return plot_rigid(ds, results, shared_scale=True)
 
 
 def plot_deformable(ds: xr.Dataset, results="results"):

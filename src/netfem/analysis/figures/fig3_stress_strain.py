@@ -53,5 +53,6 @@ def plot(ds: xr.Dataset, results="results"):
     top = max(ax.dataLim.y1 for ax in axes[0])
     axes[0][0].set_ylim(0, 1.05 * top)
     axes[0][0].set_ylabel("Cauchy σ$_{11}$ (kPa)")
-    axes[0][0].legend(loc="upper left", frameon=False)
+    # inside the first panel, above its curves (they start at 0 and stay below the top-left corner)
+    axes[0][0].legend(loc="upper left", frameon=False, fontsize=6.5, handlelength=1.6, borderaxespad=0.3)
     return fig

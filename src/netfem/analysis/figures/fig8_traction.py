@@ -12,9 +12,10 @@ the stretch direction 1), B where |n2| is (facing 2), C where |n3| is (facing 3)
 their borders are drawn and each is lettered.
 
 One colour scale for all panels, symmetric-logarithmic and centred at 0 with a
-diverging map: linear within ±``linthresh`` (a power of ten, 1/100 to 1/1000 of
+diverging map: linear within ±``linthresh`` (a power of ten, 1/10 to 1/100 of
 the largest |traction|), logarithmic beyond, so that the small tractions of the
-compressible cell show their sign beside the incompressible cell's large ones.
+compressible cell show their sign beside the incompressible cell's large ones
+while a traction a hundredth of the largest stays faint.
 """
 
 from __future__ import annotations
@@ -40,7 +41,9 @@ def traction_norm(values) -> SymLogNorm:
     v = np.abs(np.asarray(values, dtype=float))
     v = v[np.isfinite(v)]
     lim = float(v.max()) if v.size and v.max() > 0 else 1.0
-    linthresh = 10.0 ** np.floor(np.log10(lim / 100.0))
+    # linear within a tenth of the largest |traction| (rounded down to a power of ten): a traction a hundredth of
+    # the largest stays faint, so −0.01 kPa does not look like −1 kPa, and its sign still shows
+    linthresh = 10.0 ** np.floor(np.log10(lim / 10.0))
     return SymLogNorm(linthresh=linthresh, linscale=1.0, vmin=-lim, vmax=lim, base=10)
 
 

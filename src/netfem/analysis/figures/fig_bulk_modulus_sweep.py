@@ -112,6 +112,9 @@ def plot(ds: xr.Dataset, results="results"):
             ax.plot(np.full(runs.size, k * 1.25), runs, ls="none", marker="o", ms=3, mfc="none",
                     mec=POINT_COLOUR, mew=0.7, zorder=3, label="individual seeds" if k == K[0] else None)
         ax.set_xscale("log")
+        # every K_c of the series on the axis, as run (the log axis's decades alone would hide them)
+        ax.set_xticks(K, [f"{k:g}" for k in K])
+        ax.minorticks_off()
         ax.set_ylabel(label)
         ax.grid(color="0.92", lw=0.6)
         ax.set_axisbelow(True)

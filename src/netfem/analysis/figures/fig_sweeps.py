@@ -20,6 +20,12 @@ PARAMETER_COORD = {"A_matrix_nN": "A_matrix_nN", "A_cell_nN": "A_cell_nN", "B": 
                    "fiber_volume_fraction": "fiber_volume_fraction", "K_cell_kPa": "K_cell_kPa",
                    "cell_fraction": "cell_fraction"}
 
+#: swept parameter → its axis label, in words with units
+PARAMETER_LABEL = {"A_matrix_nN": "matrix fiber stiffness A$_m$ (nN)", "A_cell_nN": "cell fiber stiffness A$_c$ (nN)",
+                   "B": "fiber nonlinearity B (dimensionless)",
+                   "fiber_volume_fraction": "fiber volume fraction φ (dimensionless)",
+                   "K_cell_kPa": "cell bulk modulus K$_c$ (kPa)", "cell_fraction": "cell volume fraction (dimensionless)"}
+
 
 def _final(ds, case, var):
     ok = ds["has_run"].sel(case=case).values
@@ -51,12 +57,14 @@ def plot(ds: xr.Dataset, results="results"):
         for label, members in groups.items():
             members.sort(key=lambda c: float(ds[PARAMETER_COORD[xkey]].sel(case=c)))
             x = np.array([float(ds[PARAMETER_COORD[xkey]].sel(case=c)) for c in members])
-            text = ", ".join(f"{k} = {v:g}" for k, v in zip(others, label)) or None
-            for ax, var, ylabel in ((axes[row][0], "composite_stress_11", "σ$_{11}$ at final step (kPa)"),
-                                    (axes[row][1], "composite_poisson_ratio", "ν* at final step")):
+            text = ", ".join(f"{PARAMETER_LABEL.get(k, k)} = {v:g}" for k, v in zip(others, label)) or None
+            for ax, var, ylabel in ((axes[row][0], "composite_stress_11", "composite stress σ$_{11}$ at the final "
+                                     "step (kPa)"),
+                                    (axes[row][1], "composite_poisson_ratio", "composite Poisson's ratio ν* at the "
+                                     "final step")):
                 stats = np.array([_final(ds, c, var) for c in members])
                 ax.errorbar(x, stats[:, 0], yerr=stats[:, 1], marker="o", ms=4, capsize=2, label=text)
-                ax.set_xlabel(xkey)
+                ax.set_xlabel(PARAMETER_LABEL.get(xkey, xkey))
                 ax.set_ylabel(ylabel)
                 # values spanning decades (e.g. the cell bulk modulus): a log axis
                 if x.size and np.all(x > 0) and x.max() / x.min() >= 100:

@@ -15,6 +15,7 @@ from __future__ import annotations
 #: figure name → "module:function" of netfem.analysis.figures; each function takes (ds, results)
 FIGURES = {
     "fig2_stress_maps_rigid": "fig2_stress_maps:plot_rigid",
+    "fig2_stress_maps_rigid_shared_scale": "fig2_stress_maps:plot_rigid_shared_scale",
     "fig3_stress_strain": "fig3_stress_strain:plot",
     "fig4_moduli": "fig4_moduli:plot",
     "fig5_stress_maps_cell": "fig2_stress_maps:plot_deformable",
@@ -41,7 +42,7 @@ def figures_for(config: dict, cases: list[str]) -> list[str]:
     if any(s.cell in ("none", "rigid") for s in paper):
         names += ["fig3_stress_strain", "fig4_moduli"]
     if any(s.cell == "rigid" for s in paper):
-        names.append("fig2_stress_maps_rigid")
+        names += ["fig2_stress_maps_rigid", "fig2_stress_maps_rigid_shared_scale"]
     cells = [s for s in paper if s.cell == "network"]
     if cells:
         names += ["fig5_stress_maps_cell", "fig6a_rve_fibers", "fig6b_orientation", "fig7_poisson",
