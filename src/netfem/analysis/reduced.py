@@ -30,7 +30,7 @@ from netfem.study import layout
 #: the run-file variables the figures read (``figures._data.open_run`` callers); the rest is dropped
 RUN_VARIABLES = ("reference_coordinates", "connectivity", "element_region", "displacement", "cell_surface_quads",
                  "cell_surface_element", "rve_node_position", "rve_fiber_stretch", "rve_fiber_nodes",
-                 "rve_snapshot_step", "engineering_strain")
+                 "rve_snapshot_step", "rve_snapshot_strain", "engineering_strain")
 
 _COMPRESSION = {"zlib": True, "complevel": 6}
 
