@@ -184,9 +184,9 @@ def plot_rigid(ds: xr.Dataset, results="results", shared_scale: bool = False):
     for _, cs in rows:
         for col_label, c in cs.items():
             meshes.setdefault(col_label, c)
-    title = "undeformed meshes, and σ$_{11}$ at the final step on x$_3$ = 0 (rigid cell removed)"
+    title = "undeformed meshes, and σ$_{11}$ at the final step\non x$_3$ = 0 (rigid cell removed)"
     if shared_scale:
-        title += "\none colour scale for every matrix, spanning all values (none clipped)"
+        title += ",\none colour scale for every matrix, unclipped"
     return _grid(ds, results, columns, rows, title, scale_groups=groups, meshes=meshes, clip=not shared_scale)
 
 

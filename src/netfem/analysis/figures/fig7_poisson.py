@@ -98,8 +98,9 @@ def plot(ds: xr.Dataset, results="results"):
     ax.set_xticks(range(len(ratios)))
     ax.set_xticklabels([f"A$_c$/A$_m$ = {r:g}" for r in ratios])
     ax.set_ylabel("ν* at the final step")
-    ax.text(0.01, 0.01, "brackets, the paper's tests (n = 3 runs per case): * unpaired t-test, compressible vs "
-            "incompressible;\n# Bonferroni after one-way ANOVA, two stiffness ratios of one pressure model",
+    ax.text(0.01, 0.01, "brackets: the paper's tests, the runs of a case as independent samples\n"
+            "* unpaired t-test, compressible vs incompressible cell\n"
+            "# Bonferroni after one-way ANOVA, two stiffness ratios, one pressure model",
             transform=ax.transAxes, ha="left", va="bottom", fontsize=5.5, color="0.3")
     fig.legend(loc="outside upper center", ncols=len(pressures), frameon=False, fontsize=8)
     return fig
