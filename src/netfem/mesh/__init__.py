@@ -1,10 +1,10 @@
-"""All-hexahedral meshes of the cell-in-box geometry (gmsh + meshio)."""
+"""All-hexahedral meshes of the cell-in-box geometry (gmsh + meshio), and radially graded ones around a cell."""
 
 from netfem.mesh.model import CELL, FACE_SETS, MATRIX, HexMesh
 
 __all__ = [
     "CELL", "FACE_SETS", "MATRIX", "HexMesh",
-    "build_cell_mesh", "read_mesh", "write_mesh", "scaled_jacobian",
+    "build_cell_mesh", "read_mesh", "write_mesh", "scaled_jacobian", "shell_mesh", "large_box_mesh",
 ]
 
 
@@ -13,6 +13,9 @@ def __getattr__(name):
     if name == "build_cell_mesh":
         from netfem.mesh.sphere_in_box import build_cell_mesh
         return build_cell_mesh
+    if name in ("shell_mesh", "large_box_mesh"):
+        from netfem.mesh import radial
+        return getattr(radial, name)
     if name in ("read_mesh", "write_mesh"):
         from netfem.mesh import io
         return getattr(io, name)
