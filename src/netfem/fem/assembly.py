@@ -141,6 +141,7 @@ class Kinematics:
     dndx: np.ndarray     # (n_elements, 8, 8, 3)
     wdet: np.ndarray     # (n_elements, 8)
     hexes: np.ndarray    # (n_elements, 8)
+    load: float = 0.0    # the load parameter of the iterate (a prescribed stress ramps with it)
 
 
 @dataclass
@@ -296,7 +297,7 @@ class MechanicalProblem:
         K = self.pattern.matrix(data) if tangent else None
         res_scale = []
         if self.constraints:
-            kin = Kinematics(u=u, F=F, dndx=self.dndx, wdet=self.wdet, hexes=self.hexes)
+            kin = Kinematics(u=u, F=F, dndx=self.dndx, wdet=self.wdet, hexes=self.hexes, load=float(load))
             q_all = x[self.n_free:]
             rows_q = []
             off = 0

@@ -359,3 +359,68 @@ class CellPressure:
         p = x[quads]
         a = np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1])  # ∝ the normal at the quad centre
         return a / np.linalg.norm(a, axis=1, keepdims=True)
+
+
+# ----------------------------------------------------------------------------- a prescribed cell stress
+class PrescribedCellStress:
+    """A prescribed isotropic active stress T_a in the cell, σ_cell = σ_passive + T_a I: Eq. (10) with its
+    pressure prescribed, p = -T_a, instead of solved for. A :class:`GlobalConstraint` with no unknown.
+
+    T_a [kPa] is the problem's load parameter times ``scale`` (``Kinematics.load``; a ramp over the load
+    steps is a ramp of the load). T_a > 0 is contractile: it pulls the cell surface inward.
+
+    Finite strain (the default): the Cauchy stress gains T_a I, so P gains T_a J F⁻ᵀ, the nodal force is
+    T_a ∂V/∂u and its tangent T_a ∂²V/∂u² (the cell-pressure kernel with p = -T_a, module docstring).
+    ``small_strain=True`` (every material a small-strain law, e.g. Hooke, Eq. 8, whose stress is used as P):
+    linear theory's T_a I as P, i.e. the constant force T_a ∂V/∂u at u = 0 and no tangent, so the problem
+    stays linear in u and in T_a.
+
+    Parameters
+    ----------
+    mesh_or_arrays, cell_elements : as :class:`CellPressure`.
+    small_strain : bool.
+    scale : float, T_a per unit load [kPa] (1: the load parameter is T_a in kPa).
+    """
+
+    n_unknowns = 0
+
+    def __init__(self, mesh_or_arrays, cell_elements=None, small_strain: bool = False, scale: float = 1.0):
+        if not np.isfinite(scale):
+            raise ValueError(f"scale must be finite, got {scale}")
+        self._volume = CellPressure(mesh_or_arrays, cell_elements, mode="none")
+        self.cell_elements = self._volume.cell_elements
+        self.small_strain = bool(small_strain)
+        self.scale = float(scale)
+        self.n_dofs = self._volume.n_dofs
+        self._dV0 = self._volume.volume_derivatives(np.zeros(self.n_dofs), second=False)[1]
+        self._trial = self._accepted = 0.0
+
+    def active_stress(self, load: float) -> float:
+        """T_a [kPa] at load parameter ``load``."""
+        return self.scale * float(load)
+
+    def linearize(self, kin: Kinematics, q: np.ndarray, tangent: bool) -> ConstraintLinearization:
+        """Force T_a ∂V/∂u (Eq. 10 with p = -T_a) and, at finite strain, its tangent T_a ∂²V/∂u²."""
+        if kin.u.shape != (self._volume.n_nodes, 3):
+            raise ValueError(f"PrescribedCellStress was built for {self._volume.n_nodes} nodes, the problem has "
+                             f"{kin.u.shape[0]}")
+        T_a = self.active_stress(kin.load)
+        self._trial = T_a
+        if self.small_strain:
+            return ConstraintLinearization(force=T_a * self._dV0, residual=np.zeros(0), residual_scale=1.0)
+        u = np.ascontiguousarray(kin.u, dtype=np.float64)
+        _, dV, hdata = self._volume._evaluate(u, 2 if tangent else 1, p_scale=T_a)
+        lin = ConstraintLinearization(force=T_a * dV, residual=np.zeros(0), residual_scale=1.0)
+        if tangent:
+            lin.K_uu = self._volume._matrix(hdata)
+        return lin
+
+    def accept(self) -> None:
+        self._accepted = self._trial
+
+    def reject(self) -> None:
+        self._trial = self._accepted
+
+    def volume_ratio(self, u) -> float:
+        """Cell volume V(u)/V0."""
+        return self._volume.volume_ratio(u)

@@ -59,7 +59,6 @@ import numba
 import numpy as np
 
 from netfem.fem.assembly import MechanicalProblem
-from netfem.fem.boundary import paper_bcs
 from netfem.fem.composite import CompositeProbe, cell_axis_nodes, cell_dimension_ratios, moduli
 from netfem.fem.eq5 import Eq5BodyForce
 from netfem.fem.materials import Section
@@ -73,6 +72,7 @@ from netfem.rve.prepare import PreparedNetworks
 from netfem.provenance import source_revision
 from netfem.study import checkpoint as ckpt
 from netfem.study.cases import CaseSpec
+from netfem.study.run import case_loading
 
 log = logging.getLogger("netfem.run")
 
@@ -166,18 +166,15 @@ def build_network_model(spec: CaseSpec, mesh: HexMesh, prepared: PreparedNetwork
     pressure = None
     if spec.cell == "none":
         groups = [("matrix", np.arange(mesh.n_elements), spec.A_matrix_nN)]
-        rigid = False
     elif spec.cell == "rigid":
         if not np.any(region == CELL):
             raise ValueError(f"case '{spec.name}': mesh '{mesh.name}' has no cell elements for a rigid cell")
         groups = [("matrix", np.nonzero(region == MATRIX)[0], spec.A_matrix_nN)]
-        rigid = True
     elif spec.cell == "network":
         if not np.any(region == CELL):
             raise ValueError(f"case '{spec.name}': mesh '{mesh.name}' has no cell elements")
         groups = [("matrix", np.nonzero(region == MATRIX)[0], spec.A_matrix_nN),
                   ("cell", np.nonzero(region == CELL)[0], spec.A_cell_nN)]
-        rigid = False
         from netfem.fem.constraints import CellPressure
 
         mode = spec.cell_pressure
@@ -196,8 +193,10 @@ def build_network_model(spec: CaseSpec, mesh: HexMesh, prepared: PreparedNetwork
         if pool is None:
             raise ValueError(f"case '{spec.name}': eq5_correction needs the pool (face labels)")
         constraints.append(Eq5BodyForce(materials, pool, macro_length_um=spec.eq5_macro_length_um))
-    problem = MechanicalProblem(mesh.nodes, mesh.hexes, sections, paper_bcs(mesh, rigid_cell=rigid),
-                                constraints=constraints, label=spec.name)
+    loading = case_loading(spec)  # a rigid cell (no section on its elements): all its nodes fixed
+    problem = MechanicalProblem(mesh.nodes, mesh.hexes, sections, loading.prescribed(mesh),
+                                constraints=constraints + loading.constraints(mesh, small_strain=False),
+                                label=spec.name)
     # Uniaxial-strain guess u = load (X1 - X1_min) e1 for the first step (before the secant predictor has
     # two states): every free RVE starts from F = diag(1 + ε, 1, 1) instead of F = I.
     unit = np.zeros(problem.n_unknowns)
@@ -266,7 +265,7 @@ class NetworkRecorder:
         u = problem.displacement(x, load)
         a["displacement"][k] = u
         a["gauss_stress"][k] = problem.gauss_cauchy()
-        m = self.probe.measure(u, problem.last_f_int, 1.0 + load)  # paper_bcs: load = λ1 - 1
+        m = self.probe.measure(u, problem.last_f_int, 1.0 + load)  # FaceStretch: load = λ1 - 1
         for key, val in m.items():
             a[key][k] = val
         for mat, dn in zip(model.materials, self.deformed):
@@ -410,7 +409,7 @@ def run_network(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool,
 def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predictor, t0):
     problem = model.problem
     stretches = spec.stretches()
-    loads = stretches - 1.0  # paper_bcs: u1 = load · L1 on the x1 face
+    loads = case_loading(spec).loads()  # FaceStretch: u1 = load · L1 on the x1 face, load = λ1 - 1
     recorder = NetworkRecorder(model, pool, spec.n_steps)
     meta = _meta(spec, seed, mesh, pool, options, model)
     state, restored, elapsed_before = _start(spec, seed, mesh, model, recorder, meta, checkpoint, after_step, t0)

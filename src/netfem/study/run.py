@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from netfem.fem.assembly import MechanicalProblem
-from netfem.fem.boundary import paper_bcs
+from netfem.fem.loading import FaceStretch
 from netfem.fem.composite import CompositeProbe, moduli
 from netfem.fem.materials import Hooke, NeoHookean, Section
 from netfem.fem.solver import NewtonOptions, solve_path
@@ -81,8 +81,16 @@ def matrix_material(spec: CaseSpec):
     raise ValueError(f"case '{spec.name}': no continuum material for matrix '{spec.matrix}'")
 
 
-def build_problem(spec: CaseSpec, mesh: HexMesh) -> MechanicalProblem:
-    """Sections and boundary conditions of a meshed continuum case (Fig. 1b)."""
+def case_loading(spec: CaseSpec) -> FaceStretch:
+    """The loading of a meshed case: the x1-face stretch of Fig. 1b to ``spec.final_stretch`` in
+    ``spec.n_steps`` equal steps, with every node of a rigid cell fixed."""
+    return FaceStretch(final_stretch=spec.final_stretch, n_steps=spec.n_steps, rigid_cell=spec.cell == "rigid")
+
+
+def build_problem(spec: CaseSpec, mesh: HexMesh, loading: FaceStretch | None = None) -> MechanicalProblem:
+    """Sections, boundary conditions and constraints of a meshed continuum case under ``loading``
+    (default :func:`case_loading`: Fig. 1b)."""
+    loading = case_loading(spec) if loading is None else loading
     region = np.asarray(mesh.element_region)
     rigid = spec.cell == "rigid"
     if rigid:
@@ -91,8 +99,10 @@ def build_problem(spec: CaseSpec, mesh: HexMesh) -> MechanicalProblem:
             raise ValueError(f"case '{spec.name}': mesh '{mesh.name}' has no cell elements for a rigid cell")
     else:
         matrix_elements = np.arange(mesh.n_elements)  # every element is matrix (0 % cell on a mesh)
-    sections = [Section(matrix_material(spec), matrix_elements, region="matrix")]
-    return MechanicalProblem(mesh.nodes, mesh.hexes, sections, paper_bcs(mesh, rigid_cell=rigid), label=spec.name)
+    material = matrix_material(spec)
+    sections = [Section(material, matrix_elements, region="matrix")]
+    return MechanicalProblem(mesh.nodes, mesh.hexes, sections, loading.prescribed(mesh),
+                             constraints=loading.constraints(mesh, material.small_strain), label=spec.name)
 
 
 def _log_step(spec, k, stretch, sigma, its, cut, dt):
@@ -144,9 +154,10 @@ def run_meshed(spec: CaseSpec, seed: int, mesh: HexMesh, options: NewtonOptions 
     """Finite-element run of a continuum case on ``mesh``."""
     t0 = time.perf_counter()
     options = options or NewtonOptions()
-    problem = build_problem(spec, mesh)
+    loading = case_loading(spec)
+    problem = build_problem(spec, mesh, loading)
     probe = CompositeProbe(mesh, small_strain=problem.small_strain)
-    stretches = spec.stretches()
+    stretches = loading.stretches()
     n = stretches.size
     disp = np.empty((n, mesh.n_nodes, 3))
     gstress = np.empty((n, mesh.n_elements, 8, 3, 3))
@@ -162,7 +173,7 @@ def run_meshed(spec: CaseSpec, seed: int, mesh: HexMesh, options: NewtonOptions 
             comp.setdefault(key, np.empty(n))[k] = val
         _log_step(spec, k, stretches[k], m["composite_stress_11"], rec.iterations, rec.cutbacks, rec.time_s)
 
-    records = solve_path(problem, stretches - 1.0, options=options, label=spec.name, on_step=on_step)
+    records = solve_path(problem, loading.loads(), options=options, label=spec.name, on_step=on_step)
     E_t, E_s = moduli(comp["engineering_strain"], comp["composite_stress_11"])
     per_step = dict(comp)
     per_step.update(
