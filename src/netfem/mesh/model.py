@@ -1,7 +1,9 @@
 """The hexahedral mesh data model shared by the mesher and the finite-element code.
 
 Geometry (paper Fig. 1b): an eighth of a sphere (the cell) centred at the
-origin inside the unit cube [0, 1]^3; symmetry planes x_i = 0.
+origin inside the unit cube [0, 1]^3; symmetry planes x_i = 0. The meshes of
+``netfem.mesh.radial`` keep the model with another outer boundary: the box
+[0, L]^3, or a concentric sphere whose three patches are the sets x1, y1, z1.
 """
 
 from __future__ import annotations
@@ -33,7 +35,8 @@ class HexMesh:
     element_region : (n_elements,) int8
         ``MATRIX`` (0) or ``CELL`` (1).
     face_nodes : dict[str, (k,) int64]
-        Node indices on each cube face, keys ``FACE_SETS``.
+        Node indices on each face, keys ``FACE_SETS``: the planes x_i = 0 and the
+        outer faces (cube faces; on a spherical shell, its outer patches).
     cell_surface_quads : (n_quads, 4) int64
         Quadrilateral faces of the cell surface (sphere), ordered so that the
         right-hand normal points out of the cell into the matrix.
