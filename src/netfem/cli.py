@@ -41,10 +41,15 @@ def main(argv: list[str] | None = None) -> int:
         format="%(asctime)s %(levelname)s %(name)s: %(message)s",
         stream=sys.stderr,
     )
+    from netfem.io import command_inputs
+
     try:
-        return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError) as err:
-        # Bad input: a clear one-line message naming the problem, no traceback.
+        # the files the command reads may not be overwritten by it (netfem.io, "What a command may not overwrite")
+        with command_inputs():
+            return int(args.func(args) or 0)
+    except (ValueError, OSError) as err:
+        # Bad input, or an operating-system error (a read-only or full disk, a directory where a file should be):
+        # a clear one-line message naming the problem and the path, no traceback.
         logging.getLogger("netfem").error("%s", err)
         return 2
 

@@ -24,6 +24,17 @@ match) whose modification time is older than this process's import of
 ``netfem.io``, and never one this process made — a killed write of an earlier
 process, not a live write of this one.
 
+What a command may not overwrite
+--------------------------------
+Inside :func:`command_inputs` (``netfem.cli`` runs every sub-command in it) each reader names the
+files it reads (:func:`note_input`); a writer then refuses a target that resolves (symlinks, ``..`` and
+relative paths included) to one of them, naming both, before it creates anything. A writer also refuses
+to replace a netfem file of another kind — a network pool, a run, a study, a mesh, a fiber-scale
+calibration (:func:`file_kind`: the ``format`` attribute of a netCDF file, or what a file written before
+that attribute holds; the header of a gmsh file; the ``format`` key of a calibration) — and may replace
+a file of its own kind (``kind``). A writer of anything else
+(tables, figures, JSON) may replace none of them.
+
 Fault injection (tests)
 -----------------------
 ``NETFEM_FAULT=<moment>:<target-suffix>[:<n>]`` stops the process with
@@ -198,14 +209,96 @@ def _make_dirs(directory: Path) -> None:
         fsync_dir(d.parent)
 
 
-def new_temporary(target: str | os.PathLike, suffix: str | None = None) -> Path:
+#: the netCDF ``format`` attribute of each kind of netfem file (the network pool's is netfem.network.pool's)
+FORMATS = {"netfem-network-pool": "network pool", "netfem-run": "run", "netfem-study": "study"}
+RUN_FORMAT, STUDY_FORMAT = "netfem-run", "netfem-study"
+
+_INPUTS: dict[Path, str] | None = None     # resolved path -> what it was read as, inside command_inputs
+
+
+@contextlib.contextmanager
+def command_inputs() -> Iterator[dict[Path, str]]:
+    """The scope of one command: the inputs its readers note (:func:`note_input`) are refused as outputs."""
+    global _INPUTS
+    outer, _INPUTS = _INPUTS, {}
+    try:
+        yield _INPUTS
+    finally:
+        _INPUTS = outer
+
+
+def note_input(path: str | os.PathLike, what: str) -> None:
+    """Record that the running command reads ``path`` as ``what`` (e.g. "network pool"); no-op outside
+    :func:`command_inputs`."""
+    if _INPUTS is not None:
+        _INPUTS.setdefault(Path(path).resolve(), f"{what} {path}")
+
+
+def file_kind(path: str | os.PathLike) -> str | None:
+    """The kind of netfem file at ``path`` ("network pool", "run", "study", "mesh", "calibration"), or None for
+    a file that is none of them (or cannot be read as one)."""
+    path = Path(path)
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(16)
+    except OSError:
+        return None
+    if head.startswith(b"$MeshFormat"):
+        return "mesh"
+    if path.suffix == ".json":
+        import json
+
+        try:
+            record = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return None
+        fmt = record.get("format") if isinstance(record, dict) else None
+        return "calibration" if isinstance(fmt, str) and fmt.startswith("netfem-fiber-scale") else None
+    if not (head.startswith(b"\x89HDF") or head.startswith(b"CDF")):
+        return None
+    try:
+        import netCDF4
+
+        with netCDF4.Dataset(path) as nc:
+            attrs = set(nc.ncattrs())
+            fmt = nc.getncattr("format") if "format" in attrs else None
+            names = set(nc.variables)
+    except Exception:      # not readable as netCDF: no kind to protect
+        return None
+    if fmt in FORMATS:
+        return FORMATS[fmt]
+    # files written before the format attribute: a study holds has_run per case and seed, a run its case
+    if "has_run" in names:
+        return "study"
+    if {"case", "seed"} <= attrs and "composite_stress_11" in names:
+        return "run"
+    return None
+
+
+def check_target(target: str | os.PathLike, kind: str | None = None) -> None:
+    """ValueError, before anything is written, when ``target`` is an input of the running command or a netfem
+    file of another kind than ``kind`` (the writer's; None: no netfem kind) — module docstring."""
+    target = Path(target)
+    if _INPUTS is not None:
+        read_as = _INPUTS.get(target.resolve())
+        if read_as is not None:
+            raise ValueError(f"refusing to write {target}: it is an input of this command (the {read_as})")
+    existing = file_kind(target) if target.is_file() else None
+    if existing is not None and existing != kind:
+        raise ValueError(f"refusing to replace {target}: it is a {existing}"
+                         + (f", and this command writes a {kind}" if kind else ", not a file this command writes"))
+
+
+def new_temporary(target: str | os.PathLike, suffix: str | None = None, kind: str | None = None) -> Path:
     """A new empty temporary file beside ``target`` (module docstring), after removing stale ones.
 
     ``suffix`` defaults to the target's suffix so that format-sniffing writers
-    (meshio, netCDF4) see the right extension. The caller renames it onto the
-    target (``commit_temporary``) or removes it.
+    (meshio, netCDF4) see the right extension. ``kind``: the netfem kind of file the
+    writer makes, which it may replace (:func:`check_target`). The caller renames it
+    onto the target (``commit_temporary``) or removes it.
     """
     target = Path(target)
+    check_target(target, kind)
     suffix = suffix if suffix is not None else target.suffix
     _make_dirs(target.parent)
     remove_stale_temporaries(target, suffix)
@@ -244,25 +337,32 @@ def commit_temporary(tmp: str | os.PathLike, target: str | os.PathLike, temp_fau
 
 
 @contextlib.contextmanager
-def atomic_path(target: str | os.PathLike, suffix: str | None = None) -> Iterator[Path]:
+def atomic_path(target: str | os.PathLike, suffix: str | None = None, kind: str | None = None) -> Iterator[Path]:
     """Yield a temporary path beside ``target``; fsync it and rename it onto ``target`` on success.
 
-    On an exception the temporary file is removed and ``target`` is untouched.
-    ``suffix`` defaults to the target's suffix so that format-sniffing writers
-    (meshio, netCDF4) see the right extension. Leftover temporaries of killed
-    writes of ``target`` are removed first (module docstring).
+    On an exception the temporary file is removed and ``target`` is untouched; an operating-system error
+    (a read-only or full disk, a directory where the file should be) is re-raised as an ``OSError`` whose
+    message names the target. ``suffix`` defaults to the target's suffix so that format-sniffing writers
+    (meshio, netCDF4) see the right extension. ``kind``: what the writer makes (:func:`check_target`).
+    Leftover temporaries of killed writes of ``target`` are removed first (module docstring).
     """
     target = Path(target)
-    tmp_path = new_temporary(target, suffix)
+    try:
+        tmp_path = new_temporary(target, suffix, kind)
+    except OSError as err:
+        raise type(err)(err.errno, f"cannot write {target}: {err.strerror or err}") from err
     try:
         yield tmp_path
         commit_temporary(tmp_path, target)
+    except OSError as err:
+        discard_temporary(tmp_path)
+        raise type(err)(err.errno, f"cannot write {target}: {err.strerror or err}") from err
     except BaseException:
         discard_temporary(tmp_path)
         raise
 
 
-def write_dataset_atomic(ds, target: str | os.PathLike) -> None:
-    """Write an ``xarray.Dataset`` to netCDF-4 at ``target`` atomically and durably."""
-    with atomic_path(target, suffix=".nc") as tmp:
+def write_dataset_atomic(ds, target: str | os.PathLike, kind: str | None = None) -> None:
+    """Write an ``xarray.Dataset`` to netCDF-4 at ``target`` atomically and durably (``kind``: atomic_path)."""
+    with atomic_path(target, suffix=".nc", kind=kind) as tmp:
         ds.to_netcdf(tmp, engine="netcdf4")

@@ -72,6 +72,9 @@ class Claim:
     paper: str            # the paper's evidence
     check: Callable[[xr.Dataset], Verdict]
     full_study: bool = False  # the check sees the whole study (sweep cases too), not only the paper's cases
+    # the check reads cells with a finite bulk modulus (kPa), whose stresses do not scale exactly with the
+    # calibration target: its sensitivity is bounded by the compressible and incompressible limits
+    bulk_cells: bool = False
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -1336,10 +1339,11 @@ CLAIMS: list[Claim] = [
           "(\"similar composite Poisson's ratios regardless of the volume fraction of rigid cell\").",
           "Discussion, Fig. 4b", _network_nu_similar_across_fractions),
     Claim("bulk_between", "4", "A moderately compressible cell (finite bulk modulus) lies between the "
-          "compressible and incompressible extremes (Discussion's hypothesis).", "Discussion", _bulk_between),
+          "compressible and incompressible extremes (Discussion's hypothesis).", "Discussion", _bulk_between,
+          bulk_cells=True),
     Claim("bulk_modulus_sweep", "4", "Beyond the paper: as the equal-stiffness cell's bulk modulus K_c grows, ν*, "
           "σ11, V/V0 and p at the final step move monotonically from the compressible to the incompressible "
-          "limit.", "Discussion (K_c sweep)", _bulk_modulus_sweep, full_study=True),
+          "limit.", "Discussion (K_c sweep)", _bulk_modulus_sweep, full_study=True, bulk_cells=True),
 ]
 _SECTION_ORDER = {"3.1": 0, "3.2": 1, "2.2.2": 2, "4": 3}
 CLAIMS.sort(key=lambda c: _SECTION_ORDER.get(c.section, len(_SECTION_ORDER)))
@@ -1380,8 +1384,9 @@ def evaluate_claims(ds: xr.Dataset, by_seed: bool = True) -> list[dict]:
 def sensitivity_rows(ds: xr.Dataset) -> list[dict]:
     """The claims whose verdict moves with the calibration target (:func:`netfem.analysis.robustness.
     target_sensitivity`), each with its section."""
-    sections = {c.key: c.section for c in CLAIMS}
-    return [{**r, "section": sections[r["key"]]} for r in target_sensitivity(ds, _evaluate)]
+    claims = {c.key: c for c in CLAIMS}
+    return [{**r, "section": claims[r["key"]].section, "bulk": claims[r["key"]].bulk_cells}
+            for r in target_sensitivity(ds, _evaluate)]
 
 
 def eq5_effect_rows(ds: xr.Dataset) -> list[dict]:

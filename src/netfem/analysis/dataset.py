@@ -40,6 +40,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from netfem.io import STUDY_FORMAT, note_input
 from netfem.provenance import cf_global_attributes, config_sha256
 from netfem.study import layout
 from netfem.study.cases import CaseSpec, case_seeds, case_spec, mesh_spec
@@ -188,6 +189,7 @@ def open_run(path: str | Path) -> xr.Dataset:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"run file missing: {path}")
+    note_input(path, "run file")
     try:
         return xr.load_dataset(path, engine="netcdf4")
     except Exception as err:  # netCDF4/HDF5 raise OSError, RuntimeError, KeyError, ... on damage
@@ -311,6 +313,7 @@ def aggregate_runs(config: dict, cases: list[str], results: str | Path = "result
         command = f"netfem.analysis.dataset.aggregate_runs(results={str(results)!r}, cases={len(cases)})"
     out.attrs.update(cf_global_attributes("netfem study: every run of the configuration", command))
     out.attrs.update({
+        "format": STUDY_FORMAT,
         "config": json.dumps(config, sort_keys=True),
         "config_sha256": config_sha256(config),
     })

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from netfem.io import atomic_path
+from netfem.io import atomic_path, check_target
 from netfem.study import layout
 
 #: the run-file variables the figures read (``figures._data.open_run`` callers); the rest is dropped
@@ -101,9 +101,12 @@ def reduced_data(study: Path, results: Path) -> dict[str, xr.Dataset]:
 def write_reduced_data(data: dict[str, xr.Dataset], out: Path) -> list[Path]:
     """Write :func:`reduced_data`'s datasets under the folder ``out``, each atomically, compressed."""
     written = []
+    kinds = {rel: "study" if rel == layout.study() else "run" for rel in data}
+    for rel in data:          # every file refused before any is written
+        check_target(out / rel, kinds[rel])
     for rel, ds in data.items():
         (out / rel).parent.mkdir(parents=True, exist_ok=True)
-        with atomic_path(out / rel) as tmp:
+        with atomic_path(out / rel, kind=kinds[rel]) as tmp:
             ds.to_netcdf(tmp, encoding=_encoding(ds))
         written.append(out / rel)
     return written

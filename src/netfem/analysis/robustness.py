@@ -46,14 +46,6 @@ def scalable_cases(ds: xr.Dataset) -> np.ndarray:
     return np.asarray(ds["matrix"].values == "network", dtype=bool)
 
 
-def bulk_cases(ds: xr.Dataset) -> list[str]:
-    """The network cases with a finite cell bulk modulus: scaled, but only bounded by the two limits."""
-    if "pressure_model" not in ds.coords:
-        return []
-    mask = scalable_cases(ds) & (ds["pressure_model"].values == "bulk")
-    return [str(c) for c in ds["case"].values[mask]]
-
-
 def scaled_study(ds: xr.Dataset, factor: float) -> xr.Dataset:
     """The study with every variable in kPa of every network-matrix case multiplied by ``factor`` (> 0): the
     study at the calibration target factor × the reference (module docstring)."""
@@ -94,8 +86,7 @@ def target_sensitivity(ds: xr.Dataset, evaluate: Callable[[xr.Dataset, list[str]
     ``evaluate(ds, keys)`` returns the claims rows (``key``, ``claim``, ``verdict``) of the claims ``keys``
     (None: all). Returns one row per claim whose verdict is not the same at every target: ``key``, ``claim``,
     ``verdict`` (at ``reference``), ``segments`` [(from, to, verdict)] covering ``targets`` (each boundary
-    located by bisection to ``tol`` kPa: the verdict changes between from and from + tol), ``bulk`` (the claim
-    reads a finite-bulk-modulus cell, only bounded by the limits)."""
+    located by bisection to ``tol`` kPa: the verdict changes between ``to`` − tol and ``to``)."""
     lo, hi = targets
     if not (0 < lo < reference < hi):
         raise ValueError(f"targets must bracket the reference {reference} kPa, got {targets}")
@@ -125,10 +116,8 @@ def target_sensitivity(ds: xr.Dataset, evaluate: Callable[[xr.Dataset, list[str]
             points.append(b)
             values.append(vb)
         ref = rows_at[reference][key]
-        measured = str(ref.get("measured", ""))
         out.append({"key": key, "claim": ref["claim"], "verdict": ref["verdict"],
-                    "segments": _segments(points, values),
-                    "bulk": any(c in measured for c in bulk_cases(ds))})
+                    "segments": _segments(points, values)})
     return out
 
 
@@ -150,7 +139,7 @@ def sensitivity_markdown(rows: list[dict], reference: float = REFERENCE_TARGET_K
     lines += ["| § | finding | verdict at the study's target | verdict by target (kPa) |", "|---|---|---|---|"]
     for r in rows:
         spans = "; ".join(f"{v} for {a:.3f}-{b:.3f}" for a, b, v in r["segments"])
-        if r["bulk"]:
+        if r.get("bulk"):
             spans += " (reads finite-bulk-modulus cells: bounded by the compressible and incompressible limits)"
         cells = [r.get("section", ""), r["claim"], f"**{r['verdict']}**", spans]
         lines.append("| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |")

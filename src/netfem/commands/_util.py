@@ -24,8 +24,11 @@ def load_study(path):
 
     import xarray as xr
 
+    from netfem.io import note_input
+
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"study dataset not found: {path}")
+    note_input(path, "study dataset")
     with xr.open_dataset(path) as ds:
         return ds.load()

@@ -58,7 +58,7 @@ def run(args) -> int:
     config = load_study_config(args)
     cases = requested_cases(config)
     ds = aggregate_runs(config, cases, args.results, command=history_command(args, config))
-    write_dataset_atomic(ds, args.out)
+    write_dataset_atomic(ds, args.out, kind="study")
     log.info("wrote %s: %d cases × %d seeds × %d steps", args.out, ds.sizes["case"], ds.sizes["seed"],
              ds.sizes["step"])
     return 0

@@ -28,7 +28,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from netfem.io import atomic_path
+    from netfem.io import atomic_path, check_target
     from netfem.network.pool import read_pool
     from netfem.network.stats import pool_summary
 
@@ -37,11 +37,13 @@ def run(args) -> int:
     if not 0 <= args.network < len(first):
         raise ValueError(f"--network {args.network} is outside the first pool's 0..{len(first) - 1}")
     summary = {path: pool_summary(pool) for path, pool in pools.items()}
-    fig = _figure(pools, args.network)
     out = Path(args.out)
+    json_path = Path(args.json) if args.json else out.with_suffix(".json")
+    for target in (out, json_path):      # both refused before either is written
+        check_target(target)
+    fig = _figure(pools, args.network)
     with atomic_path(out, suffix=".png") as tmp:
         fig.savefig(tmp, dpi=150, format="png")
-    json_path = Path(args.json) if args.json else out.with_suffix(".json")
     with atomic_path(json_path, suffix=".json") as tmp:
         tmp.write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
     log.info("wrote %s and %s", out, json_path)

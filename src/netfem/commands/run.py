@@ -51,6 +51,7 @@ def register(subparsers) -> None:
 
 def main(args) -> int:
     from netfem.fem.solver import ConvergenceError
+    from netfem.io import check_target, note_input
     from netfem.study.cases import CaseSpec, case_spec
     from netfem.study.config import load_config
     from netfem.study.run import check_runnable, run_to_files
@@ -86,6 +87,13 @@ def main(args) -> int:
         fiber_scale = args.fiber_scale
         if fiber_scale is None and spec.calibrated and args.config is not None:
             fiber_scale = results / layout.fiber_scale()
+        # refused before the run starts, not after its hours: an output that is one of the inputs or
+        # another kind of netfem file
+        for path, what in ((mesh_file, "mesh"), (pool_file, "network pool"), (fiber_scale, "fiber-scale calibration")):
+            if path is not None:
+                note_input(path, what)
+        check_target(out, "run")
+        check_target(layout.paraview_series(out))
         written = run_to_files(spec, args.seed, out, mesh_file=mesh_file, paraview=not args.no_paraview,
                                pool_file=pool_file, resume=not args.restart, fiber_scale=fiber_scale,
                                mem_mb=args.mem_mb)

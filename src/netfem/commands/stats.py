@@ -29,8 +29,12 @@ def run(args) -> int:
     from netfem.analysis.tables import markdown_table, write_table_csv
     from netfem.io import atomic_path
 
+    from netfem.io import check_target
+
     tables = study_tables(load_study(args.study))
     out = Path(args.out_dir)
+    for name in layout.STATISTICS_FILES.values():     # every table refused before any is written
+        check_target(out / name)
     summary = tables.pop("summary")
     write_table_csv(summary, out / layout.STATISTICS_FILES["summary"])
     tests = [row for rows in tables.values() for row in rows]

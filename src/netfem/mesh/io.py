@@ -22,7 +22,7 @@ import gmsh
 import meshio
 import numpy as np
 
-from netfem.io import atomic_path
+from netfem.io import atomic_path, check_target, note_input
 from netfem.mesh._gmsh import gmsh_session
 from netfem.mesh.model import CELL, FACE_SETS, MATRIX, HexMesh
 from netfem.mesh.quality import gauss_jacobians, hex_volumes, scaled_jacobian
@@ -152,7 +152,10 @@ def write_mesh(mesh: HexMesh, msh_path: str | os.PathLike, vtu_path: str | os.Pa
         raise ValueError(f"msh_path must end in .msh, got {str(msh_path)!r}")
     if vtu_path is not None and Path(vtu_path).suffix != ".vtu":
         raise ValueError(f"vtu_path must end in .vtu, got {str(vtu_path)!r}")
-    with atomic_path(msh_path) as tmp:
+    check_target(msh_path, "mesh")
+    if vtu_path is not None:
+        check_target(vtu_path)
+    with atomic_path(msh_path, kind="mesh") as tmp:
         _write_msh(mesh, tmp)
     if vtu_path is not None:
         with atomic_path(vtu_path) as tmp:
@@ -199,6 +202,7 @@ def read_mesh(msh_path: str | os.PathLike, name: str | None = None) -> HexMesh:
     path = Path(msh_path)
     if not path.is_file():
         raise MeshFileNotFoundError(f"mesh file not found: {path}")
+    note_input(path, "mesh")
     try:
         # meshio's gmsh reader directly: meshio.read() prints and calls sys.exit(1)
         # when a reader raises ReadError (meshio 5.3.5, _helpers._read_file).

@@ -255,7 +255,7 @@ def write_pool(pool: NetworkPool, path: str | os.PathLike) -> Path:
     # the component labels as a char array, not a netCDF-4 string: readable by classic-model tools and the
     # CF checker (the decoded values are the same strings)
     ds.variables["xyz"].encoding["dtype"] = "S1"
-    write_dataset_atomic(ds, path)
+    write_dataset_atomic(ds, path, kind="network pool")
     return Path(path)
 
 
@@ -267,9 +267,12 @@ def read_pool(path: str | os.PathLike) -> NetworkPool:
     """
     import xarray as xr
 
+    from netfem.io import note_input
+
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"network pool {path}: no such file")
+    note_input(path, "network pool")
     try:
         with xr.open_dataset(path, engine="netcdf4", mask_and_scale=False, decode_times=False) as ds:
             ds = ds.load()

@@ -156,16 +156,19 @@ def write_fiber_scale(record: dict, out: str | Path) -> Path:
     from netfem.io import atomic_path
 
     out = Path(out)
-    with atomic_path(out, suffix=".json") as tmp:
+    with atomic_path(out, suffix=".json", kind="calibration") as tmp:
         Path(tmp).write_text(json.dumps(record, indent=2, sort_keys=True) + "\n")
     return out
 
 
 def read_fiber_scale(path: str | Path) -> dict:
     """Read and check a calibration file; ValueError naming the file and the problem otherwise."""
+    from netfem.io import note_input
+
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"fiber-scale calibration file not found: {path}")
+    note_input(path, "fiber-scale calibration")
     try:
         record = json.loads(path.read_text())
     except (json.JSONDecodeError, UnicodeDecodeError) as err:

@@ -17,6 +17,8 @@ import jsonschema
 import numpy as np
 import yaml
 
+from netfem.io import note_input
+
 SCHEMA_NAME = "config.schema.yaml"
 
 
@@ -322,6 +324,7 @@ def load_config(path: str | Path) -> dict:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"configuration file not found: {path}")
+    note_input(path, "configuration")
     config = load_yaml(path)
     try:
         return validate_config(config)

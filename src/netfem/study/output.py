@@ -66,9 +66,9 @@ import numpy as np
 import xarray as xr
 
 import netfem
+from netfem.io import (RUN_FORMAT, atomic_path, check_target, commit_temporary, discard_temporary, fault_point,
+                       fsync_dir, fsync_file, new_temporary)
 from netfem.provenance import source_revision
-from netfem.io import atomic_path, commit_temporary, discard_temporary, fault_point, fsync_dir, fsync_file, \
-    new_temporary
 from netfem.study import layout
 
 log = logging.getLogger(__name__)
@@ -209,6 +209,7 @@ def run_dataset(spec, seed: int, per_step: dict, scalars: dict, fields: dict | N
         if big in ds:
             ds[big].encoding.update(zlib=True, complevel=4)
     ds.attrs.update(
+        format=RUN_FORMAT,
         case=spec.name,
         case_spec=spec.to_json(),
         seed=int(seed),
@@ -290,6 +291,9 @@ def write_run(ds: xr.Dataset, out: str | Path, paraview: bool = True) -> list[Pa
         raise ValueError(f"--out must end in .nc, got {out}")
     xdmf = layout.paraview_series(out)
     with_xdmf = paraview and "displacement" in ds
+    check_target(out, "run")
+    if with_xdmf:
+        check_target(xdmf)
     _remove_orphan_xdmf(out, xdmf)
     tmps: dict[str, Path] = {}
     try:
@@ -298,7 +302,7 @@ def write_run(ds: xr.Dataset, out: str | Path, paraview: bool = True) -> list[Pa
             _write_xdmf(ds, tmps["xdmf"], xdmf)
             fsync_file(tmps["xdmf"])
             fault_point("after-temp-write", xdmf)
-        tmps["nc"] = new_temporary(out, ".nc")
+        tmps["nc"] = new_temporary(out, ".nc", kind="run")
         ds.to_netcdf(tmps["nc"], engine="netcdf4")
         fsync_file(tmps["nc"])
         fault_point("after-temp-write", out)

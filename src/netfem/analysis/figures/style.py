@@ -9,7 +9,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from netfem.io import atomic_path  # noqa: E402
+from netfem.io import atomic_path, check_target  # noqa: E402
 
 MATRIX_COLOURS = {"linear": "#1f77b4", "neohookean": "#2ca02c", "network": "#d62728"}
 #: Neo-Hookean dashed: it lies on top of the linear curve in most plots.
@@ -35,6 +35,8 @@ def save_figure(fig, targets: dict[str, str | Path]) -> list[Path]:
     """Write the figure in each format of ``targets`` (format → file: ``{"png": ..., "pdf": ...}``, the
     files of ``netfem.study.layout.figure``) atomically; close the figure."""
     paths = []
+    for target in targets.values():      # every format refused before any is written
+        check_target(target)
     with plt.rc_context(RC):
         for ext, target in targets.items():
             target = Path(target)
