@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import math
 from pathlib import Path
 
 from netfem.study import layout
@@ -65,6 +66,8 @@ def main(args) -> int:
             raise ValueError("--config needs --case NAME")
         config = load_config(args.config)
         spec = case_spec(config, args.case)
+    if args.mem_mb is not None and not (math.isfinite(args.mem_mb) and args.mem_mb > 0):
+        raise ValueError(f"--mem-mb must be a finite number of MB > 0, got {args.mem_mb}")
     if args.threads is not None:
         if args.threads < 1:
             raise ValueError(f"--threads must be >= 1, got {args.threads}")
