@@ -247,3 +247,114 @@ def test_the_study_has_one_calibrated_phi(calibrated_runs, tmp_path):
     with pytest.raises(ValueError, match="not of one calibration"):
         aggregate_runs(config, CASES, results)
 
+
+
+# ------------------------------------------------------------------ what a run file holds (RUN_VARIABLES)
+
+def _edit(path, edit):
+    with xr.open_dataset(path) as ds:
+        ds = ds.load()
+    edit(ds)
+    path.unlink()
+    ds.to_netcdf(path)
+
+
+def test_a_run_without_a_variable_of_its_kind_is_refused(runs):
+    # the network cell's run without its composite stress: aggregating it would report the case with n = 1
+    config, results = runs
+    path = run_file(results, "net10", 2)
+    _edit(path, lambda ds: ds.__delitem__("composite_stress_11"))
+    with pytest.raises(ValueError, match=re.escape(f"{path}: no variable composite_stress_11 (a run of case 'net10' "
+                                                   "holds it)")):
+        aggregate_runs(config, CASES, results)
+
+
+def test_the_variables_of_each_kind_of_case(pristine):
+    from netfem.analysis.dataset import RUN_VARIABLES, required_run_variables
+
+    config, _ = pristine
+    law, rigid, cell = (required_run_variables(case_spec(config, c)) for c in ("lin00", "lin10", "net10"))
+    assert set(law) == set(RUN_VARIABLES["every run"])
+    assert set(rigid) == set(RUN_VARIABLES["every run"]) | set(RUN_VARIABLES["meshed"])
+    assert set(cell) == set(rigid) | set(RUN_VARIABLES["network"]) | set(RUN_VARIABLES["network cell"])
+
+
+def test_a_curve_with_a_hole_names_the_step(runs):
+    # NaN at step 1 and finite at step 2: not a run that stopped (whose steps are NaN from some step on)
+    config, results = runs
+    path = run_file(results, "net10", 1)
+
+    def hole(ds):
+        v = ds["composite_stress_11"].values.copy()
+        v[1] = float("nan")
+        ds["composite_stress_11"].values = v
+
+    _edit(path, hole)
+    with pytest.raises(ValueError, match=re.escape(f"{path}: variable composite_stress_11 is not finite at step 1 "
+                                                   "but is again at step 2")):
+        aggregate_runs(config, CASES, results)
+
+
+def test_a_nan_stress_in_a_matrix_element_names_step_and_element(runs):
+    config, results = runs
+    path = run_file(results, "net10", 1)
+    with xr.open_dataset(path) as ds:
+        matrix = [int(e) for e in (ds["element_region"].values == 0).nonzero()[0]]
+
+    def nan(ds):
+        v = ds["gauss_stress"].values.copy()
+        v[2, matrix[3], 0, 1, 1] = float("nan")
+        ds["gauss_stress"].values = v
+
+    _edit(path, nan)
+    with pytest.raises(ValueError, match=re.escape(f"{path}: variable gauss_stress is not finite at step 2, matrix "
+                                                   f"element {matrix[3]}")):
+        aggregate_runs(config, CASES, results)
+
+
+# ------------------------------------------------------------------ the study file vouches for its own data
+
+def test_an_edited_or_truncated_study_is_named_never_analysed(runs, tmp_path, caplog):
+    import numpy as np
+
+    from netfem.analysis.dataset import CONTENT_ATTR, write_study
+    from netfem.commands._util import load_study
+    from netfem.provenance import content_sha256
+
+    config, results = runs
+    study = tmp_path / "study.nc"
+    write_study(aggregate_runs(config, CASES, results), study)
+    ds = load_study(study)                                   # as written: accepted
+    assert ds.attrs[CONTENT_ATTR] == content_sha256(ds)
+    # one value edited in place (the attributes untouched)
+    with netCDF4.Dataset(study, "a") as nc:
+        v = nc["composite_stress_11"]
+        v[1, 0, 2] = np.asarray(v[1, 0, 2]) + 1.0
+    with pytest.raises(ValueError, match=re.escape(f"{study}: its data are not what was written (content_sha256")):
+        load_study(study)
+    # truncated (an interrupted copy)
+    write_study(aggregate_runs(config, CASES, results), study)
+    data = study.read_bytes()
+    study.write_bytes(data[: len(data) // 2])
+    with pytest.raises(ValueError, match=re.escape(f"{study}: not a readable study dataset, damaged or incomplete")):
+        load_study(study)
+    # a study written before the hash: read, with a warning that names it
+    ds = aggregate_runs(config, CASES, results)
+    ds.to_netcdf(tmp_path / "old.nc")
+    with caplog.at_level(logging.WARNING):
+        load_study(tmp_path / "old.nc")
+    assert f"{tmp_path / 'old.nc'}: written before studies carried a content hash" in caplog.text
+
+
+def test_the_content_hash_ignores_wall_clock_and_history(runs, tmp_path):
+    from netfem.provenance import content_sha256
+
+    config, results = runs
+    a = aggregate_runs(config, CASES, results)
+    b = a.copy(deep=True)
+    b.attrs["history"] = "another day"
+    assert "measurement" in b["step_time_s"].attrs           # a wall-clock measurement of every run
+    b["step_time_s"].values = b["step_time_s"].values * 2.0
+    assert content_sha256(a) == content_sha256(b)
+    b["composite_stress_11"] = b["composite_stress_11"] * (1 + 1e-15)
+    assert content_sha256(a) != content_sha256(b)

@@ -57,9 +57,13 @@ def write_network_run(path: Path, spec, seed: int, mesh) -> Path:
              "cell_surface_quads": quads, "cell_traction_network": rng.normal(size=(n, len(quads))),
              "cell_traction_pressure": np.zeros((n, len(quads))),
              "rve_fiber_stretch": 1.0 + 0.01 * rng.random((2, 7)), "rve_snapshot_strain": np.array([0.05, 0.10]),
-             "rve_snapshot_step": np.array([1, 2])}
+             "rve_snapshot_step": np.array([1, 2]), "rve_node_position": rng.random((2, 6, 3)) - 0.5,
+             "rve_fiber_nodes": rng.integers(0, 6, size=(7, 2)),
+             "cell_volume_ratio": np.linspace(1.0, 0.95, n), "cell_dimension_ratio_1": np.linspace(1.0, 1.02, n),
+             "cell_dimension_ratio_3": np.linspace(1.0, 0.99, n), "cell_pressure": np.zeros(n)}
     path.parent.mkdir(parents=True, exist_ok=True)
-    run_dataset(spec, seed, per_step, {"E_secant_kPa": 10.0 + seed}, fields, {}, extra).to_netcdf(path)
+    run_dataset(spec, seed, per_step, {"E_secant_kPa": 10.0 + seed, "E_tangent_kPa": 20.0 + seed}, fields, {},
+                extra).to_netcdf(path)
     return path
 
 

@@ -41,7 +41,7 @@ import numpy as np
 import xarray as xr
 
 from netfem.io import STUDY_FORMAT, note_input
-from netfem.provenance import cf_global_attributes, config_sha256
+from netfem.provenance import cf_global_attributes, config_sha256, content_sha256
 from netfem.study import layout
 from netfem.study.cases import CaseSpec, case_seeds, case_spec, mesh_spec
 
@@ -252,6 +252,74 @@ def check_run(ds: xr.Dataset, path: str | Path, config: dict, case: str, seed: i
     return phi
 
 
+#: the variables a run file of each kind of case holds (``netfem.study.output``), which the readers use: a run
+#: without one of its kind's is damaged, never "a case without that output"
+RUN_VARIABLES = {
+    "every run": ("applied_stretch", "engineering_strain", "composite_stress_11", "composite_poisson_ratio",
+                  "E_secant_kPa", "E_tangent_kPa"),
+    "meshed": ("reference_coordinates", "connectivity", "element_region", "displacement", "gauss_stress"),
+    "network": ("element_omega",),
+    "network cell": ("cell_volume_ratio", "cell_dimension_ratio_1", "cell_dimension_ratio_3", "cell_pressure",
+                     "cell_surface_quads", "cell_traction_network", "cell_traction_pressure", "rve_fiber_stretch",
+                     "rve_node_position", "rve_fiber_nodes", "rve_snapshot_strain"),
+}
+#: curves finite from step 1 up to the last step the run reached, NaN only after it (a run that stopped); at
+#: step 0, the undeformed state, ν* is 0/0 (NaN) and the others are finite
+_CURVES = {"applied_stretch": True, "engineering_strain": True, "composite_stress_11": True,
+           "composite_poisson_ratio": False}     # name -> finite at step 0
+
+
+def required_run_variables(spec: CaseSpec) -> tuple[str, ...]:
+    """The variables a run of ``spec`` holds (:data:`RUN_VARIABLES`)."""
+    kinds = ["every run"]
+    if spec.mesh is not None:
+        kinds.append("meshed")
+    if spec.is_network and spec.mesh is not None:
+        kinds.append("network")
+    if spec.cell == "network":
+        kinds.append("network cell")
+    return tuple(v for k in kinds for v in RUN_VARIABLES[k])
+
+
+def _first_bad(mask: np.ndarray) -> tuple[int, ...]:
+    return tuple(int(i) for i in np.argwhere(mask)[0])
+
+
+def check_run_content(ds: xr.Dataset, path: str | Path, spec: CaseSpec) -> None:
+    """Check that the run file ``path`` (loaded as ``ds``) holds every variable of its kind of case, with a
+    ``step`` dimension where it has one, finite curves up to the last step reached (NaN only after it), and
+    finite stresses in every matrix element at the steps reached (the rigid cell's elements carry none).
+    Raises ValueError naming the file, the variable and the first bad index."""
+    missing = [v for v in required_run_variables(spec) if v not in ds]
+    if missing:
+        raise ValueError(f"{path}: no variable {', '.join(missing)} (a run of case '{spec.name}' holds it): "
+                         f"damaged or edited; {REMEDY}")
+    n = ds.sizes.get("step", 0)
+    reached = n
+    for name, at_zero in _CURVES.items():
+        v = ds[name]
+        if v.dims != ("step",):
+            raise ValueError(f"{path}: variable {name} has dimensions {v.dims}, not ('step',); {REMEDY}")
+        ok = np.isfinite(v.values)
+        if at_zero and not ok[0]:
+            raise ValueError(f"{path}: variable {name} is not finite at step 0; {REMEDY}")
+        ok[0] = True
+        last = int(np.argmin(ok)) if not ok.all() else n      # first non-finite step
+        if ok[last:].any():
+            raise ValueError(f"{path}: variable {name} is not finite at step {last} but is again at step "
+                             f"{last + int(np.argmax(ok[last:]))} (a hole, not a run that stopped); {REMEDY}")
+        reached = min(reached, last)
+    if "gauss_stress" in ds and "element_region" in ds:
+        s = ds["gauss_stress"].transpose("step", "element", ...).values[:reached]
+        matrix = ds["element_region"].values == 0
+        bad = ~np.isfinite(s[:, matrix])
+        if bad.any():
+            step, element, *rest = _first_bad(bad)
+            element = int(np.flatnonzero(matrix)[element])
+            raise ValueError(f"{path}: variable gauss_stress is not finite at step {step}, matrix element {element} "
+                             f"(index {tuple(rest)} within it); {REMEDY}")
+
+
 def _run_volume_fractions(phis: dict, cases: list[str], from_config: np.ndarray,
                           calibration: Path | None = None) -> np.ndarray:
     """(case,) φ each case's runs used: the calibrated φ its runs recorded (``phis``: (case, seed) →
@@ -276,6 +344,40 @@ def _run_volume_fractions(phis: dict, cases: list[str], from_config: np.ndarray,
                              f"one φ); {REMEDY}")
         phi[cases.index(case)] = value
     return phi
+
+
+CONTENT_ATTR = "content_sha256"
+
+
+def write_study(ds: xr.Dataset, target: str | Path, encoding: dict | None = None) -> None:
+    """Write the study dataset ``ds`` to ``target`` atomically, with the content hash of what a reader will decode
+    from it (global attribute ``content_sha256``, :func:`netfem.provenance.content_sha256`), so that
+    :func:`check_study_content` finds a study edited or damaged after it was written."""
+    import netCDF4
+
+    from netfem.io import atomic_path
+
+    with atomic_path(target, suffix=".nc", kind="study") as tmp:
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+        with xr.open_dataset(tmp, engine="netcdf4") as back:
+            digest = content_sha256(back.load())
+        with netCDF4.Dataset(tmp, "a") as nc:
+            nc.setncattr(CONTENT_ATTR, digest)
+
+
+def check_study_content(ds: xr.Dataset, path: str | Path) -> None:
+    """ValueError naming ``path`` when the study's data are not what was written (its ``content_sha256``); a
+    warning naming it when it was written before studies carried the hash (nothing to vouch for it)."""
+    recorded = ds.attrs.get(CONTENT_ATTR)
+    if recorded is None:
+        log.warning("%s: written before studies carried a content hash; its data cannot be checked (rebuild it "
+                    "with `snakemake -R aggregate`, or `netfem aggregate`)", path)
+        return
+    actual = content_sha256(ds)
+    if actual != recorded:
+        raise ValueError(f"{path}: its data are not what was written (content_sha256 {recorded[:12]}… recorded, "
+                         f"{actual[:12]}… now): edited or damaged; rebuild it with `snakemake -R aggregate` (or "
+                         "`netfem aggregate`)")
 
 
 def aggregate_runs(config: dict, cases: list[str], results: str | Path = "results",
@@ -331,6 +433,7 @@ def _read_runs(config, cases, results):
                 raise FileNotFoundError(f"run file missing for case '{case}', seed {seed}: {path}")
             ds = open_run(path)
             phis[case, seed] = (check_run(ds, path, config, case, seed), path)
+            check_run_content(ds, path, case_spec(config, case))
             runs[case, seed] = ds
     return runs, phis
 

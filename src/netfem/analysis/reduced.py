@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from netfem.analysis.dataset import CONTENT_ATTR, write_study
 from netfem.io import atomic_path, check_target
 from netfem.study import layout
 
@@ -52,7 +53,7 @@ def reduce_study(ds: xr.Dataset) -> xr.Dataset:
         keep |= (region == 1)[:, None, None, :]
         values[~keep] = np.nan
         out[name] = v.copy(data=values).transpose(*var.dims)
-    out.attrs = dict(ds.attrs)
+    out.attrs = {k: v for k, v in ds.attrs.items() if k != CONTENT_ATTR}     # the hash of the whole study's data
     out.attrs["reduced"] = ("element fields kept at the final step and, for cell elements, at every step "
                             "(netfem.analysis.reduced)")
     return out
@@ -106,8 +107,11 @@ def write_reduced_data(data: dict[str, xr.Dataset], out: Path) -> list[Path]:
         check_target(out / rel, kinds[rel])
     for rel, ds in data.items():
         (out / rel).parent.mkdir(parents=True, exist_ok=True)
-        with atomic_path(out / rel, kind=kinds[rel]) as tmp:
-            ds.to_netcdf(tmp, encoding=_encoding(ds))
+        if kinds[rel] == "study":       # with the content hash of the reduced data, as aggregate writes a study
+            write_study(ds, out / rel, encoding=_encoding(ds))
+        else:
+            with atomic_path(out / rel, kind=kinds[rel]) as tmp:
+                ds.to_netcdf(tmp, encoding=_encoding(ds))
         written.append(out / rel)
     return written
 

@@ -30,5 +30,14 @@ def load_study(path):
     if not path.is_file():
         raise FileNotFoundError(f"study dataset not found: {path}")
     note_input(path, "study dataset")
-    with xr.open_dataset(path) as ds:
-        return ds.load()
+    try:
+        with xr.open_dataset(path) as ds:
+            ds.load()
+    except Exception as err:  # netCDF4/HDF5 raise OSError, RuntimeError, KeyError, ... on a truncated file
+        detail = (str(err).splitlines() or [""])[0]
+        raise ValueError(f"{path}: not a readable study dataset, damaged or incomplete ({type(err).__name__}: "
+                         f"{detail}); rebuild it with `snakemake -R aggregate` (or `netfem aggregate`)") from None
+    from netfem.analysis.dataset import check_study_content
+
+    check_study_content(ds, path)
+    return ds

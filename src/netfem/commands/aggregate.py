@@ -51,14 +51,13 @@ def history_command(args, config: dict) -> str:
 
 
 def run(args) -> int:
-    from netfem.analysis.dataset import aggregate_runs
-    from netfem.io import write_dataset_atomic
+    from netfem.analysis.dataset import aggregate_runs, write_study
     from netfem.study.cases import requested_cases
 
     config = load_study_config(args)
     cases = requested_cases(config)
     ds = aggregate_runs(config, cases, args.results, command=history_command(args, config))
-    write_dataset_atomic(ds, args.out, kind="study")
+    write_study(ds, args.out)
     log.info("wrote %s: %d cases × %d seeds × %d steps", args.out, ds.sizes["case"], ds.sizes["seed"],
              ds.sizes["step"])
     return 0
