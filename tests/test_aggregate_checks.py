@@ -353,6 +353,7 @@ def test_the_content_hash_ignores_wall_clock_and_history(runs, tmp_path):
     a = aggregate_runs(config, CASES, results)
     b = a.copy(deep=True)
     b.attrs["history"] = "another day"
+    b["netfem_source_revision"].values = b["netfem_source_revision"].values.astype(object) + "+modified"
     assert "measurement" in b["step_time_s"].attrs           # a wall-clock measurement of every run
     b["step_time_s"].values = b["step_time_s"].values * 2.0
     assert content_sha256(a) == content_sha256(b)

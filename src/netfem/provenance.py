@@ -114,18 +114,21 @@ def cf_global_attributes(title: str, command: str, previous_history: str | None 
 
 #: the variable attribute that tags a wall-clock measurement (netfem.study.output): outside content hashes
 MEASUREMENT_ATTR = "measurement"
+#: variables that say which code made the data, not what the data are: outside content hashes
+PROVENANCE_VARIABLES = frozenset({"netfem_source_revision"})
 
 
 def content_sha256(ds) -> str:
     """SHA-256 of a dataset's content: every data variable and coordinate (name, dtype, shape, values), in name
-    order, except wall-clock measurements (variables with a ``measurement`` attribute); not the attributes. Two
-    files with the same content have the same hash whatever their history; a changed value changes it."""
+    order, except wall-clock measurements (variables with a ``measurement`` attribute) and provenance
+    (:data:`PROVENANCE_VARIABLES`); not the attributes. Two files with the same content have the same hash
+    whatever their history or the revision that made them; a changed value changes it."""
     import numpy as np
 
     h = hashlib.sha256()
     for name in sorted(map(str, ds.variables)):
         var = ds.variables[name]
-        if MEASUREMENT_ATTR in var.attrs:
+        if MEASUREMENT_ATTR in var.attrs or name in PROVENANCE_VARIABLES:
             continue
         values = np.asarray(var.values)
         h.update(f"{name}\0{values.dtype.str}\0{values.shape}\0".encode())
