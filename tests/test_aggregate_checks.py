@@ -359,3 +359,18 @@ def test_the_content_hash_ignores_wall_clock_and_history(runs, tmp_path):
     assert content_sha256(a) == content_sha256(b)
     b["composite_stress_11"] = b["composite_stress_11"] * (1 + 1e-15)
     assert content_sha256(a) != content_sha256(b)
+
+
+def test_aggregate_config_finds_runs_where_its_results_dir_puts_them(runs, tmp_path, monkeypatch):
+    import yaml
+
+    from netfem.cli import main
+
+    config, results = runs
+    text = {k: v for k, v in config.items() if k != "results_dir"}
+    (tmp_path / "study.yaml").write_text(yaml.safe_dump({**text, "results_dir": str(results)}))
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)                       # no results/ here: only the config says where the runs are
+    assert main(["aggregate", "--config", str(tmp_path / "study.yaml")]) == 0
+    assert (results / "study.nc").is_file() and not (elsewhere / "results").exists()

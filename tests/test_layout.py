@@ -149,7 +149,7 @@ def test_the_commands_default_to_layout_paths():
 
     parser = build_parser()
     under = lambda relative: layout.under(layout.DEFAULT_RESULTS, relative)
-    assert parser.parse_args(["aggregate"]).out == under(layout.study())
+    assert parser.parse_args(["aggregate"]).out is None       # RESULTS/study.nc, RESULTS the config's results_dir
     assert parser.parse_args(["claims"]).out == under(layout.claims())
     assert parser.parse_args(["claims"]).study == under(layout.study())
     assert parser.parse_args(["stats"]).out_dir == under(layout.STATISTICS)

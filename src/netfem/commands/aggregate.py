@@ -33,8 +33,9 @@ def add_config_arguments(p) -> None:
 def register(sub) -> None:
     p = sub.add_parser("aggregate", help="combine every run into one xarray dataset")
     add_config_arguments(p)
-    p.add_argument("--results", default=layout.DEFAULT_RESULTS, help=f"results directory holding {layout.RUNS}/")
-    p.add_argument("--out", default=layout.under(layout.DEFAULT_RESULTS, layout.study()), help="output netCDF file")
+    p.add_argument("--results", default=None,
+                   help=f"results directory holding {layout.RUNS}/ (default: the configuration's results_dir)")
+    p.add_argument("--out", default=None, help=f"output netCDF file (default RESULTS/{layout.study()})")
     p.set_defaults(func=run)
 
 
@@ -55,6 +56,11 @@ def run(args) -> int:
     from netfem.study.cases import requested_cases
 
     config = load_study_config(args)
+    # the inputs and the output where the configuration's results_dir puts them, as `netfem run --config` does
+    if args.results is None:
+        args.results = config["results_dir"]
+    if args.out is None:
+        args.out = layout.under(args.results, layout.study())
     cases = requested_cases(config)
     ds = aggregate_runs(config, cases, args.results, command=history_command(args, config))
     write_study(ds, args.out)
