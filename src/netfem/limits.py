@@ -20,3 +20,8 @@ MAX_SEED = 2 ** 63 - 1
 #: Largest final stretch of the uniaxial path (the paper's is 1.10, where the solver is verified): a bound
 #: that catches a typo such as 11 for 1.1 before hours of runs, not a limit of the model.
 MAX_FINAL_STRETCH = 2.0
+#: Largest scale of the derived crosslink bending stiffness EI/ℓ (netfem.rve.bending; 0 is the paper's truss).
+#: EI grows with r_f² at a fixed axial stiffness A, so a scale s is the bending of fibers sqrt(s) times
+#: thicker: at 100, r_f / ℓ ≈ 0.8 for the default fibers (100 nm, segments ≈ 1.2 µm), past where a fiber
+#: segment is a slender beam and the model's EI/ℓ means anything. Also catches 1e4 typed for 1e-4.
+MAX_BENDING_SCALE = 100.0

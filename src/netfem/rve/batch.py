@@ -135,7 +135,7 @@ def _solve_batch_kernel(pool, net_ids, F, state, fpar, ipar, want_tangent, want_
         finfo (n, N_INFO) float64, INFO_* columns
     """
     (int_off, bnd_off, fib_off, blk_off, row_off, ptr_off, X_bnd, fib_end, fib_L0, fib_blk,
-     colptr, rowidx, rowptr, rowk, rowq) = pool
+     colptr, rowidx, rowptr, rowk, rowq, pair_off, pair_end, pair_c0, pair_kref, pair_blk) = pool
     st_off, st_x, st_F, st_sens, st_has = state
     max_int, max_bnd, max_blk = sizes
     n = net_ids.shape[0]
@@ -167,7 +167,9 @@ def _solve_batch_kernel(pool, net_ids, F, state, fpar, ipar, want_tangent, want_
                           fib_L0[fib_off[k]:fib_off[k + 1]], fib_blk[fib_off[k]:fib_off[k + 1]],
                           colptr[ptr_off[k]:ptr_off[k + 1]], rowidx[blk_off[k]:blk_off[k + 1]],
                           rowptr[ptr_off[k]:ptr_off[k + 1]], rowk[row_off[k]:row_off[k + 1]],
-                          rowq[row_off[k]:row_off[k + 1]])
+                          rowq[row_off[k]:row_off[k + 1]], pair_end[pair_off[k]:pair_off[k + 1]],
+                          pair_c0[pair_off[k]:pair_off[k + 1]], pair_kref[pair_off[k]:pair_off[k + 1]],
+                          pair_blk[pair_off[k]:pair_off[k + 1]])
             ws = Workspace(g, rb[:nb], xb[:nb], Kx[:nblk], Lx[:nblk], D, pos, dx, rhs, xt, x0, mat3, cnt, out)
             x = st_x[st_off[r]:st_off[r + 1]]
             if store_sens:
@@ -182,6 +184,13 @@ def _solve_batch_kernel(pool, net_ids, F, state, fpar, ipar, want_tangent, want_
                 icount[r, q] = cnt[q]
             for q in range(N_INFO):
                 finfo[r, q] = info[q]
+
+
+def check_bending(prepared: PreparedNetworks, params: RVEParams) -> None:
+    """ValueError if ``params.bending_scale > 0`` but ``prepared`` lists no angular springs."""
+    if params.bending_scale > 0 and not prepared.bending:
+        raise ValueError(f"bending_scale = {params.bending_scale:g} > 0 needs networks prepared with the angular "
+                         f"springs in their ordering: prepare_networks(..., bending=True)")
 
 
 def _check_F(F, n: int) -> np.ndarray:
@@ -216,6 +225,7 @@ def solve_rve_batch(prepared: PreparedNetworks, network_ids, F, state: RVEBatchS
         Warm start (in) and converged interior positions (out, in place). A failed
         RVE keeps its previous state.
     params : RVEParams, optional
+        ``bending_scale > 0`` needs ``prepared`` from ``prepare_networks(..., bending=True)``.
     tangent : bool
         Compute dσ/dF (and check stability: pivots of the converged K_ii).
     threads : int, optional
@@ -235,6 +245,7 @@ def solve_rve_batch(prepared: PreparedNetworks, network_ids, F, state: RVEBatchS
         raise ValueError(f"prepared must be PreparedNetworks (from prepare_networks), got {type(prepared).__name__}")
     if not isinstance(state, RVEBatchState):
         raise ValueError(f"state must be an RVEBatchState, got {type(state).__name__}")
+    check_bending(prepared, params)
     ids = _check_ids(prepared, network_ids)
     if not np.array_equal(ids, state.network_ids):
         raise ValueError("network_ids differ from state.network_ids (create the state for these RVEs)")

@@ -33,6 +33,11 @@ through the converged factorization),
     ∂σ_ij/∂F_kl = (∂S_ij/∂F_kl) / J - σ_ij F⁻¹_lk
 
 where ∂r_b/∂F comes fiber by fiber from k (u_b - u_a).
+
+Bending (``RVEParams.bending_scale`` > 0, ``netfem.rve.bending``): the angular springs add to the
+residual, the boundary reactions r_b (so to the stress of Eq. (1)), K_ii, the energy of the line
+search, the condensation's right-hand sides and ∂r_b/∂F. At bending_scale = 0 none of their code runs:
+the truss arithmetic, bit for bit.
 """
 
 from __future__ import annotations
@@ -45,9 +50,11 @@ import numpy as np
 
 from netfem.geometry.tensor3 import inv3_reciprocal
 from netfem.rve.assembly import assemble, line_energy
+from netfem.rve.bending import (assemble_bending, bending_condense_rhs, bending_dS_dF, bending_energy,
+                                bending_line_energy)
 from netfem.rve.fiber import fiber_energy_change, fiber_force, fiber_force_dlam
 from netfem.rve.ldl import ldl_backsolve_unit, ldl_factor, ldl_solve
-from netfem.rve.params import (I_BUDGET, I_ESCAPES, I_PREDICT, I_RESCUE, I_SUB1, I_SUB2, P_ATOL, P_B,
+from netfem.rve.params import (I_BUDGET, I_ESCAPES, I_PREDICT, I_RESCUE, I_SUB1, I_SUB2, P_ATOL, P_B, P_KB,
                                P_LOOSE, P_MAXSTEP, P_RTOL, P_SHIFT)
 
 # Status codes (per RVE).
@@ -87,9 +94,11 @@ W_FINV = W_MINV
 #: One network's kernel arrays (slices of ``PreparedNetworks`` for network k, elimination order):
 #: X_bnd (nb, 3) reference boundary positions; fib_end (nf, 2) fiber ends (>= 0 interior, -1 - b
 #: boundary b); L0 (nf,) reference lengths; fib_blk (nf,) block of each fiber in L's pattern;
-#: colptr, rowidx, rowptr, rowk, rowq the symbolic block-LDLᵀ pattern (netfem.rve.ldl).
+#: colptr, rowidx, rowptr, rowk, rowq the symbolic block-LDLᵀ pattern (netfem.rve.ldl); pair_end (np, 3),
+#: pair_c0 (np,), pair_kref (np,), pair_blk (np, 6) the angular springs (netfem.rve.bending; np = 0 for
+#: a truss preparation).
 Network = namedtuple("Network", ("X_bnd", "fib_end", "L0", "fib_blk", "colptr", "rowidx", "rowptr", "rowk",
-                                 "rowq"))
+                                 "rowq", "pair_end", "pair_c0", "pair_kref", "pair_blk"))
 
 #: One thread's scratch, allocated once per batch call and reused for all its RVEs (rows beyond an
 #: RVE's own n interior / nb boundary crosslinks are unused): g (max_int, 3) residual; rb (nb, 3)
@@ -121,6 +130,23 @@ def _factor_shifted(n, net, ws, shift, damp, stop):
         for a in range(3):
             Lx[c0, a, a] += shift * max(abs(Kx[c0, a, a]), floor) + damp
     return ldl_factor(n, colptr, net.rowidx, net.rowptr, net.rowk, net.rowq, Lx, ws.D, ws.pos, stop)
+
+
+@numba.njit(cache=True)
+def _bending_on(net, fpar):
+    """True when the angular springs take part (bending factor > 0 and springs listed)."""
+    return fpar[P_KB] > 0.0 and net.pair_end.shape[0] > 0
+
+
+@numba.njit(cache=True)
+def _line_energy(net, x, dx, alpha, xb, fpar):
+    """``line_energy`` of the fibers plus, with bending, that of the springs."""
+    dW, sl, aW = line_energy(net.fib_end, net.L0, x, dx, alpha, xb, fpar[P_B])
+    if _bending_on(net, fpar) and math.isfinite(dW):
+        dW2, sl2, aW2 = bending_line_energy(net.pair_end, net.pair_c0, net.pair_kref, fpar[P_KB], x, dx, alpha,
+                                            xb)
+        return dW + dW2, sl + sl2, aW + aW2
+    return dW, sl, aW
 
 
 @numba.njit(cache=True)
@@ -206,6 +232,10 @@ def _newton(n, net, x, fpar, budget, ws):
         fmax = assemble(fib_end, L0, net.fib_blk, x, xb, B, g_n, ws.rb, Kx, True)
         if fmax < 0.0:
             return _BAD_GEOMETRY
+        if _bending_on(net, fpar):
+            if not assemble_bending(net.pair_end, net.pair_c0, net.pair_kref, net.pair_blk, fpar[P_KB], x, xb, g_n,
+                                    ws.rb, Kx, True):
+                return _BAD_GEOMETRY
         rnorm = _max_abs(g_n, n)
         out[O_RNORM] = rnorm
         out[O_FMAX] = fmax
@@ -280,11 +310,11 @@ def _newton(n, net, x, fpar, budget, ws):
                 for c in range(3):
                     x[i, c] += dxv[i, c]
             continue
-        dW, sl, aW = line_energy(fib_end, L0, x, dxv, alpha, xb, B)
+        dW, sl, aW = _line_energy(net, x, dxv, alpha, xb, fpar)
         if math.isfinite(dW) and dW <= _ARMIJO * alpha * slope + _ROUNDOFF * aW:
             # Expand while the energy keeps falling steeply (floppy, stiffening modes).
             while alpha < _MAX_EXPAND and sl < 0.1 * slope:
-                dW2, sl2, aW2 = line_energy(fib_end, L0, x, dxv, 2.0 * alpha, xb, B)
+                dW2, sl2, aW2 = _line_energy(net, x, dxv, 2.0 * alpha, xb, fpar)
                 if dW2 < dW:  # (inf is never smaller)
                     alpha *= 2.0
                     dW = dW2
@@ -301,7 +331,7 @@ def _newton(n, net, x, fpar, budget, ws):
                 else:
                     a_new = 0.25 * alpha
                 alpha = a_new
-                dW, sl, aW = line_energy(fib_end, L0, x, dxv, alpha, xb, B)
+                dW, sl, aW = _line_energy(net, x, dxv, alpha, xb, fpar)
                 if math.isfinite(dW) and dW <= _ARMIJO * alpha * slope + _ROUNDOFF * aW:
                     ok = True
                     break
@@ -357,13 +387,10 @@ def _affine_guess(x, n, Fold, Fnew, M, Minv):
 def _attempt(n, net, x, F1, nsub, budget, use_pred, sens, fpar, ws):
     """Load from the base state (``ws.x0`` at ``ws.mat3[W_FBASE]``) to F1 in ``nsub`` equal sub-steps.
     Returns OK, LOOSE or FAILED; ``x`` holds the result."""
-    fib_end = net.fib_end
-    L0 = net.L0
     x0 = ws.x0
     xb = ws.xb
     xt = ws.xt
     out = ws.out
-    B = fpar[P_B]
     F0 = ws.mat3[W_FBASE]
     Fa = ws.mat3[W_FSTEP]
     Fp = ws.mat3[W_FPREV]
@@ -395,7 +422,7 @@ def _attempt(n, net, x, F1, nsub, budget, use_pred, sens, fpar, ws):
             for i in range(n):
                 for c in range(3):
                     xt[i, c] -= x[i, c]
-            dW, _, _ = line_energy(fib_end, L0, x[:n], xt[:n], 1.0, xb, B)
+            dW, _, _ = _line_energy(net, x[:n], xt[:n], 1.0, xb, fpar)
             if dW < 0.0:
                 for i in range(n):
                     for c in range(3):
@@ -524,6 +551,8 @@ def _condense(n, net, x, fpar, ws, r):
                 r[p, 0, col] += kc0 * Xl
                 r[p, 1, col] += kc1 * Xl
                 r[p, 2, col] += kc2 * Xl
+    if _bending_on(net, fpar):
+        bending_condense_rhs(net.pair_end, net.pair_c0, net.pair_kref, fpar[P_KB], X_bnd, x, xb, r)
     ldl_solve(n, net.colptr, net.rowidx, ws.Lx, ws.D, r)  # u_i = ∂x_i/∂F_kl
     return r
 
@@ -628,6 +657,8 @@ def _dsigma_dF(net, x, fpar, J, u, ws, sigma, dsig):
                 dS[2, 0, kk, ll] += v2 * w0
                 dS[2, 1, kk, ll] += v2 * w1
                 dS[2, 2, kk, ll] += v2 * w2
+    if _bending_on(net, fpar):
+        bending_dS_dF(net.pair_end, net.pair_c0, net.pair_kref, fpar[P_KB], X_bnd, x, xb, u, dS)
     for i in range(3):
         for j in range(3):
             for kk in range(3):
@@ -666,12 +697,9 @@ def _escape(n, net, x, F, fpar, budget, ws):
     """From a saddle (negative pivot in the factor now in ``ws.Lx``/``ws.D``), move along the
     negative-curvature direction of the most negative pivot while the energy falls,
     then re-solve. Returns True if a new equilibrium was reached (``x`` updated)."""
-    fib_end = net.fib_end
-    L0 = net.L0
     D = ws.D
     xt = ws.xt
     xb = ws.xb
-    B = fpar[P_B]
     jm = 0
     am = 0
     dm = np.inf
@@ -701,7 +729,7 @@ def _escape(n, net, x, F, fpar, budget, ws):
     for sign in (1.0, -1.0):
         a = sign
         for _ in range(12):
-            dW, _, _ = line_energy(fib_end, L0, x[:n], vv, a, xb, B)
+            dW, _, _ = _line_energy(net, x[:n], vv, a, xb, fpar)
             if dW < best:
                 best = dW
                 best_a = a
@@ -800,5 +828,11 @@ def solve_one(n, net, x, Fstate, sens, has_sens, F1, fpar, ipar, want_tangent, w
     info[INFO_NNEG] = nneg
     info[INFO_MINPIV] = minpiv
     info[INFO_STATUS] = status
-    info[INFO_ENERGY] = _energy(net.fib_end, net.L0, x, ws.xb, fpar[P_B]) if want_tangent and want_energy else np.nan
+    if want_tangent and want_energy:
+        W = _energy(net.fib_end, net.L0, x, ws.xb, fpar[P_B])
+        if _bending_on(net, fpar):
+            W += bending_energy(net.pair_end, net.pair_c0, net.pair_kref, fpar[P_KB], x, ws.xb)
+        info[INFO_ENERGY] = W
+    else:
+        info[INFO_ENERGY] = np.nan
     return status

@@ -25,15 +25,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from netfem.limits import MAX_BENDING_SCALE
+
 #: nN / nm² → kPa
 _NN_PER_NM2_IN_KPA = 1.0e6
 
 # Slots of the parameter vectors handed to the kernels (``RVEParams.kernel_arrays``): numba kernels
 # take two flat arrays rather than the dataclass. Float64 ``fpar``: B, rtol, atol, loose_rtol,
-# tangent_shift, max_step (P_NF entries); int64 ``ipar``: max_factorizations, rescue_factorizations,
-# substeps[0], substeps[1], predictor, saddle_escapes (I_NI entries). The slots of the kernels'
+# tangent_shift, max_step, the bending factor bending_scale · φ (P_NF entries); int64 ``ipar``:
+# max_factorizations, rescue_factorizations, substeps[0], substeps[1], predictor, saddle_escapes (I_NI entries). The slots of the kernels'
 # workspaces and outputs are in netfem.rve.newton (C_*, O_*, INFO_*, W_*).
-P_B, P_RTOL, P_ATOL, P_LOOSE, P_SHIFT, P_MAXSTEP, P_NF = range(7)
+P_B, P_RTOL, P_ATOL, P_LOOSE, P_SHIFT, P_MAXSTEP, P_KB, P_NF = range(8)
 I_BUDGET, I_RESCUE, I_SUB1, I_SUB2, I_PREDICT, I_ESCAPES, I_NI = range(7)
 
 
@@ -92,6 +94,14 @@ class RVEParams:
     saddle_escapes : int
         How many times a converged state with a negative pivot (saddle) is
         pushed along its negative-curvature direction and re-solved.
+    bending_scale : float
+        Scale s of the crosslink bending stiffness, dimensionless, in [0, ``netfem.limits.MAX_BENDING_SCALE``]:
+        angular springs of small-angle stiffness k_p = s EI / ℓ_p between every pair of fibers at an
+        interior crosslink (``netfem.rve.bending``; EI = A r_f² / 4, ℓ_p the mean rest length of the pair's
+        fibers; in kernel units k_p / (A L) = s φ / (4 π ℓ_tot ℓ_p)). 0, the default, is the paper's
+        pin-jointed truss, computed without the springs. s > 0 needs networks prepared with
+        ``prepare_networks(..., bending=True)``. With bending the stress is no longer linear in φ at
+        fixed geometry (k_p / (A L) ∝ φ).
     """
 
     A_nN: float = 340.0
@@ -108,6 +118,7 @@ class RVEParams:
     max_step: float = 0.05
     predictor: bool = True
     saddle_escapes: int = 3
+    bending_scale: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("A_nN", "B", "fiber_radius_nm", "rtol", "loose_rtol", "max_step"):
@@ -127,6 +138,13 @@ class RVEParams:
             raise ValueError(f"RVEParams.substeps must be two positive ints, got {self.substeps!r}")
         if int(self.saddle_escapes) < 0:
             raise ValueError("RVEParams.saddle_escapes must be >= 0")
+        check_bending_scale(self.bending_scale, "RVEParams.bending_scale")
+
+    @property
+    def bending_factor(self) -> float:
+        """bending_scale · φ, the factor of ``PreparedNetworks.pair_kref`` in the spring stiffness (units of
+        A × RVE edge per rad²)."""
+        return float(self.bending_scale) * float(self.fiber_volume_fraction)
 
     def kernel_arrays(self) -> tuple[np.ndarray, np.ndarray]:
         """(float64 vector, int64 vector) of the parameters the kernels read."""
@@ -137,6 +155,7 @@ class RVEParams:
         fpar[P_LOOSE] = self.loose_rtol
         fpar[P_SHIFT] = self.tangent_shift
         fpar[P_MAXSTEP] = self.max_step
+        fpar[P_KB] = self.bending_factor
         ipar = np.zeros(I_NI, dtype=np.int64)
         ipar[I_BUDGET] = int(self.max_factorizations)
         ipar[I_RESCUE] = int(self.rescue_factorizations)
@@ -145,6 +164,19 @@ class RVEParams:
         ipar[I_PREDICT] = int(bool(self.predictor))
         ipar[I_ESCAPES] = int(self.saddle_escapes)
         return fpar, ipar
+
+
+def check_bending_scale(value, name: str = "bending_scale") -> float:
+    """``value`` as a float in [0, MAX_BENDING_SCALE], else a ValueError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name} must be a number in [0, {MAX_BENDING_SCALE:g}], got {value!r}")
+    v = float(value)
+    if not math.isfinite(v) or v < 0:
+        raise ValueError(f"{name} must be a finite number >= 0 (0: the paper's truss), got {value!r}")
+    if v > MAX_BENDING_SCALE:
+        raise ValueError(f"{name} = {v:g} exceeds {MAX_BENDING_SCALE:g}: the bending of fibers "
+                         f"{math.sqrt(v):.3g}x thicker than r_f, no longer slender beams (netfem.limits)")
+    return v
 
 
 def rve_edge_nm(total_length, fiber_radius_nm: float = 100.0, fiber_volume_fraction: float = 0.04):

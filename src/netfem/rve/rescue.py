@@ -213,7 +213,8 @@ def _escape_saddles(prepared, ids, F, state, params, rescue, threads, res, bad, 
     equilibria that the damped Newton leaves in 87-185 factorizations."""
     modes = {}
     for p in bad:
-        modes[int(p)] = extreme_modes(prepared, int(ids[p]), state.positions(p), state.F[p], params.B)
+        modes[int(p)] = extreme_modes(prepared, int(ids[p]), state.positions(p), state.F[p], params.B,
+                                       params.bending_factor)
 
     def shallow(p):
         _, lam_min, lam_max = modes[int(p)]
@@ -282,14 +283,16 @@ def _take(r: RVEBatchResult, mask: np.ndarray) -> RVEBatchResult:
 
 
 def extreme_modes(prepared: PreparedNetworks, k: int, x_int: np.ndarray, F: np.ndarray,
-                  B: float) -> tuple[np.ndarray, float, float]:
+                  B: float, bending_factor: float = 0.0) -> tuple[np.ndarray, float, float]:
     """(v, λ_min, λ_max) of network k's interior stiffness K_ii at interior positions ``x_int``
     (elimination order, (n_int, 3), RVE units) and boundary at F X_b: v (n_int, 3) the eigenvector
     of λ_min, max-norm 1; λ in units of A per RVE length.
 
     Dense assembly of the truss stiffness (Eqs. 3-4 in units of A): per fiber
     k1 t⊗t + k2 (I - t⊗t) with k1 = (dF/dλ)/L0 = λ exp(B E_f)/L0 and k2 = F/l.
-    Only called for the few RVEs flagged as saddles (n_int ≲ 200: a few ms).
+    Only called for the few RVEs flagged as saddles (n_int ≲ 200: a few ms). With
+    ``bending_factor`` > 0 (``RVEParams.bending_factor``) and springs in ``prepared``, their stiffness
+    blocks (``netfem.rve.bending.assemble_bending``) are added.
     """
     import scipy.linalg
 
@@ -316,6 +319,22 @@ def extreme_modes(prepared: PreparedNetworks, k: int, x_int: np.ndarray, F: np.n
     for ea, eb, sgn in ((a, a, 1.0), (b, b, 1.0), (a, b, -1.0), (b, a, -1.0)):
         m = (ea >= 0) & (eb >= 0)
         np.add.at(H, (ea[m], slice(None), eb[m], slice(None)), sgn * kf[m])
+    if bending_factor > 0 and prepared.n_pairs[k] > 0:
+        from netfem.rve.bending import assemble_bending
+
+        p0, p1 = prepared.pair_off[k], prepared.pair_off[k + 1]
+        col = prepared.colptr[prepared.ptr_off[k]:prepared.ptr_off[k + 1]]
+        row = prepared.rowidx[prepared.blk_off[k]:prepared.blk_off[k + 1]]
+        Kx = np.zeros((row.size, 3, 3))
+        assemble_bending(prepared.pair_end[p0:p1], prepared.pair_c0[p0:p1], prepared.pair_kref[p0:p1],
+                         prepared.pair_blk[p0:p1], float(bending_factor), np.ascontiguousarray(x_int), xb,
+                         np.zeros((n, 3)), np.zeros_like(xb), Kx, True)
+        for j in range(n):
+            for q in range(col[j], col[j + 1]):
+                i = row[q]
+                H[i, :, j, :] += Kx[q]
+                if i != j:
+                    H[j, :, i, :] += Kx[q].T
     H = H.reshape(3 * n, 3 * n)
     w, v = scipy.linalg.eigh(H, subset_by_index=[0, 0])
     w_max = scipy.linalg.eigh(H, eigvals_only=True, subset_by_index=[3 * n - 1, 3 * n - 1])
