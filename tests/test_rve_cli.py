@@ -68,3 +68,21 @@ def test_bad_input_is_a_clean_error(pool_file, capsys):
     assert main(["rve", "--pool", str(path), "--F", "1.1", "1"]) == 2
     assert main(["rve", "--pool", str(path), "--F", "1", "1", "-1"]) == 2
     assert main(["rve", "--pool", str(path) + ".missing", "--F", "1.1", "1", "1"]) == 2
+
+
+def test_bending_scale_matches_the_python_api(pool_file, capsys):
+    # --bending-scale S: the same solve as the Python API with RVEParams(bending_scale=S) on a bending
+    # preparation, bit for bit; 0 (the default) is the truss solve of the first test.
+    from netfem.rve import RVEParams
+
+    path, pool = pool_file
+    out = run_json(capsys, "--pool", path, "--index", 2, "--F", 1.06, 0.98, 0.98, "--steps", 6,
+                   "--bending-scale", 0.5)
+    prep = prepare_networks([pool[2]], bending=True)
+    ref = solve_deformation_path(prep, [0], np.diag([1.06, 0.98, 0.98]), steps=6, rescue=RescueOptions(),
+                                 params=RVEParams(bending_scale=0.5))
+    np.testing.assert_array_equal(np.array(out["stress_dimensionless"]), ref.sigma[-1, 0])
+    assert out["params"]["bending_scale"] == 0.5
+    truss = run_json(capsys, "--pool", path, "--index", 2, "--F", 1.06, 0.98, 0.98, "--steps", 6)
+    assert truss["params"]["bending_scale"] == 0.0
+    assert np.abs(np.array(truss["stress_dimensionless"]) - ref.sigma[-1, 0]).max() > 0

@@ -1,6 +1,7 @@
 """``netfem rve``: solve one network of a pool for a deformation gradient (the RVE probe).
 
-    netfem rve --pool FILE --index K --F F11 F22 F33 [--steps N] [--uniaxial] [--no-rescue] --json
+    netfem rve --pool FILE --index K --F F11 F22 F33 [--steps N] [--uniaxial] [--no-rescue]
+               [--bending-scale S] --json
 
 Loads from the undeformed state in N equal increments of F (default 20), each
 warm-started from the last, or with ``--uniaxial`` stretches to F11 with the
@@ -8,7 +9,9 @@ lateral stresses driven to zero (F22, F33 solved for), and prints the Cauchy
 stress (Eq. 1) dimensionless (force unit A, RVE units) and in kPa, the
 iterations and the residual. Every RVE solve gets the FE² material's rescue
 (``netfem.rve.rescue.RescueOptions()``: external sub-steps for a failed solve, dense
-saddle escapes) unless ``--no-rescue`` (the kernel's own attempts only).
+saddle escapes) unless ``--no-rescue`` (the kernel's own attempts only). ``--bending-scale S`` adds
+angular springs of stiffness S · EI/ℓ at the interior crosslinks (``netfem.rve.bending``; 0, the
+default, is the paper's pin-jointed truss).
 """
 
 from __future__ import annotations
@@ -43,6 +46,11 @@ def register(subparsers) -> None:
     p.add_argument("--fiber-radius-nm", type=float, default=None, help="fiber radius r_f, nm (default 100)")
     p.add_argument("--fiber-volume-fraction", type=float, default=None,
                    help="fiber volume fraction φ (default 0.04)")
+    p.add_argument("--bending-scale", type=float, default=0.0, metavar="S",
+                   help="crosslink bending: angular springs of small-angle stiffness S · EI/ℓ (EI = A r_f²/4, ℓ the "
+                        "mean rest length of the pair's fibers) between every pair of fibers at an interior "
+                        "crosslink; 0 (default) is the paper's pin-jointed truss; at most "
+                        "netfem.limits.MAX_BENDING_SCALE")
     p.add_argument("--threads", type=int, default=1, help="numba threads (default 1)")
     p.add_argument("--no-rescue", action="store_true",
                    help="no batch-level rescue (external sub-steps, dense saddle escapes) of failed or "
@@ -52,8 +60,9 @@ def register(subparsers) -> None:
 
 def _params(args):
     from netfem.rve import RVEParams
+    from netfem.rve.params import check_bending_scale
 
-    kw = {}
+    kw = {"bending_scale": check_bending_scale(args.bending_scale, "--bending-scale")}
     for arg, key in (("A", "A_nN"), ("B", "B"), ("fiber_radius_nm", "fiber_radius_nm"),
                      ("fiber_volume_fraction", "fiber_volume_fraction")):
         v = getattr(args, arg)
@@ -88,7 +97,7 @@ def run(args) -> int:
     if not 0 <= args.index < len(pool):
         raise ValueError(f"--index {args.index} out of range: the pool has {len(pool)} networks")
     net = pool[args.index]
-    prepared = prepare_networks([net])
+    prepared = prepare_networks([net], bending=params.bending_scale > 0)
     ids = np.array([0])
     out = {
         "pool": str(args.pool), "index": args.index, "steps": args.steps, "uniaxial": bool(args.uniaxial),
@@ -97,7 +106,8 @@ def run(args) -> int:
                     "rve_edge_um": float(rve_edge_nm(net.total_length, params.fiber_radius_nm,
                                                      params.fiber_volume_fraction)) / 1000.0},
         "params": {"A_nN": params.A_nN, "B": params.B, "fiber_radius_nm": params.fiber_radius_nm,
-                   "fiber_volume_fraction": params.fiber_volume_fraction, "rtol": params.rtol},
+                   "fiber_volume_fraction": params.fiber_volume_fraction, "rtol": params.rtol,
+                   "bending_scale": params.bending_scale},
         "rescue": rescue is not None,
     }
     try:

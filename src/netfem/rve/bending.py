@@ -78,53 +78,98 @@ def _pos(e, x, xb, out):
 
 
 @numba.njit(cache=True)
+def pair_energy_slope(pair_end, pair_c0, k, p, x, xb, dx):
+    """(W_p, dW_p/dα) of pair p at stiffness ``k`` at positions ``x`` for the interior motion ``dx``
+    (n, 3), or an empty motion (dx.shape[0] == 0: slope 0). W_p = -1.0 if a segment has zero length."""
+    ea = pair_end[p, 0]
+    ec = pair_end[p, 1]
+    eb = pair_end[p, 2]
+    if ea >= 0:
+        da0, da1, da2 = x[ea, 0] - x[ec, 0], x[ea, 1] - x[ec, 1], x[ea, 2] - x[ec, 2]
+    else:
+        da0, da1, da2 = xb[-1 - ea, 0] - x[ec, 0], xb[-1 - ea, 1] - x[ec, 1], xb[-1 - ea, 2] - x[ec, 2]
+    if eb >= 0:
+        db0, db1, db2 = x[eb, 0] - x[ec, 0], x[eb, 1] - x[ec, 1], x[eb, 2] - x[ec, 2]
+    else:
+        db0, db1, db2 = xb[-1 - eb, 0] - x[ec, 0], xb[-1 - eb, 1] - x[ec, 1], xb[-1 - eb, 2] - x[ec, 2]
+    la = math.sqrt(da0 * da0 + da1 * da1 + da2 * da2)
+    lb = math.sqrt(db0 * db0 + db1 * db1 + db2 * db2)
+    if la == 0.0 or lb == 0.0:
+        return -1.0, 0.0
+    iab = 1.0 / (la * lb)
+    c = (da0 * db0 + da1 * db1 + da2 * db2) * iab
+    g, g1, _ = angle_energy(c, pair_c0[p])
+    if dx.shape[0] == 0:
+        return k * g, 0.0
+    # dc = (d_b·δa + d_a·δb) / (l_a l_b) - c (d_a·δa / l_a² + d_b·δb / l_b²), δ = motion relative to c
+    va0 = (dx[ea, 0] if ea >= 0 else 0.0) - dx[ec, 0]
+    va1 = (dx[ea, 1] if ea >= 0 else 0.0) - dx[ec, 1]
+    va2 = (dx[ea, 2] if ea >= 0 else 0.0) - dx[ec, 2]
+    vb0 = (dx[eb, 0] if eb >= 0 else 0.0) - dx[ec, 0]
+    vb1 = (dx[eb, 1] if eb >= 0 else 0.0) - dx[ec, 1]
+    vb2 = (dx[eb, 2] if eb >= 0 else 0.0) - dx[ec, 2]
+    dc = ((db0 * va0 + db1 * va1 + db2 * va2) + (da0 * vb0 + da1 * vb1 + da2 * vb2)) * iab \
+        - c * ((da0 * va0 + da1 * va1 + da2 * va2) / (la * la) + (db0 * vb0 + db1 * vb1 + db2 * vb2) / (lb * lb))
+    return k * g, k * g1 * dc
+
+
+@numba.njit(cache=True)
 def pair_terms(pair_end, pair_c0, k, p, x, xb, w, Ga, Gb, Haa, Hab, Hbb, want_H):
     """Pair p at stiffness ``k``: energy, gradients Ga = ∂W_p/∂d_a, Gb = ∂W_p/∂d_b (3,) and, if
-    ``want_H``, the (d_a, d_b) Hessian blocks Haa, Hab (rows d_a), Hbb (3, 3). ``w`` (≥ 9,) scratch.
+    ``want_H``, the (d_a, d_b) Hessian blocks Haa, Hab (rows d_a), Hbb (3, 3). ``w`` (≥ 12,) scratch.
     Returns W_p, or -1.0 if a segment has zero length."""
     ea = pair_end[p, 0]
     ec = pair_end[p, 1]
     eb = pair_end[p, 2]
-    _pos(ea, x, xb, w[0:3])
-    _pos(eb, x, xb, w[3:6])
-    da0 = w[0] - x[ec, 0]
-    da1 = w[1] - x[ec, 1]
-    da2 = w[2] - x[ec, 2]
-    db0 = w[3] - x[ec, 0]
-    db1 = w[4] - x[ec, 1]
-    db2 = w[5] - x[ec, 2]
+    if ea >= 0:
+        da0, da1, da2 = x[ea, 0] - x[ec, 0], x[ea, 1] - x[ec, 1], x[ea, 2] - x[ec, 2]
+    else:
+        da0, da1, da2 = xb[-1 - ea, 0] - x[ec, 0], xb[-1 - ea, 1] - x[ec, 1], xb[-1 - ea, 2] - x[ec, 2]
+    if eb >= 0:
+        db0, db1, db2 = x[eb, 0] - x[ec, 0], x[eb, 1] - x[ec, 1], x[eb, 2] - x[ec, 2]
+    else:
+        db0, db1, db2 = xb[-1 - eb, 0] - x[ec, 0], xb[-1 - eb, 1] - x[ec, 1], xb[-1 - eb, 2] - x[ec, 2]
     la = math.sqrt(da0 * da0 + da1 * da1 + da2 * da2)
     lb = math.sqrt(db0 * db0 + db1 * db1 + db2 * db2)
     if la == 0.0 or lb == 0.0:
         return -1.0
-    ta = (da0 / la, da1 / la, da2 / la)
-    tb = (db0 / lb, db1 / lb, db2 / lb)
-    c = ta[0] * tb[0] + ta[1] * tb[1] + ta[2] * tb[2]
+    ila = 1.0 / la
+    ilb = 1.0 / lb
+    ta0, ta1, ta2 = da0 * ila, da1 * ila, da2 * ila
+    tb0, tb1, tb2 = db0 * ilb, db1 * ilb, db2 * ilb
+    c = ta0 * tb0 + ta1 * tb1 + ta2 * tb2
     g, g1, g2 = angle_energy(c, pair_c0[p])
     # ∂c/∂d_a = u_a / l_a, u_a = t_b - c t_a; ∂c/∂d_b = u_b / l_b, u_b = t_a - c t_b.
-    ua = (tb[0] - c * ta[0], tb[1] - c * ta[1], tb[2] - c * ta[2])
-    ub = (ta[0] - c * tb[0], ta[1] - c * tb[1], ta[2] - c * tb[2])
-    fa = k * g1 / la
-    fb = k * g1 / lb
+    w[0], w[1], w[2] = ta0, ta1, ta2
+    w[3], w[4], w[5] = tb0, tb1, tb2
+    w[6], w[7], w[8] = tb0 - c * ta0, tb1 - c * ta1, tb2 - c * ta2
+    w[9], w[10], w[11] = ta0 - c * tb0, ta1 - c * tb1, ta2 - c * tb2
+    fa = k * g1 * ila
+    fb = k * g1 * ilb
     for i in range(3):
-        Ga[i] = fa * ua[i]
-        Gb[i] = fb * ub[i]
+        Ga[i] = fa * w[6 + i]
+        Gb[i] = fb * w[9 + i]
     if want_H:
         # ∂²c/∂d_a² = -(t_a u_aᵀ + u_a t_aᵀ + c (I - t_a t_aᵀ)) / l_a²
         # ∂²c/∂d_a∂d_b = (I - t_a t_aᵀ - t_b t_bᵀ + c t_a t_bᵀ) / (l_a l_b)
         # H = k (g'' ∇c ∇cᵀ + g' ∇²c)
-        iaa = k / (la * la)
-        ibb = k / (lb * lb)
-        iab = k / (la * lb)
+        iaa = k * ila * ila
+        ibb = k * ilb * ilb
+        iab = k * ila * ilb
         for i in range(3):
+            tai = w[i]
+            tbi = w[3 + i]
+            uai = w[6 + i]
+            ubi = w[9 + i]
             for j in range(3):
+                taj = w[j]
+                tbj = w[3 + j]
+                uaj = w[6 + j]
+                ubj = w[9 + j]
                 dij = 1.0 if i == j else 0.0
-                Haa[i, j] = iaa * (g2 * ua[i] * ua[j]
-                                   - g1 * (ta[i] * ua[j] + ua[i] * ta[j] + c * (dij - ta[i] * ta[j])))
-                Hbb[i, j] = ibb * (g2 * ub[i] * ub[j]
-                                   - g1 * (tb[i] * ub[j] + ub[i] * tb[j] + c * (dij - tb[i] * tb[j])))
-                Hab[i, j] = iab * (g2 * ua[i] * ub[j]
-                                   + g1 * (dij - ta[i] * ta[j] - tb[i] * tb[j] + c * ta[i] * tb[j]))
+                Haa[i, j] = iaa * (g2 * uai * uaj - g1 * (tai * uaj + uai * taj + c * (dij - tai * taj)))
+                Hbb[i, j] = ibb * (g2 * ubi * ubj - g1 * (tbi * ubj + ubi * tbj + c * (dij - tbi * tbj)))
+                Hab[i, j] = iab * (g2 * uai * ubj + g1 * (dij - tai * taj - tbi * tbj + c * tai * tbj))
     return k * g
 
 
@@ -147,7 +192,7 @@ def assemble_bending(pair_end, pair_c0, pair_kref, pair_blk, kb, x, xb, g, rb, K
     """Add the angular springs (k_p = kb · pair_kref[p]) to the residual ``g`` (n_int, 3), the boundary
     reactions ``rb`` (n_bnd, 3) and, if ``want_K``, the interior stiffness ``Kx`` (nblk, 3, 3) assembled
     by ``netfem.rve.assembly.assemble``. Returns False if a segment has zero length."""
-    w = np.empty(9)
+    w = np.empty(12)
     Ga = np.empty(3)
     Gb = np.empty(3)
     Haa = np.empty((3, 3))
@@ -198,13 +243,10 @@ def assemble_bending(pair_end, pair_c0, pair_kref, pair_blk, kb, x, xb, g, rb, K
 @numba.njit(cache=True)
 def bending_energy(pair_end, pair_c0, pair_kref, kb, x, xb):
     """Σ_p W_p (units of A × RVE edge)."""
-    w = np.empty(9)
-    Ga = np.empty(3)
-    Gb = np.empty(3)
-    H = np.empty((3, 3))
+    none = np.empty((0, 3))
     W = 0.0
     for p in range(pair_end.shape[0]):
-        W += pair_terms(pair_end, pair_c0, kb * pair_kref[p], p, x, xb, w, Ga, Gb, H, H, H, False)
+        W += pair_energy_slope(pair_end, pair_c0, kb * pair_kref[p], p, x, xb, none)[0]
     return W
 
 
@@ -212,15 +254,12 @@ def bending_energy(pair_end, pair_c0, pair_kref, kb, x, xb):
 def bending_line_energy(pair_end, pair_c0, pair_kref, kb, x, dx, alpha, xb):
     """The springs' part of ``netfem.rve.assembly.line_energy`` along x + α dx (boundary fixed):
     (ΔW, dW/dα at α, Σ_p (|W_p(α)| + |W_p(0)|)), the last a bound of ΔW's round-off."""
-    w = np.empty(9)
-    Ga = np.empty(3)
-    Gb = np.empty(3)
-    H = np.empty((3, 3))
     n = x.shape[0]
     x1 = np.empty((n, 3))
     for i in range(n):
         for c in range(3):
             x1[i, c] = x[i, c] + alpha * dx[i, c]
+    none = np.empty((0, 3))
     dW = 0.0
     slope = 0.0
     absW = 0.0
@@ -235,14 +274,11 @@ def bending_line_energy(pair_end, pair_c0, pair_kref, kb, x, dx, alpha, xb):
         if not moved:
             continue
         k = kb * pair_kref[p]
-        W0 = pair_terms(pair_end, pair_c0, k, p, x, xb, w, Ga, Gb, H, H, H, False)
-        W1 = pair_terms(pair_end, pair_c0, k, p, x1, xb, w, Ga, Gb, H, H, H, False)
+        W0 = pair_energy_slope(pair_end, pair_c0, k, p, x, xb, none)[0]
+        W1, s1 = pair_energy_slope(pair_end, pair_c0, k, p, x1, xb, dx)
         dW += W1 - W0
         absW += abs(W1) + abs(W0)
-        for c in range(3):
-            ua = (dx[ea, c] if ea >= 0 else 0.0) - dx[ec, c]
-            ub = (dx[eb, c] if eb >= 0 else 0.0) - dx[ec, c]
-            slope += Ga[c] * ua + Gb[c] * ub
+        slope += s1
     return dW, slope, absW
 
 
@@ -250,7 +286,7 @@ def bending_line_energy(pair_end, pair_c0, pair_kref, kb, x, dx, alpha, xb):
 def bending_condense_rhs(pair_end, pair_c0, pair_kref, kb, X_bnd, x, xb, r):
     """r (n, 3, 9) -= Σ_q K_pq u_q over the springs' boundary ends q, for the 9 unit perturbations
     u_q = e_k X_q,l (column 3k + l): the springs' part of the condensation's right-hand sides -K_ib u_b."""
-    w = np.empty(9)
+    w = np.empty(12)
     Ga = np.empty(3)
     Gb = np.empty(3)
     Haa = np.empty((3, 3))
@@ -283,7 +319,7 @@ def bending_condense_rhs(pair_end, pair_c0, pair_kref, kb, X_bnd, x, xb, r):
 def bending_dS_dF(pair_end, pair_c0, pair_kref, kb, X_bnd, x, xb, u, dS):
     """dS (3, 3, 3, 3) += Σ_(boundary ends n) x_n,i ∂G_n,j/∂F_kl, the springs' part of Σ_b x_b ⊗ ∂r_b/∂F,
     with u (n, 3, 9) = ∂x_i/∂F_kl of the interior crosslinks and ∂x_b/∂F_kl = e_k X_b,l."""
-    w = np.empty(9)
+    w = np.empty(12)
     Ga = np.empty(3)
     Gb = np.empty(3)
     Haa = np.empty((3, 3))
@@ -334,7 +370,7 @@ def bending_stress_sum(pair_end, pair_c0, pair_kref, kb, x, xb):
     """Σ_p (d_a ⊗ ∂W_p/∂d_a + d_b ⊗ ∂W_p/∂d_b) (3, 3): the springs' part of the element-sum form of
     J σ (``netfem.rve.assembly.fiber_stress_sum`` adds the fibers'); with it, equal to Σ_b x_b ⊗ r_b of
     Eq. (1) at equilibrium."""
-    w = np.empty(9)
+    w = np.empty(12)
     Ga = np.empty(3)
     Gb = np.empty(3)
     H = np.empty((3, 3))
