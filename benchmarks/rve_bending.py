@@ -118,8 +118,9 @@ def run_scale(nets, scale: float, steps: int, reps: int) -> dict:
     Fend = _path_F(steps)[-1]
     bare = np.array([_bare_factor_us(prep, k, state.positions(k), Fend, params, reps) for k in ids])
     kp = prep.pair_kref * params.bending_factor
+    net_of_pair = np.repeat(ids, prep.n_pairs)
     return dict(fact=fact, iters=iters, cpu=cpu, sig11=sig11, bare=bare, blocks=prep.n_blocks.copy(),
-                pairs=prep.n_pairs.copy(), kp_median=float(np.median(kp)) if kp.size else 0.0)
+                pairs=prep.n_pairs.copy(), kp=kp, net_of_pair=net_of_pair)
 
 
 def main(argv=None) -> int:
@@ -150,7 +151,11 @@ def main(argv=None) -> int:
         def row(label, vals, fmt):
             print(f"{label:38s}" + "".join(f"{v:>12{fmt}}" for v in vals))
 
-        row("median k_p / (A L)", [out[s]["kp_median"] for s in args.scales], ".2e")
+        def kp_median(o):
+            sel = (o["net_of_pair"] >= g.start) & (o["net_of_pair"] < g.stop)
+            return float(np.median(o["kp"][sel])) if sel.any() else 0.0
+
+        row("median k_p / (A L)", [kp_median(out[s]) for s in args.scales], ".2e")
         row("springs", [int(out[s]["pairs"][g].sum()) for s in args.scales], "d")
         row("blocks of L", [int(out[s]["blocks"][g].sum()) for s in args.scales], "d")
         row("factorizations / solve", [out[s]["fact"][:, g].mean() for s in args.scales], ".2f")

@@ -47,8 +47,8 @@ def register(subparsers) -> None:
     p.add_argument("--fiber-volume-fraction", type=float, default=None,
                    help="fiber volume fraction φ (default 0.04)")
     p.add_argument("--bending-scale", type=float, default=0.0, metavar="S",
-                   help="crosslink bending: angular springs of small-angle stiffness S · EI/ℓ (EI = A r_f²/4, ℓ the "
-                        "mean rest length of the pair's fibers) between every pair of fibers at an interior "
+                   help="crosslink bending: angular springs of small-angle stiffness S · EI/ℓ (EI = A r_f²/4, "
+                        "ℓ the mean rest length of the pair's fibers) between every pair of fibers at an interior "
                         "crosslink; 0 (default) is the paper's pin-jointed truss; at most "
                         "netfem.limits.MAX_BENDING_SCALE")
     p.add_argument("--threads", type=int, default=1, help="numba threads (default 1)")

@@ -33,8 +33,8 @@ _NN_PER_NM2_IN_KPA = 1.0e6
 # Slots of the parameter vectors handed to the kernels (``RVEParams.kernel_arrays``): numba kernels
 # take two flat arrays rather than the dataclass. Float64 ``fpar``: B, rtol, atol, loose_rtol,
 # tangent_shift, max_step, the bending factor bending_scale · φ (P_NF entries); int64 ``ipar``:
-# max_factorizations, rescue_factorizations, substeps[0], substeps[1], predictor, saddle_escapes (I_NI entries). The slots of the kernels'
-# workspaces and outputs are in netfem.rve.newton (C_*, O_*, INFO_*, W_*).
+# max_factorizations, rescue_factorizations, substeps[0], substeps[1], predictor, saddle_escapes (I_NI
+# entries). The slots of the kernels' workspaces and outputs are in netfem.rve.newton (C_*, O_*, INFO_*, W_*).
 P_B, P_RTOL, P_ATOL, P_LOOSE, P_SHIFT, P_MAXSTEP, P_KB, P_NF = range(8)
 I_BUDGET, I_RESCUE, I_SUB1, I_SUB2, I_PREDICT, I_ESCAPES, I_NI = range(7)
 
