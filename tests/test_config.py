@@ -105,6 +105,11 @@ def test_case_spec_and_seeds():
 def _mutations():
     """(description, mutate(cfg), key the message must name)."""
 
+    def bending(value, case="rigid_network_10"):
+        def mutate(c):
+            c["cases"][case]["bending_scale"] = value
+        return mutate
+
     def unknown_top(c):
         c["sedes"] = [1]
 
@@ -178,6 +183,10 @@ def _mutations():
         ("eq5 length = 0", macro_length_zero, "cases.rigid_network_10.eq5_macro_length_um"),
         ("eq5 without its length", eq5_without_macro_length, "rigid_network_10.eq5_macro_length_um"),
         ("short-fiber tolerance >= 0.1", short_fiber_tol_too_big, "network.short_fiber_tol"),
+        ("negative bending scale", bending(-0.1), "cases.rigid_network_10.bending_scale"),
+        ("bending scale beyond the slender-fiber bound", bending(1e3), "cases.rigid_network_10.bending_scale"),
+        ("bending scale as text", bending("0.1"), "cases.rigid_network_10.bending_scale"),
+        ("bending of a continuum", bending(0.5, "rigid_linear_10"), "cases.rigid_linear_10.bending_scale"),
     ]
 
 
@@ -340,3 +349,24 @@ def test_snakemake_rejects_a_configfile_with_a_duplicate_key(tmp_path):
                           capture_output=True, text=True, timeout=120)
     out = proc.stdout + proc.stderr
     assert proc.returncode != 0 and "duplicate key 'seeds'" in out and "dup.yaml" in out, out[-2000:]
+
+
+def test_bending_scale_is_part_of_a_network_case_only_where_it_is_on():
+    """bending_scale (netfem.rve.bending) reaches the RVE parameters of the case; at 0, the default, the spec
+    (the rerun trigger and the run files' record) is the truss case's, key for key."""
+    import json
+
+    from netfem.study.multiscale import rve_params
+
+    cfg = load_config(REPO / "config" / "config.yaml")
+    base = case_spec(cfg, "rigid_network_10")
+    assert base.bending_scale == 0.0 and "bending_scale" not in json.loads(base.to_json())
+    other = copy.deepcopy(paper_config())
+    other["cases"]["rigid_network_10"]["bending_scale"] = 0.25
+    spec = case_spec(validate_config(other), "rigid_network_10")
+    assert json.loads(spec.to_json())["bending_scale"] == 0.25
+    assert type(spec).from_json(spec.to_json()).bending_scale == 0.25  # what `netfem run --spec` reads
+    p = rve_params(spec.with_fiber_scale({"fiber_volume_fraction": 0.02, "fiber_radius_nm": 100.0}), 340.0)
+    assert p.bending_scale == 0.25 and "bending_scale" in p.record()
+    assert "bending_scale" not in rve_params(base.with_fiber_scale({"fiber_volume_fraction": 0.02,
+                                                                    "fiber_radius_nm": 100.0}), 340.0).record()

@@ -140,6 +140,14 @@ class RVEParams:
             raise ValueError("RVEParams.saddle_escapes must be >= 0")
         check_bending_scale(self.bending_scale, "RVEParams.bending_scale")
 
+    def record(self) -> dict:
+        """The fields as a dict for a run's record, ``bending_scale`` only where bending is on (so the record
+        of a truss run reads as it did before the option existed)."""
+        d = dict(self.__dict__)
+        if d["bending_scale"] == 0:
+            del d["bending_scale"]
+        return d
+
     @property
     def bending_factor(self) -> float:
         """bending_scale · φ, the factor of ``PreparedNetworks.pair_kref`` in the spring stiffness (units of

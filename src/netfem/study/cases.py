@@ -62,6 +62,7 @@ class CaseSpec:
     K_cell_kPa: float | None = None
     eq5_correction: bool = False
     eq5_macro_length_um: float = EQ5_MACRO_LENGTH_UM  # ℓ: the macroscopic unit length, μm
+    bending_scale: float = 0.0   # network: crosslink bending, × EI/ℓ (netfem.rve.bending); 0 = the paper's truss
     threads: int = 1             # how the run is computed, not what: never part of its identity
     sweep: str = ""              # the sweep that generated this case ("" for a case of `cases`)
 
@@ -102,7 +103,8 @@ class CaseSpec:
 
     def reads(self) -> tuple[str, ...]:
         """The fields this case's model reads: its identity. A continuum matrix reads G_m and ν_m (Eqs. 8-9);
-        a network reads A, B, r_f, φ and the Eq. (5) switch (with its length where it is on), a network cell
+        a network reads A, B, r_f, φ and the Eq. (5) switch (with its length where it is on) and the bending
+        scale where it is not 0 (a truss case's identity is what it was before the option), a network cell
         also A_cell and its pressure model (with K_c for ``bulk``). The thread count is never read for a
         number (each RVE is solved by one thread, start to end)."""
         keys = ["name", "matrix", "cell", "mesh", "final_stretch", "n_steps", "sweep"]
@@ -111,6 +113,8 @@ class CaseSpec:
         keys += ["A_matrix_nN", "B", "fiber_radius_nm", "fiber_volume_fraction", "eq5_correction"]
         if self.eq5_correction:
             keys.append("eq5_macro_length_um")
+        if self.bending_scale != 0:
+            keys.append("bending_scale")
         if self.cell == "network":
             keys += ["A_cell_nN", "cell_pressure"] + (["K_cell_kPa"] if self.cell_pressure == "bulk" else [])
         return tuple(keys)
@@ -172,6 +176,7 @@ def case_spec(config: dict, name: str) -> CaseSpec:
         K_cell_kPa=c.get("K_cell_kPa"),
         eq5_correction=bool(c.get("eq5_correction", False)),
         eq5_macro_length_um=float(c.get("eq5_macro_length_um", EQ5_MACRO_LENGTH_UM)),
+        bending_scale=float(c.get("bending_scale", 0.0)),
         threads=int(config["run"]["threads"]),
         sweep=c.get("sweep", ""),
     )

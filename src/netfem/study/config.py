@@ -37,6 +37,7 @@ def load_schema() -> dict:
     for key in ("n", "m", "k"):
         props["resolutions"]["additionalProperties"]["properties"][key]["maximum"] = limits.MAX_MESH_DIVISIONS
     props["meshes"]["additionalProperties"]["properties"]["cell_fraction"]["maximum"] = limits.MAX_CELL_FRACTION
+    props["cases"]["additionalProperties"]["properties"]["bending_scale"]["maximum"] = limits.MAX_BENDING_SCALE
     props["sweeps"]["additionalProperties"]["properties"]["vary"]["properties"]["cell_fraction"]["items"][
         "maximum"] = limits.MAX_CELL_FRACTION
     return schema
@@ -254,7 +255,7 @@ def check_config(config: dict) -> None:
                 if k in case:
                     raise ConfigError(f"config key '{key}.{k}': only meaningful for cell: network")
         if case["matrix"] != "network":
-            for k in ("A_matrix_nN", "eq5_correction", "B", "fiber_volume_fraction"):
+            for k in ("A_matrix_nN", "eq5_correction", "B", "fiber_volume_fraction", "bending_scale"):
                 if k in case:
                     raise ConfigError(f"config key '{key}.{k}': only meaningful for matrix: network")
         if "eq5_macro_length_um" in case and not case.get("eq5_correction", False):

@@ -95,7 +95,7 @@ def assign_networks(n_elements: int, pool_size: int, seed: int) -> np.ndarray:
 
 
 # The RVE parameters a case sets (its physics); every other RVEParams field is a solver setting.
-_RVE_PHYSICS = ("A_nN", "B", "fiber_radius_nm", "fiber_volume_fraction")
+_RVE_PHYSICS = ("A_nN", "B", "fiber_radius_nm", "fiber_volume_fraction", "bending_scale")
 
 #: The solver settings the study used before the present defaults of ``NewtonOptions`` and ``RVEParams``
 #: (fields → values), so that a benchmark or a test can run both on the same case
@@ -108,7 +108,7 @@ def rve_params(spec: CaseSpec, A_nN: float, rve_solver: dict | None = None) -> R
     """RVE parameters of a section with fiber constant ``A_nN`` (the rest from the spec).
 
     ``rve_solver``: RVEParams solver fields to set instead of their defaults (e.g. ``{"rtol": 1e-10}``);
-    the physics (A, B, fiber radius and volume fraction) comes from the case only.
+    the physics (A, B, fiber radius and volume fraction, bending scale) comes from the case only.
     """
     if spec.fiber_volume_fraction is None:
         raise ValueError(f"case '{spec.name}': the fiber volume fraction is the study's calibrated one; resolve it "
@@ -120,7 +120,7 @@ def rve_params(spec: CaseSpec, A_nN: float, rve_solver: dict | None = None) -> R
             raise ValueError(f"rve_solver: unknown RVE solver setting {key!r} (one of: {', '.join(sorted(fields))}; "
                              f"{', '.join(_RVE_PHYSICS)} come from the case)")
     return RVEParams(A_nN=float(A_nN), B=spec.B, fiber_radius_nm=spec.fiber_radius_nm,
-                     fiber_volume_fraction=spec.fiber_volume_fraction, **rve_solver)
+                     fiber_volume_fraction=spec.fiber_volume_fraction, bending_scale=spec.bending_scale, **rve_solver)
 
 
 @dataclass
@@ -317,7 +317,7 @@ def _meta(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool, options: 
         "pool": ckpt.fingerprint(pool.node_xyz, pool.fiber_nodes, pool.boundary_face, pool.node_offset,
                                  pool.fiber_offset),
         "newton_options": json.dumps(options.__dict__, sort_keys=True),
-        "rve_params": json.dumps([m.params.__dict__ for m in model.materials], sort_keys=True),
+        "rve_params": json.dumps([m.params.record() for m in model.materials], sort_keys=True),
         # other code may take other RVE equilibrium branches: never continue another revision's path
         "source_revision": source_revision(),
     }
@@ -395,9 +395,12 @@ def run_network(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool,
     options = options or NewtonOptions()
     if not isinstance(pool, NetworkPool):
         raise ValueError(f"pool must be a NetworkPool, got {type(pool).__name__}")
-    prepared = prepared if prepared is not None else prepare_networks(pool)
+    prepared = prepared if prepared is not None else prepare_networks(pool, bending=spec.bending_scale > 0)
     if prepared.n_networks != len(pool):
         raise ValueError("prepared networks and pool differ in size")
+    if spec.bending_scale > 0 and not prepared.bending:
+        raise ValueError(f"case '{spec.name}': bending_scale = {spec.bending_scale:g} needs networks prepared "
+                         "with bending (prepare_networks(pool, bending=True))")
     model = build_network_model(spec, mesh, prepared, seed, pool=pool, rve_solver=rve_solver)
     threads_before = numba.get_num_threads()
     numba.set_num_threads(model.materials[0].threads)  # also the Ω kernel's threads
@@ -533,7 +536,7 @@ def _dataset(spec, seed, mesh, pool, model, recorder, options, predictor, resume
                               f"0, pool_size, n_elements); element e uses pool network element_network[e] "
                               "at its 8 Gauss points",
         "predictor": "secant (from the last two accepted states)" if predictor else "none",
-        "rve_params": {s.region: m.params.__dict__ for s, m in zip(problem.sections, model.materials)},
+        "rve_params": {s.region: m.params.record() for s, m in zip(problem.sections, model.materials)},
         "threads": model.materials[0].threads,
         "representative_rve": json.dumps({"element": recorder.rep_element, "gauss_point": 0,
                                           "network": recorder.rep_network,
