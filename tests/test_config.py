@@ -110,6 +110,9 @@ def _mutations():
             c["cases"][case]["bending_scale"] = value
         return mutate
 
+    def bending_eq5(c):
+        c["cases"]["rigid_network_10"].update(bending_scale=0.5, eq5_correction=True, eq5_macro_length_um=5.0)
+
     def unknown_top(c):
         c["sedes"] = [1]
 
@@ -187,6 +190,8 @@ def _mutations():
         ("bending scale beyond the slender-fiber bound", bending(1e3), "cases.rigid_network_10.bending_scale"),
         ("bending scale as text", bending("0.1"), "cases.rigid_network_10.bending_scale"),
         ("bending of a continuum", bending(0.5, "rigid_linear_10"), "cases.rigid_linear_10.bending_scale"),
+        ("bending of the calibration case", bending(0.5, "rigid_network_00"), "cases.rigid_network_00.bending_scale"),
+        ("bending with the Eq. (5) correction", bending_eq5, "cases.rigid_network_10.bending_scale"),
     ]
 
 

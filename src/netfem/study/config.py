@@ -258,6 +258,10 @@ def check_config(config: dict) -> None:
             for k in ("A_matrix_nN", "eq5_correction", "B", "fiber_volume_fraction", "bending_scale"):
                 if k in case:
                     raise ConfigError(f"config key '{key}.{k}': only meaningful for matrix: network")
+        if case.get("bending_scale", 0) != 0 and case.get("eq5_correction", False):
+            # Eq. (5)'s Q integrates the fibers' axial forces at the crossings (netfem.rve.crossings), not the springs'
+            raise ConfigError(f"config key '{key}.bending_scale': crosslink bending is not implemented together "
+                              "with eq5_correction (the correction counts only the fibers' axial forces)")
         if "eq5_macro_length_um" in case and not case.get("eq5_correction", False):
             raise ConfigError(f"config key '{key}.eq5_macro_length_um': only meaningful with eq5_correction: true")
         if case.get("eq5_correction", False) and "eq5_macro_length_um" not in case:
@@ -316,6 +320,10 @@ def check_calibration(config: dict, calibration: dict) -> None:
         # the Eq. (5) force scales with l/L, and L with φ^(-1/2): its equilibrium is not proportional to φ
         raise ConfigError(f"config key 'cases.{case}.eq5_correction': the calibration case must not use the Eq. (5) "
                           "correction (its stresses would not scale with φ, which the calibration rests on)")
+    if c.get("bending_scale", 0) != 0:
+        # the springs' stiffness k_p / (A L) is proportional to φ (netfem.rve.bending): the equilibrium moves with φ
+        raise ConfigError(f"config key 'cases.{case}.bending_scale': the calibration case must be the paper's truss "
+                          "(with bending its stresses would not scale with φ, which the calibration rests on)")
 
 
 def load_config(path: str | Path) -> dict:
