@@ -14,8 +14,9 @@ RVEs), RVE time and step time; per run: wall time, peak memory and the line
 ``factorizations per Gauss point per load step: <mean over the steps run>``.
 
 ``--variants``: the solver settings to run each case with, side by side — ``default`` (the present
-defaults of NewtonOptions and RVEParams) and ``previous`` (the settings before them,
-``netfem.study.multiscale.PREVIOUS_SOLVER_DEFAULTS``). With two variants the comparison of each case
+defaults of NewtonOptions and RVEParams), ``previous`` (the settings before them,
+``netfem.study.multiscale.PREVIOUS_SOLVER_DEFAULTS``) and ``bending=S`` (the default solver on the case with
+crosslink bending ``bending_scale`` S, a model variant: ``--variants default,bending=0.2,bending=1``). With two variants the comparison of each case
 (the second against the first) follows its tables: σ11 and ν* of both at every step and their relative difference, and how many
 Gauss points' Cauchy stresses differ (max |Δσ_ij| over the point's components, relative to the step's
 largest |σ_ij| over all points) by more than 1e-6, 1e-4 and 1e-2 — an RVE on another branch of its
@@ -60,6 +61,8 @@ def one_run(args) -> dict:
     newton_kw, rve_solver = variant_settings(args.variant)
     cfg = load_config(args.config)
     spec = dataclasses.replace(runnable_spec(cfg, args.one, args.results), threads=args.threads)
+    if bending_of(args.variant) is not None:
+        spec = dataclasses.replace(spec, bending_scale=bending_of(args.variant))
     mesh = load_mesh(Path(args.results) / "meshes" / f"{spec.mesh}.msh")
     pool = read_pool(Path(args.results) / "networks" / f"pool-{args.seed}.nc")
     steps = args.steps or spec.n_steps
@@ -113,10 +116,22 @@ def one_run(args) -> dict:
 VARIANTS = ("default", "previous")
 
 
+def bending_of(name: str) -> float | None:
+    """The bending scale S of a variant named ``bending=S``, else None."""
+    if not name.startswith("bending="):
+        return None
+    try:
+        return float(name.split("=", 1)[1])
+    except ValueError:
+        raise SystemExit(f"--variants: {name!r} is not bending=<number>") from None
+
+
 def variant_settings(name: str) -> tuple[dict, dict]:
     """(NewtonOptions fields, RVE solver settings) of solver variant ``name`` (module docstring)."""
     from netfem.study.multiscale import PREVIOUS_SOLVER_DEFAULTS
 
+    if bending_of(name) is not None:
+        return {}, {}
     if name not in VARIANTS:
         raise SystemExit(f"--variants: unknown solver variant {name!r} ({', '.join(VARIANTS)})")
     if name == "default":
@@ -226,7 +241,7 @@ def main() -> None:
         return
     variants = args.variants.split(",")
     for v in variants:  # checked here, before any run (without importing netfem into this process)
-        if v not in VARIANTS:
+        if v not in VARIANTS and bending_of(v) is None:
             raise SystemExit(f"--variants: unknown solver variant {v!r} ({', '.join(VARIANTS)})")
     if len(set(variants)) != len(variants):
         raise SystemExit(f"--variants: a variant named twice ({args.variants})")
