@@ -343,3 +343,27 @@ def test_bending_needs_a_bending_preparation(pool):
         solve_rve_batch(prep, [0], np.eye(3)[None], st, RVEParams(bending_scale=0.5))
     with pytest.raises(ValueError, match="bending"):
         prepare_networks(pool[:1], bending="yes")
+
+
+def test_fe2_material_and_dense_saddle_modes_include_bending(pool, bent):
+    # The FE² material (netfem.fem.materials.network) with bending params solves what the rescued batch solve
+    # on the bending preparation solves, bit for bit; the rescue's dense K_ii (extreme_modes) includes the
+    # springs: its λ_min and λ_max are those of the reference's Hessian with springs.
+    from netfem.fem.materials.network import NetworkMaterial
+    from netfem.rve.rescue import RescueOptions, extreme_modes, solve_rve_batch_rescued
+
+    p = RVEParams(bending_scale=1.0)
+    F = np.diag([1.04, 0.97, 0.98]) + 0.01 * np.array([[0, 1, 0], [0, 0, 0], [1, 0, 0]])
+    mat = NetworkMaterial(bent, [1], p)
+    mat.evaluate(np.repeat(F[None], 8, axis=0))
+    st = RVEBatchState.create(bent, [1])
+    solve_rve_batch_rescued(bent, [1], F[None], st, p, rescue=RescueOptions(substeps=(4, 16), saddle_tol=1e-6))
+    assert np.array_equal(mat.trial.positions(0), st.positions(0))
+    x = mat.trial.positions(0)
+    v, lo, hi = extreme_modes(bent, 1, x, F, B, p.bending_factor)
+    ref = ReferenceRVE(pool[1], B, bending_scale=1.0, fiber_volume_fraction=p.fiber_volume_fraction)
+    ev = np.linalg.eigvalsh(ref.hessian(_to_ref(bent, ref, 1, x), F))
+    assert lo == pytest.approx(ev[0], rel=1e-8, abs=1e-10 * ev[-1])
+    assert hi == pytest.approx(ev[-1], rel=1e-10)
+    truss_lo = extreme_modes(bent, 1, x, F, B)[1]
+    assert abs(truss_lo - lo) > 1e-6 * ev[-1]  # the springs are in it
