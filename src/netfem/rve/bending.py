@@ -52,7 +52,7 @@ C0_LIMIT = 1.0 - 1e-12
 PB_AA, PB_BB, PB_CC, PB_AB, PB_AC, PB_BC, PB_N = range(7)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def angle_energy(c, c0):
     """(g, g', g'') of g(c) = 2 (c - c0)² / (4 - (c + c0)²), derivatives in c."""
     e = c - c0
@@ -77,7 +77,7 @@ def _pos(e, x, xb, out):
         out[2] = xb[-1 - e, 2]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def pair_energy_slope(pair_end, pair_c0, k, p, x, xb, dx):
     """(W_p, dW_p/dα) of pair p at stiffness ``k`` at positions ``x`` for the interior motion ``dx``
     (n, 3), or an empty motion (dx.shape[0] == 0: slope 0). W_p = -1.0 if a segment has zero length."""
@@ -113,7 +113,7 @@ def pair_energy_slope(pair_end, pair_c0, k, p, x, xb, dx):
     return k * g, k * g1 * dc
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def pair_terms(pair_end, pair_c0, k, p, x, xb, w, Ga, Gb, Haa, Hab, Hbb, want_H):
     """Pair p at stiffness ``k``: energy, gradients Ga = ∂W_p/∂d_a, Gb = ∂W_p/∂d_b (3,) and, if
     ``want_H``, the (d_a, d_b) Hessian blocks Haa, Hab (rows d_a), Hbb (3, 3). ``w`` (≥ 12,) scratch.
@@ -174,20 +174,6 @@ def pair_terms(pair_end, pair_c0, k, p, x, xb, w, Ga, Gb, Haa, Hab, Hbb, want_H)
 
 
 @numba.njit(cache=True)
-def _add_block(Kx, q, M, sign):
-    """Kx[q] += sign M (q >= 0), or Kx[-2 - q] += sign Mᵀ (q <= -2); nothing for q = -1."""
-    if q >= 0:
-        for i in range(3):
-            for j in range(3):
-                Kx[q, i, j] += sign * M[i, j]
-    elif q <= -2:
-        r = -2 - q
-        for i in range(3):
-            for j in range(3):
-                Kx[r, i, j] += sign * M[j, i]
-
-
-@numba.njit(cache=True)
 def assemble_bending(pair_end, pair_c0, pair_kref, pair_blk, kb, x, xb, g, rb, Kx, want_K):
     """Add the angular springs (k_p = kb · pair_kref[p]) to the residual ``g`` (n_int, 3), the boundary
     reactions ``rb`` (n_bnd, 3) and, if ``want_K``, the interior stiffness ``Kx`` (nblk, 3, 3) assembled
@@ -198,7 +184,6 @@ def assemble_bending(pair_end, pair_c0, pair_kref, pair_blk, kb, x, xb, g, rb, K
     Haa = np.empty((3, 3))
     Hab = np.empty((3, 3))
     Hbb = np.empty((3, 3))
-    M = np.empty((3, 3))
     for p in range(pair_end.shape[0]):
         W = pair_terms(pair_end, pair_c0, kb * pair_kref[p], p, x, xb, w, Ga, Gb, Haa, Hab, Hbb, want_K)
         if W < 0.0:
@@ -218,25 +203,36 @@ def assemble_bending(pair_end, pair_c0, pair_kref, pair_blk, kb, x, xb, g, rb, K
             g[ec, i] -= Ga[i] + Gb[i]
         if want_K:
             # Node blocks: K_aa = Haa, K_bb = Hbb, K_ab = Hab, K_ac = -(Haa + Hab), K_bc = -(Habᵀ + Hbb),
-            # K_cc = Haa + Hab + Habᵀ + Hbb.
-            b = pair_blk[p]
-            if b[PB_AA] >= 0:
-                _add_block(Kx, b[PB_AA], Haa, 1.0)
-            if b[PB_BB] >= 0:
-                _add_block(Kx, b[PB_BB], Hbb, 1.0)
+            # K_cc = Haa + Hab + Habᵀ + Hbb; a block held transposed in L's pattern (index -2 - q) gets Kᵀ.
+            qaa = pair_blk[p, PB_AA]
+            qbb = pair_blk[p, PB_BB]
+            qcc = pair_blk[p, PB_CC]
+            qab = pair_blk[p, PB_AB]
+            qac = pair_blk[p, PB_AC]
+            qbc = pair_blk[p, PB_BC]
             for i in range(3):
                 for j in range(3):
-                    M[i, j] = Haa[i, j] + Hab[i, j] + Hab[j, i] + Hbb[i, j]
-            _add_block(Kx, b[PB_CC], M, 1.0)
-            _add_block(Kx, b[PB_AB], Hab, 1.0)
-            for i in range(3):
-                for j in range(3):
-                    M[i, j] = Haa[i, j] + Hab[i, j]
-            _add_block(Kx, b[PB_AC], M, -1.0)
-            for i in range(3):
-                for j in range(3):
-                    M[i, j] = Hab[j, i] + Hbb[i, j]
-            _add_block(Kx, b[PB_BC], M, -1.0)
+                    haa = Haa[i, j]
+                    hbb = Hbb[i, j]
+                    hab = Hab[i, j]
+                    hba = Hab[j, i]
+                    if qaa >= 0:
+                        Kx[qaa, i, j] += haa
+                    if qbb >= 0:
+                        Kx[qbb, i, j] += hbb
+                    Kx[qcc, i, j] += haa + hab + hba + hbb
+                    if qab >= 0:
+                        Kx[qab, i, j] += hab
+                    elif qab <= -2:
+                        Kx[-2 - qab, j, i] += hab
+                    if qac >= 0:
+                        Kx[qac, i, j] -= haa + hab
+                    elif qac <= -2:
+                        Kx[-2 - qac, j, i] -= haa + hab
+                    if qbc >= 0:
+                        Kx[qbc, i, j] -= hba + hbb
+                    elif qbc <= -2:
+                        Kx[-2 - qbc, j, i] -= hba + hbb
     return True
 
 
