@@ -346,3 +346,31 @@ def test_an_unreadable_or_foreign_checkpoint_is_ignored_with_a_warning(tmp_path,
         assert ckpt.read_checkpoint(path, {"seed": 1, "spec": "b"}) is None
     assert "spec differs" in caplog.text
     assert ckpt.checkpoint_path(tmp_path / "seed-1.nc").name == "seed-1.nc.checkpoint.npz"
+
+
+# ----------------------------------------------------------------------------- crosslink bending
+def test_a_network_case_with_bending_runs_with_consistent_tangents(runs, cell_mesh, pool, prepared):
+    # CaseSpec.bending_scale reaches every Gauss point's RVE (netfem.rve.bending): the run records it, the
+    # composite stress differs from the truss run's on the same networks, and the macroscopic Newton still
+    # converges quadratically (the condensed tangent with springs is consistent; estimate as in
+    # test_macroscopic_newton_converges_quadratically). A truss preparation is refused for it.
+    import json
+
+    sp = spec("none", "none", bending_scale=1.0)
+    with pytest.raises(ValueError, match="bending"):
+        run_network(sp, 3, cell_mesh, pool, prepared=prepared)
+    ds = run_network(sp, 3, cell_mesh, pool)
+    rec = ds.attrs["rve_params"]
+    rec = json.loads(rec) if isinstance(rec, str) else rec
+    assert all(p["bending_scale"] == 1.0 for p in (rec.values() if isinstance(rec, dict) else rec))
+    truss = runs["none"]
+    assert np.array_equal(ds["element_network"].values, truss["element_network"].values)
+    s_b, s_t = ds["composite_stress_11"].values, truss["composite_stress_11"].values
+    assert np.all(np.abs(s_b[1:] - s_t[1:]) > 1e-3 * np.abs(s_t[1:]))
+    orders = []
+    for r in ds["newton_residuals"].values[1:]:
+        r = r[np.isfinite(r)]
+        r = r[r > 1e-11]
+        if r.size >= 3 and r[-1] < 1e-4:
+            orders.append(np.log(r[-1] / r[-2]) / np.log(r[-2] / r[-3]))
+    assert len(orders) >= 1 and np.median(orders) >= 1.5, orders
