@@ -104,6 +104,13 @@ def test_collinear_pair_energy_is_bounded_with_stiffness_half_k():
     c = np.linspace(-1, 1, 2001)
     for c0 in (-(1 - 1e-12), -0.5, 0.0, 0.7, 1 - 1e-12):
         assert max(angle_energy(v, c0)[0] for v in c) <= 2.0
+    # The curvature in θ, d²g/dθ² = g'' sin²θ - g' cos θ (chain rule), stays within [-2, 2] at every angle,
+    # however close to collinear the pair's reference (½ (c - c0)² / sin² θ0 grows like 1 / sin² θ0 there).
+    for theta0 in (0.01, 1.0, 2.0, 3.1, math.pi - 1e-5):
+        c0 = math.cos(theta0)
+        for t in np.linspace(1e-4, math.pi - 1e-4, 400):
+            _, g1, g2 = angle_energy(math.cos(t), c0)
+            assert abs(g2 * math.sin(t) ** 2 - g1 * math.cos(t)) <= 2.0 + 1e-9
 
 
 # --- the reference model ------------------------------------------------------------------------
