@@ -262,8 +262,9 @@ def _newton(n, net, x, fpar, budget, ws):
                 return _NOT_CONVERGED
             if mu_try == 0.0:
                 # Restart the search near the last damping that worked, or, with no history,
-                # 1/64 of a bound that is certain to work: K + μ_G I is positive definite for
-                # μ_G ≥ ‖negative geometric part‖ (Gershgorin on Σ_f min(F/l, 0)(I - t⊗t)).
+                # 1/64 of a bound that is certain to work for the truss: K + μ_G I is positive definite
+                # for μ_G ≥ ‖negative geometric part‖ (Gershgorin on Σ_f min(F/l, 0)(I - t⊗t)). The
+                # springs' negative curvature (g' ∇²cos θ) is not in the bound; the ×8 search covers it.
                 if mu_ref > 0.0:
                     mu_try = max(mu_ref * 0.125, _MU_MIN)
                 else:
