@@ -9,10 +9,10 @@ t = d / |d|, cos θ = t_a · t_b and cos θ0 its value in the reference network,
 g has the same second-order expansion as the spring ½ (c - c0)² / sin² θ0: W_p = ½ k_p (θ - θ0)² + O(δθ³)
 for every θ0 in (0, π), so k_p is the small-angle stiffness (energy per rad²). Unlike ½ (c - c0)² / sin² θ0,
 g is bounded (g ≤ 2 (1 + |c0|) / (3 - |c0|) ≤ 2 on [-1, 1]) and its curvature in θ stays within ±2 (times
-k_p) at every angle, also when θ0 → π or 0: a pair of (nearly) collinear fibers, θ0 = π, has W_p = 2 k_p (1 + cos θ) / (3 - cos θ),
-a smooth energy of stiffness k_p / 2 about the straight line, instead of a spring whose stiffness away from
-θ0 grows like 1 / sin² θ0. The denominator vanishes only at c = c0 = ±1; c0 is kept within
-1 - 1e-12 of ±1 (``C0_LIMIT``).
+k_p) at every angle, also when θ0 → π or 0: a pair of (nearly) collinear fibers, θ0 = π, has
+W_p = 2 k_p (1 + cos θ) / (3 - cos θ), a smooth energy of stiffness k_p / 2 about the straight line,
+instead of a spring whose stiffness away from θ0 grows like 1 / sin² θ0. The denominator vanishes only at
+c = c0 = ±1; c0 is kept within 1 - 1e-12 of ±1 (``C0_LIMIT``).
 
 Stiffness: k_p = EI / ℓ_p per pair, ℓ_p = (L0_a + L0_b) / 2 the mean rest length of its two segments
 (the Voronoi length of a discrete elastic rod: energy ½ EI κ² ℓ_p with curvature κ = δθ / ℓ_p), EI of a
