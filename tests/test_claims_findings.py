@@ -273,12 +273,17 @@ def _write_run(path, spec, seed, X, conn, region, gauss, quads=None):
                 "composite_stress_11": np.linspace(0.0, 1.0, n), "composite_poisson_ratio": np.full(n, 0.8)}
     fields = {"displacement": np.zeros((n, len(X), 3)), "gauss_stress": gauss, "reference_coordinates": X,
               "connectivity": conn, "element_region": region}
-    extra = None
+    # every variable a network run of its kind holds (netfem.analysis.dataset.RUN_VARIABLES), invented
+    extra = {"element_omega": np.full((n, len(conn), 3, 3), 1 / 3)}
     if quads is not None:
-        extra = {"cell_surface_quads": quads, "cell_traction_network": np.ones((n, len(quads))),
-                 "cell_traction_pressure": np.zeros((n, len(quads)))}
+        extra.update({"cell_surface_quads": quads, "cell_traction_network": np.ones((n, len(quads))),
+                      "cell_traction_pressure": np.zeros((n, len(quads))), "cell_volume_ratio": np.ones(n),
+                      "cell_dimension_ratio_1": np.ones(n), "cell_dimension_ratio_3": np.ones(n),
+                      "cell_pressure": np.zeros(n), "rve_fiber_stretch": np.ones((1, 2)),
+                      "rve_node_position": np.zeros((1, 3, 3)), "rve_fiber_nodes": np.array([[0, 1], [1, 2]]),
+                      "rve_snapshot_strain": np.array([0.1]), "rve_snapshot_step": np.array([n - 1])})
     path.parent.mkdir(parents=True, exist_ok=True)
-    run_dataset(spec, seed, per_step, {}, fields, {}, extra).to_netcdf(path)
+    run_dataset(spec, seed, per_step, {"E_secant_kPa": 10.0, "E_tangent_kPa": 20.0}, fields, {}, extra).to_netcdf(path)
 
 
 def test_aggregate_adds_sigma22_and_the_quad_geometry(tmp_path):
