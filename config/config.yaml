@@ -70,11 +70,11 @@ cases:
   cell_stiffer_cell_bulk: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 3400.0, cell_pressure: bulk, K_cell_kPa: 1.0}
   cell_equal_bulk: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 340.0, cell_pressure: bulk, K_cell_kPa: 1.0}
   # Beyond the paper, not in the default study: the Eq. (5) correction (docs/science.md), solved staggered.
-  # Its size scales with the macroscopic length l in RVE edges; measured at phi = 0.04 (L ~ 5.9 um): at the
-  # default l = 20 um (l/L ~ 3.4) the staggered force does not settle beyond a few percent strain
-  # (netfem.fem.eq5), at 5 um it does (not yet re-measured at the calibrated L ~ 9.4 um, l/L ~ 0.53), at
-  # ~3x the cost of a run (5-9 passes per step). Uncomment to add its effect to claims.md:
-  # cell_equal_compressible_eq5: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 340.0, cell_pressure: none, eq5_correction: true, eq5_macro_length_um: 5.0}
+  # Its size scales with the macroscopic length l in RVE edges. At the calibrated L ~ 9.4 um, seed 1, 20 steps
+  # (docs/paper-study/eq5.md): it settles at l = 2, 10-19 um and stops at 5 and 20 um (an RVE at a snap-through
+  # makes the staggered force flip), so no l is reliably safe; its sigma11 change has no fixed sign (mesh and
+  # pool dependent), nu* rises by 0.001-0.015; ~3x the cost of a run. Uncomment to add its effect to claims.md:
+  # cell_equal_compressible_eq5: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 340.0, cell_pressure: none, eq5_correction: true, eq5_macro_length_um: 10.0}
 
 # Beyond the paper: the Discussion's hypothesis answered quantitatively. The equal-stiffness cell with
 # p = -K_c (V/V0 - 1) over K_c = 0.01 ... 100 times the calibrated acellular network's tangent modulus
