@@ -71,9 +71,9 @@ cases:
   cell_equal_bulk: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 340.0, cell_pressure: bulk, K_cell_kPa: 1.0}
   # Beyond the paper, not in the default study: the Eq. (5) correction (docs/science.md), solved staggered.
   # Its size scales with the macroscopic length l in RVE edges. At the calibrated L ~ 9.4 um, seed 1, 20 steps
-  # (docs/paper-study/eq5.md): it settles at l = 2, 10-19 um and stops at 5 and 20 um (an RVE at a snap-through
-  # makes the staggered force flip), so no l is reliably safe; its sigma11 change has no fixed sign (mesh and
-  # pool dependent), nu* rises by 0.001-0.015; ~3x the cost of a run. Uncomment to add its effect to claims.md:
+  # (docs/paper-study/eq5.md): on the reduced mesh it settles at l = 2, 10-19 um and stops at 5 and 20 um, on the
+  # study's mesh it stops at 10 and 20 um (an RVE at a snap-through makes the staggered force flip): no l is safe;
+  # its sigma11 change has no fixed sign (mesh and pool dependent), nu* rises by 0.001-0.015. Uncomment to try:
   # cell_equal_compressible_eq5: {matrix: network, cell: network, mesh: cell10, A_matrix_nN: 340.0, A_cell_nN: 340.0, cell_pressure: none, eq5_correction: true, eq5_macro_length_um: 10.0}
 
 # Beyond the paper: the Discussion's hypothesis answered quantitatively. The equal-stiffness cell with
