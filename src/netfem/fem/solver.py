@@ -123,12 +123,10 @@ class NewtonOptions:
     max_lagged_passes: int = 50
     # The displacement test judged on the increment the iterate's own linearization predicts
     # ("predicted": its own error estimate; module docstring) or on the increment that produced it
-    # ("applied", the default before: it estimates the previous iterate's error, so a solve whose
-    # residual is already <= rtol needs one more evaluation). "predicted" saves one evaluation in most
-    # load steps (measured 1.2 % of the RVE factorizations, 2.1 % CPU, sigma11 and nu* within 7e-12,
-    # docs/dev-notes/fe2-performance.md); it accepts another iterate, which moves the results within
-    # utol and, where a saddle escape of an RVE then takes another minimum, a few runs by more (up to
-    # 1.6e-4 of nu* in the reduced study, docs/dev-notes/fe2-performance.md, session 9).
+    # ("applied": it estimates the previous iterate's error, so a solve whose residual is already
+    # <= rtol needs one more evaluation). "predicted" saves one evaluation in most load steps; it
+    # accepts another iterate, which moves the results within utol, or more where a saddle escape of
+    # an RVE then takes another minimum (the measurements: docs/dev-notes/fe2-performance.md).
     displacement_test: str = "predicted"
 
     def __post_init__(self):

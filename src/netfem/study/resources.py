@@ -18,7 +18,7 @@ Calibration (the coefficients below; ``benchmarks/multiscale_run.py`` and
   linear in fibers, divided by the run's threads, times ``RUNTIME_HEADROOM``
   for a scheduler's limit (a slow network, a busy node).
 
-Measured basis (2026-12-15, 2-core machine, Snakemake benchmark files):
+Measured basis (2-core machine, Snakemake benchmark files; benchmarks/rule_resources.py reads them):
 paper-size coarse runs (592 elements, pools of ~340 fibers, 20 steps)
 ``cell_equal_incompressible`` seed 1: 383 s CPU = 4.0 ms per RVE-step, 791 MB
 peak (request 862 MB); ``rigid_network_10`` seed 1: 422 s = 5.5 ms, 685 MB
@@ -43,8 +43,8 @@ FIBERS_AT_DENSITY_21 = 350.0
 BASE_MEM_MB = 400.0
 #: Memory per RVE at 350 fibers (two states of positions and ∂x/∂F, workspaces), kB.
 RVE_MEM_KB = 140.0
-#: Exponent of the CPU time in fibers per network (benchmarks/scaling.py, session 2: CPU per step of
-#: rigid_network_10 on mesh (3, 1, 4) at 132-340 fibers, BLAS pinned; the LDLᵀ fill of a 3-D network).
+#: Exponent of the CPU time in fibers per network (the LDLᵀ fill of a 3-D network), measured by
+#: benchmarks/scaling.py: CPU per step of rigid_network_10 on mesh (3, 1, 4) at 132-340 fibers, BLAS pinned.
 FIBER_TIME_EXPONENT = 1.49
 #: Memory per continuum Gauss point, kB.
 CONTINUUM_GP_MEM_KB = 20.0
