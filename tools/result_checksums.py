@@ -27,6 +27,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from netfem.provenance import update_with_values
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from compare_results import PROVENANCE, WALL_CLOCK_NOTE, _attr  # noqa: E402
 
@@ -54,10 +56,7 @@ def platform_fingerprint() -> dict:
 def _digest(values: np.ndarray) -> str:
     h = hashlib.sha256()
     h.update(f"{values.dtype.str}{values.shape}".encode())
-    if values.dtype.kind == "O":
-        h.update(repr(values.tolist()).encode())
-    else:
-        h.update(np.ascontiguousarray(values).tobytes())
+    update_with_values(h, values)
     return h.hexdigest()
 
 

@@ -118,6 +118,18 @@ MEASUREMENT_ATTR = "measurement"
 PROVENANCE_VARIABLES = frozenset({"netfem_source_revision"})
 
 
+def update_with_values(h, values) -> None:
+    """Feed an array's values into the hash ``h``: the bytes of a numeric array, the repr of an object array's
+    list (strings). The one way netfem hashes array values (content hashes, the result checksums)."""
+    import numpy as np
+
+    values = np.asarray(values)
+    if values.dtype.kind == "O":
+        h.update(repr(values.tolist()).encode())
+    else:
+        h.update(np.ascontiguousarray(values).tobytes())
+
+
 def content_sha256(ds) -> str:
     """SHA-256 of a dataset's content: every data variable and coordinate (name, dtype, shape, values), in name
     order, except wall-clock measurements (variables with a ``measurement`` attribute) and provenance
@@ -132,8 +144,5 @@ def content_sha256(ds) -> str:
             continue
         values = np.asarray(var.values)
         h.update(f"{name}\0{values.dtype.str}\0{values.shape}\0".encode())
-        if values.dtype.kind == "O":
-            h.update(repr(values.tolist()).encode())
-        else:
-            h.update(np.ascontiguousarray(values).tobytes())
+        update_with_values(h, values)
     return h.hexdigest()
