@@ -18,6 +18,10 @@ import numpy as np
 import yaml
 
 from netfem.io import note_input
+from netfem.study.config_yaml import load_yaml
+
+__all__ = ["ConfigError", "load_schema", "load_yaml", "validate_config", "load_config", "workflow_config",
+           "coerce_command_line_strings", "expand_sweeps", "check_config", "check_calibration"]
 
 SCHEMA_NAME = "config.schema.yaml"
 
@@ -45,37 +49,6 @@ def load_schema() -> dict:
     return schema
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """A YAML loader for which a key given twice in one mapping is an error, not last-wins."""
-
-
-def _construct_unique_mapping(loader, node, deep=False):
-    seen: dict = {}
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        if key in seen:
-            raise ConfigError(f"duplicate key '{key}' (lines {seen[key] + 1} and {key_node.start_mark.line + 1}"
-                              f"{' of ' + node.start_mark.name if node.start_mark.name not in ('<unicode string>', '<file>') else ''})"
-                              "; a second value would silently replace the first")
-        seen[key] = key_node.start_mark.line
-    return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
-
-
-_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_unique_mapping)
-
-
-def load_yaml(path: str | Path):
-    """Read a YAML file; ConfigError naming the file for invalid YAML or a duplicate key."""
-    path = Path(path)
-    try:
-        with open(path, encoding="utf-8") as fh:
-            return yaml.load(fh, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader subclass)
-    except yaml.YAMLError as err:
-        raise ConfigError(f"{path}: not valid YAML: {err}") from err
-    except ConfigError as err:
-        raise ConfigError(f"{path}: {err}") from None
-
-
 def _non_finite(node, path: str = "") -> list[str]:
     """Keys whose value is a NaN or an infinity (a schema's bounds let NaN through: NaN > 0 is False,
     and so is NaN <= 0)."""
@@ -90,8 +63,19 @@ def _non_finite(node, path: str = "") -> list[str]:
     return []
 
 
+def _strict_integers(validator_class):
+    """JSON Schema counts 1.0 as an integer; a seed, a pool size or a step count written 1.0 is refused
+    here, at validation, rather than truncated or rejected when a job runs."""
+    def is_integer(checker, instance):
+        return isinstance(instance, int) and not isinstance(instance, bool)
+
+    return jsonschema.validators.extend(
+        validator_class, type_checker=validator_class.TYPE_CHECKER.redefine("integer", is_integer))
+
+
 def _with_defaults(validator_class):
     """A validator that also fills ``default:`` values (as Snakemake's ``validate`` does)."""
+    validator_class = _strict_integers(validator_class)
     validate_properties = validator_class.VALIDATORS["properties"]
 
     def set_defaults(validator, properties, instance, schema):
@@ -219,8 +203,14 @@ def expand_sweeps(config: dict) -> None:
                         raise ConfigError(f"config key 'cases.{base}.mesh': unknown mesh '{mesh}' (known: "
                                           f"{', '.join(sorted(config['meshes']))})")
                     mesh_name = f"{mesh}_c{round(1000 * v):03d}"
-                    config["meshes"].setdefault(
-                        mesh_name, {"cell_fraction": v, "resolution": config["meshes"][mesh]["resolution"]})
+                    wanted = {"cell_fraction": v, "resolution": config["meshes"][mesh]["resolution"]}
+                    have = config["meshes"].setdefault(mesh_name, wanted)
+                    if have != wanted:  # two fractions that round to one name would share one mesh
+                        raise ConfigError(
+                            f"config key '{key}.vary.cell_fraction': the value {v!r} names its mesh '{mesh_name}', "
+                            f"which already exists with cell_fraction {have['cell_fraction']!r} (resolution "
+                            f"{have['resolution']!r}); mesh names keep the fraction to 0.001, so sweep values must "
+                            "differ by at least that")
                     case["mesh"] = mesh_name
                 else:
                     case[k] = v
@@ -339,3 +329,37 @@ def load_config(path: str | Path) -> dict:
         return validate_config(config)
     except ConfigError as err:
         raise ConfigError(f"{path}: {err}") from None
+
+
+def _merge(into: dict, update: dict) -> dict:
+    """``update`` merged into ``into`` recursively (in place), as Snakemake merges config files."""
+    for key, value in update.items():
+        if isinstance(value, dict) and isinstance(into.get(key), dict):
+            _merge(into[key], value)
+        else:
+            into[key] = copy.deepcopy(value)
+    return into
+
+
+def workflow_config(configfiles: list, overrides: dict | None = None) -> dict:
+    """The workflow's configuration, read exactly as ``netfem ... --config`` reads one file.
+
+    Snakemake has read ``configfiles`` already, with its own YAML loader (YAML 1.1: ``1e-3`` is text, ``on``
+    is true, a key given twice keeps the last value). The Snakefile replaces that reading with this one:
+    each file through :func:`load_yaml`, merged in order as Snakemake merges them, then the
+    ``--config key=value`` ``overrides`` (whose nested values Snakemake passes as text: a string where the
+    schema wants a number becomes that number), then validated. Errors name the file.
+    """
+    config: dict = {}
+    for path in configfiles:
+        document = load_yaml(path)
+        if not isinstance(document, dict):
+            raise ConfigError(f"{path}: the configuration must be a mapping, got {type(document).__name__}")
+        _merge(config, document)
+    if overrides:
+        _merge(config, coerce_command_line_strings(copy.deepcopy(dict(overrides))))
+    try:
+        return validate_config(config)
+    except ConfigError as err:
+        where = ", ".join(map(str, configfiles)) + (" with --config overrides" if overrides else "")
+        raise ConfigError(f"{where}: {err}") from None

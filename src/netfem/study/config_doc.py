@@ -22,6 +22,14 @@ a test keeps the two equal. Unknown keys are errors; defaults are filled in by t
 missing mesh, a calibration strain that is not a load step, ...). `name.*` stands for any name
 (a mesh, a case, a sweep).
 
+`snakemake` and `netfem ... --config` read a configuration file the same way
+(`netfem.study.config_yaml`): UTF-8 text (otherwise the first bad byte's offset is named), numbers as
+YAML 1.2 reads them (`1e-3` is 0.001), a key given twice an error naming both lines, and a refusal of
+every plain scalar that YAML 1.1 reads as something else than YAML 1.2: `on`/`off`/`yes`/`no` (quote
+a name, write `true`/`false` for a flag), `012`, `1_000`, `1:30`, `0b101` and dates. Integers (seeds,
+steps, sizes, divisions) must be written as integers: `20.0` is refused. Sweep values whose mesh names
+coincide (fractions closer than 0.001) are refused, naming both.
+
 """
 
 
