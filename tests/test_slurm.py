@@ -33,6 +33,8 @@ from pathlib import Path
 import pytest
 from workflow_copy import SNAKEMAKE, copy_workflow
 
+from netfem.provenance import PROVENANCE_VARIABLES, content_attributes, without_provenance
+
 pytestmark = pytest.mark.slurm
 
 REPO = Path(__file__).resolve().parents[1]
@@ -320,45 +322,17 @@ def test_slurm_results_equal_local_bit_for_bit(studies):
     assert not differ, "\n".join(f"{f}: {_describe_difference(local / f, slurm / f)}" for f in differ)
 
 
-#: Provenance, not results: when a file was written and by which revision of the code.
-PROVENANCE_KEYS = {"history", "netfem_source_revision", "source", "reference_source_revisions"}
-
-
-def _without_provenance(obj):
-    if isinstance(obj, dict):
-        return {k: _without_provenance(v) for k, v in obj.items() if k not in PROVENANCE_KEYS}
-    if isinstance(obj, list):
-        return [_without_provenance(v) for v in obj]
-    return obj
-
-
-def _attrs_but_provenance(attrs: dict) -> dict:
-    """Global attributes without the provenance ones; a JSON-valued attribute (e.g. a run's calibration
-    record) without its provenance entries."""
-    out = {}
-    for k, v in attrs.items():
-        if k in PROVENANCE_KEYS:
-            continue
-        if isinstance(v, str) and v.startswith("{"):
-            try:
-                v = _without_provenance(json.loads(v))
-            except ValueError:
-                pass
-        out[k] = v
-    return out
-
-
 def _equal_but_provenance(a: Path, b: Path) -> bool:
     """Two JSON files equal apart from their provenance entries (a pool's history, revisions)."""
     if a.suffix != ".json":
         return False
-    return _without_provenance(json.loads(a.read_text())) == _without_provenance(json.loads(b.read_text()))
+    return without_provenance(json.loads(a.read_text())) == without_provenance(json.loads(b.read_text()))
 
 
 def _equal_but_wall_clock(a: Path, b: Path) -> bool:
     """Two netCDF files whose every variable and attribute is identical, except the variables that the
     writer tags as wall-clock measurements (netfem.study.output.WALL_CLOCK: step/run/RVE times) and the
-    provenance (PROVENANCE_KEYS: when the file was written and by which revision of the code)."""
+    provenance (netfem.provenance.PROVENANCE_ATTRS: when the file was written and by which revision of the code)."""
     if a.suffix != ".nc":
         return False
     import xarray as xr
@@ -366,10 +340,10 @@ def _equal_but_wall_clock(a: Path, b: Path) -> bool:
     from netfem.study.output import WALL_CLOCK_NOTE
 
     with xr.open_dataset(a) as da, xr.open_dataset(b) as db:
-        if _attrs_but_provenance(da.attrs) != _attrs_but_provenance(db.attrs) or set(da.variables) != set(db.variables):
+        if content_attributes(da.attrs) != content_attributes(db.attrs) or set(da.variables) != set(db.variables):
             return False
         for name in da.variables:
-            if name in PROVENANCE_KEYS:  # the study file's per-run source revision
+            if name in PROVENANCE_VARIABLES:  # the study file's per-run source revision
                 continue
             if da[name].attrs.get("measurement") == WALL_CLOCK_NOTE:
                 assert db[name].attrs.get("measurement") == WALL_CLOCK_NOTE

@@ -16,20 +16,9 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-PROVENANCE = {"netfem_source_revision", "history", "source", "reference_source_revisions", "mesh_file", "pool_file",
-              "fiber_scale_file", "resumed"}
+from netfem.provenance import PROVENANCE_ATTRS as PROVENANCE
+from netfem.provenance import content_attribute as _attr
 
-
-def _attr(value):
-    """An attribute for comparison: a JSON object without its provenance entries, else the value as text."""
-    import json
-
-    if isinstance(value, str) and value.startswith("{"):
-        try:
-            return json.dumps({k: v for k, v in json.loads(value).items() if k not in PROVENANCE}, sort_keys=True)
-        except ValueError:
-            pass
-    return str(value)
 WALL_CLOCK_NOTE = "wall clock: differs between runs of the same case and seed"
 
 

@@ -116,6 +116,37 @@ def cf_global_attributes(title: str, command: str, previous_history: str | None 
 MEASUREMENT_ATTR = "measurement"
 #: variables that say which code made the data, not what the data are: outside content hashes
 PROVENANCE_VARIABLES = frozenset({"netfem_source_revision"})
+#: global attributes (and keys of JSON-valued attributes) that say where, when and by which code a file was
+#: made, not what it holds: outside content hashes and bit-identity comparisons. File paths are among them (a
+#: study moved to another results_dir holds the same numbers); the hashes of the inputs are not.
+PROVENANCE_ATTRS = frozenset({
+    "history", "source", "netfem_version", "netfem_source_revision", "reference_source_revisions", "resumed",
+    "mesh_file", "pool_file", "fiber_scale_file", "reference_runs", "content_sha256",
+})
+
+
+def without_provenance(obj):
+    """``obj`` (JSON data) without the :data:`PROVENANCE_ATTRS` keys of its mappings, at any depth."""
+    if isinstance(obj, dict):
+        return {k: without_provenance(v) for k, v in obj.items() if k not in PROVENANCE_ATTRS}
+    if isinstance(obj, list):
+        return [without_provenance(v) for v in obj]
+    return obj
+
+
+def content_attribute(value) -> str:
+    """A global attribute as content: a JSON object without its provenance entries, else the value as text."""
+    if isinstance(value, str) and value.startswith("{"):
+        try:
+            return canonical_json(without_provenance(json.loads(value)))
+        except ValueError:
+            pass
+    return str(value)
+
+
+def content_attributes(attrs) -> dict[str, str]:
+    """The global attributes that are content (not :data:`PROVENANCE_ATTRS`), each as :func:`content_attribute`."""
+    return {str(k): content_attribute(v) for k, v in attrs.items() if k not in PROVENANCE_ATTRS}
 
 
 def update_with_values(h, values) -> None:
@@ -133,8 +164,10 @@ def update_with_values(h, values) -> None:
 def content_sha256(ds) -> str:
     """SHA-256 of a dataset's content: every data variable and coordinate (name, dtype, shape, values), in name
     order, except wall-clock measurements (variables with a ``measurement`` attribute) and provenance
-    (:data:`PROVENANCE_VARIABLES`); not the attributes. Two files with the same content have the same hash
-    whatever their history or the revision that made them; a changed value changes it."""
+    (:data:`PROVENANCE_VARIABLES`), then the global attributes that are content (:func:`content_attributes`).
+    Two files with the same content have the same hash whatever their history, paths or the revision that made
+    them (a rebuilt pool keeps its hash); a changed value or parameter changes it. Hash a dataset as read back
+    from its file: attribute types change on writing (an int attribute reads back as text in some files)."""
     import numpy as np
 
     h = hashlib.sha256()
@@ -145,4 +178,5 @@ def content_sha256(ds) -> str:
         values = np.asarray(var.values)
         h.update(f"{name}\0{values.dtype.str}\0{values.shape}\0".encode())
         update_with_values(h, values)
+    h.update(b"\0attributes\0" + canonical_json(content_attributes(ds.attrs)).encode())
     return h.hexdigest()
