@@ -41,7 +41,7 @@ def pristine_calibrated(tmp_path_factory):
 
 def _copy(src, tmp_path):
     results = tmp_path / "results"
-    shutil.copytree(src / "runs", results / "runs")
+    shutil.copytree(src, results)
     return results
 
 
@@ -160,6 +160,7 @@ def test_the_calibrated_volume_fraction_is_the_runs(calibrated_runs):
 
 def test_calibrated_seeds_must_agree(calibrated_runs):
     config, results = calibrated_runs
+    (results / "calibration" / "fiber_scale.json").unlink()   # the seeds against each other, not the file
     path = run_file(results, "net10", 2)
     _set_spec(path, fiber_volume_fraction=0.06)
     with pytest.raises(ValueError, match=re.escape(f"{path}: calibrated fiber volume fraction 0.06 differs from the "
@@ -240,11 +241,47 @@ def test_the_study_has_one_calibrated_phi(calibrated_runs, tmp_path):
     from netfem.study.calibration import write_fiber_scale
 
     config, results = calibrated_runs
-    good = {"format": "netfem-fiber-scale-1", "fiber_volume_fraction": 0.05, "fiber_radius_nm": 100.0}
-    write_fiber_scale(good, results / "calibration" / "fiber_scale.json")
+    path = results / "calibration" / "fiber_scale.json"
+    good = tiny_study.calibration_record(config, 0.05)
     aggregate_runs(config, CASES, results)
-    write_fiber_scale({**good, "fiber_volume_fraction": 0.02}, results / "calibration" / "fiber_scale.json")
+    write_fiber_scale({**good, "fiber_volume_fraction": 0.02}, path)
+    with pytest.raises(ValueError, match=re.escape(f"it was made from another fiber_scale than the workflow says "
+                                                   f"it comes from")):
+        aggregate_runs(config, CASES, results)
+    for run in (results / "runs" / "net10").glob("*.nc"):   # files written before runs recorded their inputs
+        _edit(run, lambda ds: ds.attrs.pop("inputs"))
     with pytest.raises(ValueError, match="not of one calibration"):
+        aggregate_runs(config, CASES, results)
+
+
+@pytest.mark.parametrize("field, key, value", [
+    ("target_tangent_modulus_kPa", "fiber.calibration.target_tangent_modulus_kPa", 12.0),
+    ("at_strain", "fiber.calibration.at_strain", 0.05),
+    ("fiber_radius_nm", "fiber.radius_nm", 50.0),
+])
+def test_a_stale_calibration_is_refused_naming_the_field(calibrated_runs, field, key, value):
+    """A calibration made for another target, strain or fiber radius than the configuration's is never used:
+    the configuration changed after the calibration ran (the workflow reruns it; a hand-run command refuses)."""
+    from netfem.study.calibration import write_fiber_scale
+
+    config, results = calibrated_runs
+    path = results / "calibration" / "fiber_scale.json"
+    write_fiber_scale({**tiny_study.calibration_record(config, 0.05), field: value}, path)
+    with pytest.raises(ValueError, match=re.escape(f"{path} is a stale calibration: it was made for {field} = "
+                                                   f"{value!r}, the configuration has {key} = ")):
+        aggregate_runs(config, CASES, results)
+
+
+def test_a_calibration_of_another_reference_spec_is_refused(calibrated_runs):
+    """The reference runs' spec (A, B, mesh, steps) is part of what the calibration was made for."""
+    from netfem.study.calibration import write_fiber_scale
+
+    config, results = calibrated_runs
+    record = tiny_study.calibration_record(config, 0.05)
+    record["reference_case_spec"]["A_matrix_nN"] = 3400.0
+    write_fiber_scale(record, results / "calibration" / "fiber_scale.json")
+    with pytest.raises(ValueError, match=r"stale calibration: its reference runs had A_matrix_nN = 3400\.0 "
+                                         r"\(the configuration: 340\.0\)"):
         aggregate_runs(config, CASES, results)
 
 

@@ -40,9 +40,10 @@ def config(calibrated: bool = False) -> dict:
         "cases": cases})
 
 
-def write_network_run(path: Path, spec, seed: int, mesh) -> Path:
+def write_network_run(path: Path, spec, seed: int, mesh, inputs: dict | None = None) -> Path:
     """A network-cell run file of ``spec`` and ``seed`` on ``mesh`` with invented numbers (seeded by
-    ``seed``), written by the run writer: every variable the aggregation reads from a network run."""
+    ``seed``), written by the run writer: every variable the aggregation reads from a network run.
+    ``inputs``: {role: path} of the mesh and pool files it records as its inputs."""
     from netfem.study.output import run_dataset
 
     rng = np.random.default_rng(seed)
@@ -62,9 +63,29 @@ def write_network_run(path: Path, spec, seed: int, mesh) -> Path:
              "cell_volume_ratio": np.linspace(1.0, 0.95, n), "cell_dimension_ratio_1": np.linspace(1.0, 1.02, n),
              "cell_dimension_ratio_3": np.linspace(1.0, 0.99, n), "cell_pressure": np.zeros(n)}
     path.parent.mkdir(parents=True, exist_ok=True)
-    run_dataset(spec, seed, per_step, {"E_secant_kPa": 10.0 + seed, "E_tangent_kPa": 20.0 + seed}, fields, {},
-                extra).to_netcdf(path)
+    ds = run_dataset(spec, seed, per_step, {"E_secant_kPa": 10.0 + seed, "E_tangent_kPa": 20.0 + seed}, fields, {},
+                     extra)
+    if inputs is not None:   # what run_to_files records: the files it read, and their content hashes
+        from netfem.study.lineage import INPUTS_ATTR, inputs_record
+
+        ds.attrs[INPUTS_ATTR] = inputs_record(inputs)
+        ds.attrs.update({f"{role}_file": str(p) for role, p in inputs.items()})
+    ds.to_netcdf(path)
     return path
+
+
+def calibration_record(config: dict, phi: float) -> dict:
+    """The calibration file `netfem calibrate` writes for ``config`` (the fields its readers check), with φ."""
+    import json
+
+    from netfem.study.cases import reference_spec
+
+    cal = config["fiber"]["calibration"]
+    return {"format": "netfem-fiber-scale-1", "fiber_volume_fraction": phi,
+            "fiber_radius_nm": config["fiber"]["radius_nm"],
+            "target_tangent_modulus_kPa": cal["target_tangent_modulus_kPa"], "at_strain": cal["at_strain"],
+            "reference_case": cal["case"], "reference_volume_fraction": config["fiber"]["volume_fraction"],
+            "reference_case_spec": json.loads(reference_spec(config).to_json())}
 
 
 def write_runs(results: Path, calibrated_phi: float | None = None) -> dict:
@@ -77,12 +98,27 @@ def write_runs(results: Path, calibrated_phi: float | None = None) -> dict:
     from netfem.study.run import run_to_files
 
     cfg = config(calibrated=calibrated_phi is not None)
+    from netfem.mesh.io import write_mesh
+    from netfem.network.pool import generate_pool, write_pool
+    from netfem.study import layout
+    from netfem.study.lineage import run_input_paths
+
     mesh = build_cell_mesh("t", 0.10, 2, 1, 3)
+    mesh_file = Path(layout.under(str(results), layout.mesh("t")))
+    mesh_file.parent.mkdir(parents=True, exist_ok=True)
+    write_mesh(mesh, mesh_file)
     run_to_files(case_spec(cfg, "lin00"), 1, run_file(results, "lin00", 1), paraview=False)
-    run_to_files(case_spec(cfg, "lin10"), 1, run_file(results, "lin10", 1), mesh=mesh, paraview=False)
+    run_to_files(case_spec(cfg, "lin10"), 1, run_file(results, "lin10", 1), mesh_file=mesh_file, paraview=False)
     spec = case_spec(cfg, "net10")
     if calibrated_phi is not None:
         spec = replace(spec, fiber_volume_fraction=calibrated_phi)
+    if calibrated_phi is not None:
+        from netfem.study.calibration import write_fiber_scale
+
+        write_fiber_scale(calibration_record(cfg, calibrated_phi), layout.under(str(results), layout.fiber_scale()))
     for seed in SEEDS:
-        write_network_run(run_file(results, "net10", seed), spec, seed, mesh)
+        inputs = run_input_paths(cfg, "net10", seed, str(results))
+        Path(inputs["pool"]).parent.mkdir(parents=True, exist_ok=True)
+        write_pool(generate_pool(seed, 2), inputs["pool"])
+        write_network_run(run_file(results, "net10", seed), spec, seed, mesh, inputs)
     return cfg

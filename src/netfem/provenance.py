@@ -121,7 +121,7 @@ PROVENANCE_VARIABLES = frozenset({"netfem_source_revision"})
 #: study moved to another results_dir holds the same numbers); the hashes of the inputs are not.
 PROVENANCE_ATTRS = frozenset({
     "history", "source", "netfem_version", "netfem_source_revision", "reference_source_revisions", "resumed",
-    "mesh_file", "pool_file", "fiber_scale_file", "reference_runs", "content_sha256",
+    "mesh_file", "pool_file", "fiber_scale_file", "reference_runs", "reference_pools", "content_sha256",
 })
 
 

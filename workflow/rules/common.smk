@@ -11,6 +11,7 @@ from netfem.analysis.figures.registry import figures_for
 from netfem.study import layout, resources
 from netfem.study.cases import (calibration_case, case_seeds, case_spec, mesh_spec, meshes_needed,
                                 reference_spec, requested_cases)
+from netfem.study.lineage import run_input_paths
 
 # Rules call the `netfem` of the interpreter that runs Snakemake (the venv's).
 os.environ["PATH"] = os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", "")
@@ -119,15 +120,8 @@ def reference_mesh(w):
 
 
 def run_inputs(w):
-    spec = case_spec(config, w.case)
-    inputs = {"numba_cache": NUMBA_CACHE}
-    if spec.mesh is not None:
-        inputs["mesh"] = result(layout.mesh(spec.mesh))
-    if spec.is_network:
-        inputs["pool"] = result(layout.pool(w.seed))
-    if spec.calibrated:
-        inputs["fiber_scale"] = FIBER_SCALE
-    return inputs
+    # the mesh, pool and calibration a run is made from (what `netfem aggregate` checks it against)
+    return {"numba_cache": NUMBA_CACHE, **run_input_paths(config, w.case, w.seed, RESULTS)}
 
 
 def run_options(w, input):

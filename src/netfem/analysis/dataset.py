@@ -41,9 +41,10 @@ import numpy as np
 import xarray as xr
 
 from netfem.io import STUDY_FORMAT, note_input
-from netfem.provenance import cf_global_attributes, config_sha256, content_sha256
+from netfem.provenance import canonical_json, cf_global_attributes, config_sha256, content_sha256
 from netfem.study import layout
-from netfem.study.cases import CaseSpec, case_seeds, case_spec, mesh_spec
+from netfem.study.cases import CaseSpec, calibration_case, case_seeds, case_spec, mesh_spec
+from netfem.study.lineage import INPUTS_ATTR
 
 log = logging.getLogger(__name__)
 
@@ -347,6 +348,17 @@ def _run_volume_fractions(phis: dict, cases: list[str], from_config: np.ndarray,
 
 
 CONTENT_ATTR = "content_sha256"
+#: a reduced study's record of the content hash of the study it was reduced from (netfem.analysis.reduced)
+REDUCED_FROM_ATTR = "reduced_from_content_sha256"
+
+
+def study_identity(ds: xr.Dataset) -> str:
+    """Which study an analysis output was made from, for its footer or metadata: the study's content hash (of
+    the whole study, for reduced data: claims made from either name the same study) and the netfem revision
+    that aggregated it."""
+    digest = ds.attrs.get(REDUCED_FROM_ATTR) or ds.attrs.get(CONTENT_ATTR) or "not recorded"
+    revision = ds.attrs.get("netfem_source_revision", "unknown")
+    return f"the study with content sha256 {digest} (aggregated by netfem source revision {revision})"
 
 
 def write_study(ds: xr.Dataset, target: str | Path, encoding: dict | None = None) -> None:
@@ -418,14 +430,25 @@ def aggregate_runs(config: dict, cases: list[str], results: str | Path = "result
         "format": STUDY_FORMAT,
         "config": json.dumps(config, sort_keys=True),
         "config_sha256": config_sha256(config),
+        INPUTS_ATTR: canonical_json({f"run:{case}/seed-{seed}": content_sha256(ds)
+                                     for (case, seed), ds in sorted(runs.items())}),
     })
     return out
 
 
 def _read_runs(config, cases, results):
     """{(case, seed): run dataset} of every run of ``cases`` and {(case, seed): (its φ, path)}, each checked."""
+    from netfem.study.lineage import HashCache, check_inputs, run_input_paths
+
     runs: dict[tuple[str, int], xr.Dataset] = {}
     phis: dict[tuple[str, int], tuple[float | None, Path]] = {}
+    hashes = HashCache()   # each pool, mesh and the calibration hashed once
+    unchecked = []
+    calibration = Path(results) / layout.fiber_scale()
+    if calibration_case(config) is not None and calibration.is_file():
+        from netfem.study.calibration import check_calibration_current, read_fiber_scale
+
+        check_calibration_current(read_fiber_scale(calibration), config, calibration)
     for case in cases:
         for seed in case_seeds(config, case):
             path = run_file(results, case, seed)
@@ -434,7 +457,13 @@ def _read_runs(config, cases, results):
             ds = open_run(path)
             phis[case, seed] = (check_run(ds, path, config, case, seed), path)
             check_run_content(ds, path, case_spec(config, case))
+            if not check_inputs(path, ds.attrs, run_input_paths(config, case, seed, str(results)),
+                                rebuild=f"snakemake --forcerun {path} (or netfem run)", hashes=hashes):
+                unchecked.append(path)
             runs[case, seed] = ds
+    if unchecked:
+        log.warning("%d of %d run files record no content hashes of their inputs: `netfem provenance --record` "
+                    "checks and records them", len(unchecked), len(runs))
     return runs, phis
 
 

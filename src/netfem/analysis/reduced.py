@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from netfem.analysis.dataset import CONTENT_ATTR, write_study
+from netfem.analysis.dataset import CONTENT_ATTR, REDUCED_FROM_ATTR, write_study
 from netfem.io import atomic_path, check_target
 from netfem.study import layout
 
@@ -54,6 +54,8 @@ def reduce_study(ds: xr.Dataset) -> xr.Dataset:
         values[~keep] = np.nan
         out[name] = v.copy(data=values).transpose(*var.dims)
     out.attrs = {k: v for k, v in ds.attrs.items() if k != CONTENT_ATTR}     # the hash of the whole study's data
+    if CONTENT_ATTR in ds.attrs:   # outputs made from the reduced data name the study they stand for
+        out.attrs[REDUCED_FROM_ATTR] = ds.attrs.get(REDUCED_FROM_ATTR, ds.attrs[CONTENT_ATTR])
     out.attrs["reduced"] = ("element fields kept at the final step and, for cell elements, at every step "
                             "(netfem.analysis.reduced)")
     return out

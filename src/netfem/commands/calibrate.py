@@ -56,6 +56,12 @@ def main(args) -> int:
             lengths[str(path)] = [net.total_length for net in read_pool(path)]
     record = calibrate(runs, args.target_kPa, args.at_strain, total_lengths=lengths or None)
     record["reference_runs"] = [str(p) for p in args.runs]
+    record["reference_pools"] = [str(p) for p in args.pools]
+    from netfem.provenance import content_sha256
+    from netfem.study.lineage import INPUTS_ATTR, file_sha256
+
+    record[INPUTS_ATTR] = {f"run:seed-{run.attrs['seed']}": content_sha256(run) for run in runs}
+    record[INPUTS_ATTR].update({f"pool:{Path(p).name}": file_sha256(p) for p in args.pools})
     write_fiber_scale(record, args.out)
     log.info("fiber volume fraction %.6g (reference %.6g; %s tangent modulus at %.3g: %.4g ± %.2g kPa over %d "
              "seeds, target %.4g kPa)%s → %s", record["fiber_volume_fraction"], record["reference_volume_fraction"],

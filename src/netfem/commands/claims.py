@@ -21,6 +21,7 @@ def register(sub) -> None:
 def run(args) -> int:
     from netfem.analysis.claims import (claims_markdown, eq5_effect_rows, eq5_markdown, evaluate_claims,
                                         sensitivity_rows)
+    from netfem.analysis.dataset import study_identity
     from netfem.analysis.robustness import sensitivity_markdown
     from netfem.io import atomic_path
 
@@ -29,8 +30,8 @@ def run(args) -> int:
     sensitivity = sensitivity_rows(ds)
     eq5 = eq5_effect_rows(ds)
     with atomic_path(args.out) as tmp:
-        tmp.write_text(claims_markdown(rows) + sensitivity_markdown(sensitivity) + eq5_markdown(eq5),
-                       encoding="utf-8")
+        tmp.write_text(claims_markdown(rows) + sensitivity_markdown(sensitivity) + eq5_markdown(eq5)
+                       + f"\n---\nMade by `netfem claims` from {study_identity(ds)}.\n", encoding="utf-8")
     for r in sensitivity:
         log.info("%-20s moves with the calibration target: %s", r["key"],
                  "; ".join(f"{v} {a:.3f}-{b:.3f} kPa" for a, b, v in r["segments"]))

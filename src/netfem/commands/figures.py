@@ -24,6 +24,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from netfem.analysis.dataset import study_identity
     from netfem.analysis.figures.style import save_figure
 
     names = args.only or list(FIGURES)
@@ -35,6 +36,6 @@ def run(args) -> int:
         if fig is None:
             raise ValueError(f"figure {name}: the study holds none of the cases it needs")
         for p in save_figure(fig, {ext: Path(args.out_dir) / layout.figure_file(name, ext)
-                                   for ext in layout.FIGURE_FORMATS}):
+                                   for ext in layout.FIGURE_FORMATS}, source=f"netfem figures: {study_identity(ds)}"):
             log.info("wrote %s", p)
     return 0

@@ -90,11 +90,17 @@ def main(args) -> int:
         fiber_scale = args.fiber_scale
         if fiber_scale is None and spec.calibrated and args.config is not None:
             fiber_scale = results / layout.fiber_scale()
+        if fiber_scale is not None and spec.calibrated and args.config is not None:
+            from netfem.study.calibration import check_calibration_current, read_fiber_scale
+
+            check_calibration_current(read_fiber_scale(fiber_scale), config, fiber_scale)
         # refused before the run starts, not after its hours: an output that is one of the inputs or
         # another kind of netfem file
         for path, what in ((mesh_file, "mesh"), (pool_file, "network pool"), (fiber_scale, "fiber-scale calibration")):
             if path is not None:
                 note_input(path, what)
+        if pool_file is not None:
+            _check_pool_seed(pool_file, args.seed)
         check_target(out, "run")
         check_target(layout.paraview_series(out))
         written = run_to_files(spec, args.seed, out, mesh_file=mesh_file, paraview=not args.no_paraview,
@@ -106,3 +112,18 @@ def main(args) -> int:
     for path in written:
         log.info("wrote %s", path)
     return 0
+
+
+def _check_pool_seed(pool_file, seed: int) -> None:
+    """A run of the study takes its networks from its own seed's pool: ValueError naming the file when the pool
+    is another seed's (its file would carry one seed's label and another seed's networks)."""
+    import netCDF4
+
+    try:
+        with netCDF4.Dataset(pool_file) as nc:
+            held = nc.getncattr("seed") if "seed" in nc.ncattrs() else None
+    except OSError:
+        return  # not readable: the pool reader names the damage
+    if held is not None and int(held) != int(seed):
+        raise ValueError(f"{pool_file} is the network pool of seed {held}, not of seed {seed}: a run of seed {seed} "
+                         f"takes its networks from pool {seed} ({layout.pool(seed)} of the results)")

@@ -25,13 +25,15 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from netfem.analysis.dataset import study_identity
     from netfem.analysis.study_statistics import study_tables
     from netfem.analysis.tables import markdown_table, write_table_csv
     from netfem.io import atomic_path
 
     from netfem.io import check_target
 
-    tables = study_tables(load_study(args.study))
+    ds = load_study(args.study)
+    tables = study_tables(ds)
     out = Path(args.out_dir)
     for name in layout.STATISTICS_FILES.values():     # every table refused before any is written
         check_target(out / name)
@@ -55,6 +57,7 @@ def run(args) -> int:
         parts += [f"\n## {TITLES[name]}\n", markdown_table(rows)]
     parts.append("\n\\* p < 0.05; pairwise p after an ANOVA are Bonferroni-adjusted (the paper's: pooled MSE; "
                  "the design's: paired t-tests by seed).\n")
+    parts.append(f"\n---\nMade by `netfem stats` from {study_identity(ds)}.\n")
     with atomic_path(out / layout.STATISTICS_FILES["markdown"]) as tmp:
         tmp.write_text("\n".join(parts), encoding="utf-8")
     log.info("wrote %s (%s): %d tests", out, ", ".join(layout.STATISTICS_FILES.values()), len(tests))

@@ -28,12 +28,15 @@ step that ends there, (σ_k − σ_{k−1}) / (ε_k − ε_{k−1}) — the defi
 from __future__ import annotations
 
 import json
+import logging
 import math
 from pathlib import Path
 
 import numpy as np
 
 from netfem.rve.params import rve_edge_nm
+
+log = logging.getLogger("netfem.calibration")
 
 #: Format of the calibration file (``results/calibration/fiber_scale.json``).
 FORMAT = "netfem-fiber-scale-1"
@@ -137,6 +140,7 @@ def calibrate(reference_runs, target_kPa: float, at_strain: float, total_lengths
         "reference_tangent_modulus_kPa": {str(s): float(v) for s, v in sorted(moduli.items())},
         "reference_tangent_modulus_mean_kPa": float(values.mean()),
         "reference_tangent_modulus_sd_kPa": float(values.std(ddof=1)) if values.size > 1 else float("nan"),
+        "reference_case_spec": json.loads(first.to_json()),
         "reference_source_revisions": sorted({str(ds.attrs.get("netfem_source_revision", "")) for ds in runs}),
         "method": ("phi = reference_volume_fraction * target / mean over seeds of the reference case's tangent "
                    "modulus at at_strain (backward difference over the step ending there); stress is "
@@ -180,3 +184,44 @@ def read_fiber_scale(path: str | Path) -> dict:
     if not (isinstance(phi, (int, float)) and math.isfinite(phi) and 0 < phi < 1):
         raise ValueError(f"{path}: fiber_volume_fraction must be a number in (0, 1), got {phi!r}")
     return record
+
+
+#: the calibration file's fields that the configuration decides: (record key, where the config holds it)
+CALIBRATION_INPUTS = (
+    ("target_tangent_modulus_kPa", "fiber.calibration.target_tangent_modulus_kPa"),
+    ("at_strain", "fiber.calibration.at_strain"),
+    ("reference_case", "fiber.calibration.case"),
+    ("reference_volume_fraction", "fiber.volume_fraction"),
+    ("fiber_radius_nm", "fiber.radius_nm"),
+)
+
+
+def check_calibration_current(record: dict, config: dict, path: str | Path) -> None:
+    """ValueError naming ``path`` when the calibration file ``record`` was made for another calibration than the
+    validated ``config`` describes (another target, strain, reference case, φ_ref, r_f, or reference spec: A,
+    B, mesh, steps): a stale calibration is never used silently. A file written before calibrations recorded
+    their reference spec is checked on the other fields, with a warning."""
+    from netfem.study.cases import reference_spec
+
+    def value(dotted: str):
+        node = config
+        for key in dotted.split("."):
+            node = node[key]
+        return node
+
+    rebuild = "rerun the calibration (snakemake -R calibrate, or netfem calibrate)"
+    for field, key in CALIBRATION_INPUTS:
+        if record.get(field) != value(key):
+            raise ValueError(f"{path} is a stale calibration: it was made for {field} = {record.get(field)!r}, the "
+                             f"configuration has {key} = {value(key)!r}; {rebuild}")
+    made_with = record.get("reference_case_spec")
+    if made_with is None:
+        log.warning("%s: written before calibrations recorded their reference case's spec; its A, B, mesh and "
+                    "steps cannot be checked against the configuration", path)
+        return
+    expected = json.loads(reference_spec(config).to_json())
+    differ = sorted(k for k in set(made_with) | set(expected) if made_with.get(k) != expected.get(k))
+    if differ:
+        raise ValueError(f"{path} is a stale calibration: its reference runs had "
+                         + "; ".join(f"{k} = {made_with.get(k)!r} (the configuration: {expected.get(k)!r})"
+                                     for k in differ) + f"; {rebuild}")

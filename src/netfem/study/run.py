@@ -327,6 +327,15 @@ def run_to_files(spec: CaseSpec, seed: int, out: str | Path, mesh: HexMesh | Non
     if calibration is not None:
         ds.attrs["fiber_scale_file"] = str(fiber_scale)
         ds.attrs["fiber_scale_calibration"] = json.dumps(calibration, sort_keys=True)
+    from netfem.provenance import canonical_json
+    from netfem.study.lineage import INPUTS_ATTR, inputs_record, mesh_sha256
+
+    # the mesh as used (read from its file, or given), the pool and calibration files as read
+    record = json.loads(inputs_record({"pool": pool_file,
+                                       "fiber_scale": fiber_scale if calibration is not None else None}))
+    if mesh is not None:
+        record["mesh"] = mesh_sha256(mesh)
+    ds.attrs[INPUTS_ATTR] = canonical_json(record)
     written = write_run(ds, out, paraview=paraview)
     if checkpoint is not None:
         remove_checkpoint(checkpoint)

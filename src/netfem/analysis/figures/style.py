@@ -31,9 +31,11 @@ def figure(width_in: float = 7.0, height_in: float = 2.6, ncols: int = 1, nrows:
     return fig, axes
 
 
-def save_figure(fig, targets: dict[str, str | Path]) -> list[Path]:
+def save_figure(fig, targets: dict[str, str | Path], source: str | None = None) -> list[Path]:
     """Write the figure in each format of ``targets`` (format → file: ``{"png": ..., "pdf": ...}``, the
-    files of ``netfem.study.layout.figure``) atomically; close the figure."""
+    files of ``netfem.study.layout.figure``) atomically; close the figure. ``source``: what the figure was made
+    from (netfem.analysis.dataset.study_identity), kept in the file's metadata (PNG ``Source``, PDF
+    ``Subject``)."""
     paths = []
     for target in targets.values():      # every format refused before any is written
         check_target(target)
@@ -43,6 +45,8 @@ def save_figure(fig, targets: dict[str, str | Path]) -> list[Path]:
             with atomic_path(target) as tmp:
                 # no creation date in the PDF: same inputs, byte-identical files
                 meta = {"CreationDate": None} if ext == "pdf" else {}
+                if source is not None:
+                    meta["Subject" if ext == "pdf" else "Source"] = source
                 fig.savefig(tmp, format=ext, metadata=meta)
             paths.append(target)
     plt.close(fig)
