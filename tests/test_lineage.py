@@ -298,3 +298,28 @@ def test_claims_statistics_and_figures_name_the_study_they_were_made_from(study,
     fig, _ = figure(2.0, 2.0)
     save_figure(fig, {"png": tmp_path / "f.png"}, source=line)
     assert Image.open(tmp_path / "f.png").info["Source"] == line
+
+
+def test_the_figures_refuse_a_run_changed_after_the_study_was_made(study):
+    """The figures open run files for geometry and snapshots: each must be the run the study recorded (a reduced
+    run file stands for the run it was reduced from)."""
+    import xarray as xr
+
+    from netfem.analysis.figures._data import open_run
+    from netfem.analysis.reduced import reduce_run
+
+    config, results = study
+    ds = aggregate_runs(config, CASES, results)
+    path = run_file(results, "lin10", 1)
+    reduced = reduce_run(xr.load_dataset(path))
+    open_run(ds, results, "lin10")
+    run = xr.load_dataset(path)
+    run["displacement"][-1, 0, 0] += 1e-9
+    path.unlink()
+    run.to_netcdf(path)
+    with pytest.raises(ValueError, match=re.escape(f"{path}: content sha256 ") + ".* the study recorded for run "
+                                         "lin10/seed-1: the run changed after the study was made"):
+        open_run(ds, results, "lin10")
+    path.unlink()
+    reduced.to_netcdf(path)
+    open_run(ds, results, "lin10")

@@ -26,6 +26,7 @@ import xarray as xr
 
 from netfem.analysis.dataset import CONTENT_ATTR, REDUCED_FROM_ATTR, write_study
 from netfem.io import atomic_path, check_target
+from netfem.provenance import content_sha256
 from netfem.study import layout
 
 #: the run-file variables the figures read (``figures._data.open_run`` callers); the rest is dropped
@@ -74,6 +75,8 @@ def reduce_run(run: xr.Dataset) -> xr.Dataset:
         values[tuple(index)] = d.values[tuple(index)]
         out["displacement"] = d.copy(data=values)
     out.attrs = dict(run.attrs)
+    # the figures check a run against the hash the study recorded for it: the reduced file stands for the whole
+    out.attrs[REDUCED_FROM_ATTR] = run.attrs.get(REDUCED_FROM_ATTR) or content_sha256(run)
     return out
 
 

@@ -76,7 +76,25 @@ def open_run(ds: xr.Dataset, results: str | Path, case: str) -> xr.Dataset:
     run = read_run_file(path)
     if "config" in ds.attrs:  # a study written by aggregate_runs: the configuration its runs were made with
         check_run(run, path, json.loads(ds.attrs["config"]), case, seeds[0])
+    _check_run_is_the_studys(ds, run, path, case, seeds[0])
     return run
+
+
+def _check_run_is_the_studys(ds: xr.Dataset, run: xr.Dataset, path: Path, case: str, seed: int) -> None:
+    """ValueError naming ``path`` when the run file is not the one the study was made from (its content hash
+    against the study's ``inputs`` record; a reduced run file stands for the run it was reduced from)."""
+    from netfem.analysis.dataset import REDUCED_FROM_ATTR
+    from netfem.provenance import content_sha256
+    from netfem.study.lineage import recorded_inputs
+
+    expected = (recorded_inputs(ds.attrs, "the study") or {}).get(f"run:{case}/seed-{seed}")
+    if expected is None:    # a study made before studies recorded their runs
+        return
+    actual = run.attrs.get(REDUCED_FROM_ATTR) or content_sha256(run)
+    if actual != expected:
+        raise ValueError(f"{path}: content sha256 {actual[:16]}… is not the {expected[:16]}… the study recorded for "
+                         f"run {case}/seed-{seed}: the run changed after the study was made; remake the study "
+                         "(snakemake -R aggregate) or restore the run")
 
 
 def symmetry_face_polygons(run: xr.Dataset, axis: int = 2, deformed_step: int | None = -1):
