@@ -118,6 +118,20 @@ def _decoded(path: Path, data: bytes) -> str:
                             f"(line {line}); save the file as UTF-8") from None
 
 
+def _one_line(err: yaml.YAMLError) -> str:
+    """A YAML error on one line, with the lines it names (PyYAML's text spans several and names no file)."""
+    if not isinstance(err, yaml.MarkedYAMLError):
+        return " ".join(str(err).split())
+    parts = []
+    if err.problem_mark is not None:
+        parts.append(f"line {err.problem_mark.line + 1}, column {err.problem_mark.column + 1}:")
+    parts.append(str(err.problem or err.context or "").strip())
+    if err.context and err.problem:
+        where = f", line {err.context_mark.line + 1}" if err.context_mark is not None else ""
+        parts.append(f"({err.context}{where})")
+    return " ".join(parts)
+
+
 def load_yaml(path: str | Path):
     """The YAML document in ``path``, read as above.
 
@@ -134,6 +148,6 @@ def load_yaml(path: str | Path):
     try:
         return yaml.load(text, Loader=_ConfigLoader)  # noqa: S506 (a SafeLoader subclass)
     except yaml.YAMLError as err:
-        raise ConfigError(f"{path}: not valid YAML: {err}") from err
+        raise ConfigError(f"{path}: not valid YAML: {_one_line(err)}") from None
     except ConfigError as err:
         raise ConfigError(f"{path}: {err}") from None
