@@ -7,7 +7,7 @@ rule network_pool:
         short=config["network"]["short_fiber_tol"],
     log: log_of("network_pool", layout.pool_name())
     benchmark: benchmark_of("network_pool", layout.pool_name())
-    resources: mem_mb=500 + POOL_SIZE, runtime=5 + POOL_SIZE // 20
+    resources: mem_mb=500 + POOL_SIZE, runtime=resources.pool_runtime_min(POOL_SIZE)  # netfem pool refuses work beyond it
     shell:
         "netfem pool --seed {wildcards.seed} --size {params.size}"
         " --seed-density {params.density} --short-fiber-tol {params.short} --out {output} > {log} 2>&1"

@@ -27,13 +27,26 @@ def register(subparsers) -> None:
     p.set_defaults(func=main)
 
 
+def check_arguments(args) -> None:
+    """Refuse a target or strain beyond the bounds of the configuration's ``fiber.calibration`` (netfem.limits)."""
+    from netfem.commands._util import check_range
+    from netfem.limits import MAX_CALIBRATION_TARGET_KPA, MAX_FINAL_STRETCH
+
+    check_range(args.target_kPa, "--target-kPa", MAX_CALIBRATION_TARGET_KPA, "MAX_CALIBRATION_TARGET_KPA", unit="kPa")
+    check_range(args.at_strain, "--at-strain", MAX_FINAL_STRETCH - 1.0, "MAX_FINAL_STRETCH - 1")
+
+
 def main(args) -> int:
     from pathlib import Path
 
     import xarray as xr
 
+    from netfem.commands._util import check_range
+    from netfem.limits import MAX_FIBER_VOLUME_FRACTION
     from netfem.study import layout
     from netfem.study.calibration import calibrate, write_fiber_scale
+
+    check_arguments(args)
 
     runs = []
     for path in args.runs:
@@ -55,6 +68,8 @@ def main(args) -> int:
         for path in args.pools:
             lengths[str(path)] = [net.total_length for net in read_pool(path)]
     record = calibrate(runs, args.target_kPa, args.at_strain, total_lengths=lengths or None)
+    check_range(record["fiber_volume_fraction"], "the calibrated fiber volume fraction (--target-kPa too high for "
+                "these runs' fibers?)", MAX_FIBER_VOLUME_FRACTION, "MAX_FIBER_VOLUME_FRACTION")
     record["reference_runs"] = [str(p) for p in args.runs]
     write_fiber_scale(record, args.out)
     log.info("fiber volume fraction %.6g (reference %.6g; %s tangent modulus at %.3g: %.4g ± %.2g kPa over %d "

@@ -7,7 +7,8 @@ import logging
 import time
 from pathlib import Path
 
-from netfem.commands._util import print_json
+from netfem.commands._util import check_range, print_json
+from netfem.limits import MAX_CELL_FRACTION, MAX_MESH_DIVISIONS
 from netfem.study import layout
 
 log = logging.getLogger("netfem.mesh")
@@ -25,7 +26,8 @@ def register(subparsers) -> None:
         ),
     )
     p.add_argument("--name", required=True, help="mesh name, e.g. cell10 (file stem)")
-    p.add_argument("--cell-fraction", type=float, required=True, help="cell volume fraction, e.g. 0.10")
+    p.add_argument("--cell-fraction", type=float, required=True,
+                   help=f"cell volume fraction, e.g. 0.10 (at most {MAX_CELL_FRACTION:g})")
     p.add_argument("--n", type=int, required=True, help="divisions along block edges")
     p.add_argument("--m", type=int, required=True, help="radial divisions inside the cell")
     p.add_argument("--k", type=int, required=True, help="radial divisions in the matrix")
@@ -34,10 +36,19 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
+def check_arguments(args: argparse.Namespace) -> None:
+    """Refuse a cell fraction or block division beyond netfem.limits, naming the argument, before gmsh starts."""
+    check_range(args.cell_fraction, "--cell-fraction (the cell_fraction of a configuration's mesh)", MAX_CELL_FRACTION,
+                "MAX_CELL_FRACTION")
+    for name in ("n", "m", "k"):
+        check_range(getattr(args, name), f"--{name}", MAX_MESH_DIVISIONS, "MAX_MESH_DIVISIONS", low=1, low_inclusive=True)
+
+
 def run(args: argparse.Namespace) -> int:
     from netfem.mesh.io import write_mesh
     from netfem.mesh.sphere_in_box import build_cell_mesh
 
+    check_arguments(args)
     t0 = time.perf_counter()
     mesh = build_cell_mesh(args.name, args.cell_fraction, args.n, args.m, args.k)
     seconds = time.perf_counter() - t0

@@ -53,14 +53,14 @@ def register(subparsers) -> None:
 def main(args) -> int:
     from netfem.fem.solver import ConvergenceError
     from netfem.io import check_target, note_input
-    from netfem.study.cases import CaseSpec, case_spec
+    from netfem.study.cases import CaseSpec, case_spec, check_spec
     from netfem.study.config import load_config
     from netfem.study.run import check_runnable, run_to_files
 
     if args.spec is not None:
         if args.case is not None:
             raise ValueError("--case goes with --config, not with --spec")
-        spec = CaseSpec.from_json(args.spec)
+        spec = check_spec(CaseSpec.from_json(args.spec))  # the bounds a configuration's values meet
     else:
         if not args.case:
             raise ValueError("--config needs --case NAME")

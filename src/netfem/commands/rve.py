@@ -11,7 +11,10 @@ iterations and the residual. Every RVE solve gets the FE² material's rescue
 (``netfem.rve.rescue.RescueOptions()``: external sub-steps for a failed solve, dense
 saddle escapes) unless ``--no-rescue`` (the kernel's own attempts only). ``--bending-scale S`` adds
 angular springs of stiffness S · EI/ℓ at the interior crosslinks (``netfem.rve.bending``; 0, the
-default, is the paper's pin-jointed truss).
+default, is the paper's pin-jointed truss). Every fiber argument, the stretch and the step count are
+bounded as the configuration's (netfem.limits). With ``--json`` a value that is not a finite number
+(the Poisson ratios of ``--uniaxial --F 1``: 0/0) is printed as null and its path listed under
+``non_finite_as_null`` (``netfem.commands._util.print_json``): ``NaN`` and ``Infinity`` are not JSON.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ import logging
 
 import numpy as np
 
-from netfem.commands._util import print_json
+from netfem.commands._util import check_range, print_json
 
 log = logging.getLogger("netfem.rve")
 
@@ -41,11 +44,14 @@ def register(subparsers) -> None:
     p.add_argument("--steps", type=int, default=20, help="equal load increments from F = I (default 20)")
     p.add_argument("--uniaxial", action="store_true", help="uniaxial stress: solve F22, F33 for σ22 = σ33 = 0")
     p.add_argument("--json", action="store_true", help="print JSON")
-    p.add_argument("--A", type=float, default=None, help="fiber constant A, nN (default 340)")
-    p.add_argument("--B", type=float, default=None, help="fiber nonlinearity B (default 2.5)")
-    p.add_argument("--fiber-radius-nm", type=float, default=None, help="fiber radius r_f, nm (default 100)")
+    p.add_argument("--A", type=float, default=None,
+                   help="fiber constant A, nN (default 340; at most netfem.limits.MAX_FIBER_A_NN)")
+    p.add_argument("--B", type=float, default=None,
+                   help="fiber nonlinearity B (default 2.5; at most netfem.limits.MAX_FIBER_B)")
+    p.add_argument("--fiber-radius-nm", type=float, default=None,
+                   help="fiber radius r_f, nm (default 100; at most netfem.limits.MAX_FIBER_RADIUS_NM)")
     p.add_argument("--fiber-volume-fraction", type=float, default=None,
-                   help="fiber volume fraction φ (default 0.04)")
+                   help="fiber volume fraction φ (default 0.04; at most netfem.limits.MAX_FIBER_VOLUME_FRACTION)")
     p.add_argument("--bending-scale", type=float, default=0.0, metavar="S",
                    help="crosslink bending: angular springs of small-angle stiffness S · EI/ℓ (EI = A r_f²/4, "
                         "ℓ the mean rest length of the pair's fibers) between every pair of fibers at an interior "
@@ -58,17 +64,38 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
+#: The bounded fiber arguments: (argument, RVEParams field, bound's name in netfem.limits, unit).
+FIBER_ARGUMENTS = (("A", "A_nN", "MAX_FIBER_A_NN", "nN"), ("B", "B", "MAX_FIBER_B", ""),
+                   ("fiber_radius_nm", "fiber_radius_nm", "MAX_FIBER_RADIUS_NM", "nm"),
+                   ("fiber_volume_fraction", "fiber_volume_fraction", "MAX_FIBER_VOLUME_FRACTION", ""))
+
+
 def _params(args):
+    """The RVE parameters of the arguments, each bounded as the configuration's (netfem.limits)."""
+    from netfem import limits
     from netfem.rve import RVEParams
     from netfem.rve.params import check_bending_scale
 
     kw = {"bending_scale": check_bending_scale(args.bending_scale, "--bending-scale")}
-    for arg, key in (("A", "A_nN"), ("B", "B"), ("fiber_radius_nm", "fiber_radius_nm"),
-                     ("fiber_volume_fraction", "fiber_volume_fraction")):
+    for arg, key, bound, unit in FIBER_ARGUMENTS:
         v = getattr(args, arg)
         if v is not None:
-            kw[key] = v
+            kw[key] = check_range(v, f"--{arg.replace('_', '-')}", getattr(limits, bound), bound, unit=unit)
     return RVEParams(**kw)
+
+
+def _check_load(F: np.ndarray | float, steps: int) -> None:
+    """Refuse a load beyond the configuration's bounds: a stretch past ``MAX_FINAL_STRETCH`` (a displacement
+    gradient entry past its strain, MAX_FINAL_STRETCH - 1), more than ``MAX_LOAD_STEPS`` steps."""
+    from netfem.limits import MAX_FINAL_STRETCH, MAX_LOAD_STEPS
+
+    check_range(steps, "--steps", MAX_LOAD_STEPS, "MAX_LOAD_STEPS", low=1, low_inclusive=True)
+    if np.ndim(F) == 0:
+        check_range(float(F), "--F (the uniaxial stretch F11)", MAX_FINAL_STRETCH, "MAX_FINAL_STRETCH")
+        return
+    gradient = np.abs(np.asarray(F) - np.eye(3))
+    check_range(float(gradient.max()) if np.all(np.isfinite(gradient)) else float("nan"),
+                "--F (largest |F_ij - δ_ij|)", MAX_FINAL_STRETCH - 1.0, "MAX_FINAL_STRETCH - 1", low_inclusive=True)
 
 
 def _parse_F(values, uniaxial: bool) -> np.ndarray | float:
@@ -91,8 +118,7 @@ def run(args) -> int:
     params = _params(args)
     rescue = None if args.no_rescue else RescueOptions()
     F = _parse_F(args.F, args.uniaxial)
-    if args.steps < 1:
-        raise ValueError(f"--steps must be >= 1, got {args.steps}")
+    _check_load(F, args.steps)
     pool = read_pool(args.pool)
     if not 0 <= args.index < len(pool):
         raise ValueError(f"--index {args.index} out of range: the pool has {len(pool)} networks")

@@ -87,13 +87,16 @@ class CaseSpec:
     def with_fiber_scale(self, record: dict) -> "CaseSpec":
         """This spec with φ from a calibration record (``read_fiber_scale``); a spec that is not
         calibrated is returned unchanged. Raises ValueError when the record's fiber radius differs
-        from the spec's (φ is only meaningful at the radius it was derived for)."""
+        from the spec's (φ is only meaningful at the radius it was derived for), or when its φ is beyond
+        the bound of ``fiber_volume_fraction`` (:func:`check_spec`)."""
         if not self.calibrated:
             return self
         if float(record["fiber_radius_nm"]) != self.fiber_radius_nm:
             raise ValueError(f"case '{self.name}': the calibration was made at r_f = {record['fiber_radius_nm']} nm, "
                              f"the case has {self.fiber_radius_nm} nm; rerun the calibration")
-        return replace(self, fiber_volume_fraction=float(record["fiber_volume_fraction"]))
+        # a calibration may derive a φ beyond the bound a configuration may give (a target set too high)
+        return check_spec(replace(self, fiber_volume_fraction=float(record["fiber_volume_fraction"])),
+                          source=f"case '{self.name}' with the calibrated fiber scale:")
 
     def stretches(self):
         """Applied stretch λ1 at steps 0..n_steps (step 0 undeformed), equal increments."""
@@ -142,6 +145,54 @@ class CaseSpec:
             return cls(**data)
         except TypeError as err:
             raise ConfigError(f"case spec: {err}") from err
+
+
+#: The configuration key whose schema (with its bounds, ``netfem.limits``) each number of a spec is checked
+#: against by :func:`check_spec`: ``netfem run --spec`` takes the same values as a configuration.
+SPEC_SCHEMA_KEYS = {
+    "final_stretch": "loading.final_stretch", "n_steps": "loading.n_steps",
+    "G_m_kPa": "continuum.G_m_kPa", "nu_m": "continuum.nu_m",
+    "A_matrix_nN": "cases.*.A_matrix_nN", "A_cell_nN": "cases.*.A_cell_nN", "B": "cases.*.B",
+    "fiber_radius_nm": "fiber.radius_nm", "fiber_volume_fraction": "cases.*.fiber_volume_fraction",
+    "K_cell_kPa": "cases.*.K_cell_kPa", "eq5_macro_length_um": "cases.*.eq5_macro_length_um",
+    "bending_scale": "cases.*.bending_scale", "threads": "run.threads",
+}
+
+
+def _subschema(schema: dict, key: str) -> dict:
+    """The schema of configuration ``key`` (dotted; ``*`` for any name of a mapping)."""
+    node = schema
+    for part in key.split("."):
+        node = node["additionalProperties"] if part == "*" else node["properties"][part]
+    return node
+
+
+def check_spec(spec: CaseSpec, source: str = "case spec") -> CaseSpec:
+    """``spec`` when every number it reads (and its thread count) is finite and within the bounds the
+    configuration schema gives the same quantity (``SPEC_SCHEMA_KEYS``), else ConfigError naming the
+    field, its configuration key and the bound. A spec written by the workflow passed the schema already;
+    one given by hand to ``netfem run --spec`` is checked here."""
+    import math
+
+    import jsonschema
+
+    from netfem.study.config import load_schema
+
+    schema = load_schema()
+    for field in (*spec.reads(), "threads"):
+        value = getattr(spec, field)
+        if field not in SPEC_SCHEMA_KEYS or value is None:
+            continue  # not a number, or a network's φ left to the calibration
+        key = SPEC_SCHEMA_KEYS[field]
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ConfigError(f"{source} key '{field}': {value!r} is not a finite number (checked as config key "
+                              f"'{key}')")
+        try:
+            jsonschema.validate(value, _subschema(schema, key), cls=jsonschema.Draft202012Validator)
+        except jsonschema.ValidationError as err:
+            raise ConfigError(f"{source} key '{field}': {err.message} (checked as config key '{key}'; the bounds: "
+                              "netfem.limits)") from None
+    return spec
 
 
 def mesh_spec(config: dict, name: str) -> MeshSpec:

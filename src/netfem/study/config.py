@@ -37,16 +37,39 @@ def load_schema() -> dict:
     schema = yaml.safe_load(resources.files("netfem.study").joinpath(SCHEMA_NAME).read_text())
     props = schema["properties"]
     props["seeds"]["items"]["maximum"] = limits.MAX_SEED
-    props["loading"]["properties"]["n_steps"]["maximum"] = limits.MAX_LOAD_STEPS
-    props["loading"]["properties"]["final_stretch"]["maximum"] = limits.MAX_FINAL_STRETCH
-    props["network"]["properties"]["pool_size"]["maximum"] = limits.MAX_POOL_SIZE
-    for key in ("n", "m", "k"):
-        props["resolutions"]["additionalProperties"]["properties"][key]["maximum"] = limits.MAX_MESH_DIVISIONS
-    props["meshes"]["additionalProperties"]["properties"]["cell_fraction"]["maximum"] = limits.MAX_CELL_FRACTION
-    props["cases"]["additionalProperties"]["properties"]["bending_scale"]["maximum"] = limits.MAX_BENDING_SCALE
-    props["sweeps"]["additionalProperties"]["properties"]["vary"]["properties"]["cell_fraction"]["items"][
-        "maximum"] = limits.MAX_CELL_FRACTION
+    _bound(props["loading"], {"n_steps": limits.MAX_LOAD_STEPS, "final_stretch": limits.MAX_FINAL_STRETCH})
+    _bound(props["continuum"], {"G_m_kPa": limits.MAX_MATRIX_SHEAR_MODULUS_KPA})
+    props["continuum"]["properties"]["nu_m"]["exclusiveMaximum"] = limits.NU_M_BELOW
+    fiber = props["fiber"]
+    _bound(fiber, {"A_nN": limits.MAX_FIBER_A_NN, "B": limits.MAX_FIBER_B, "radius_nm": limits.MAX_FIBER_RADIUS_NM,
+                   "volume_fraction": limits.MAX_FIBER_VOLUME_FRACTION})
+    # the calibration's strain is a load step's, so at most the largest final stretch's strain
+    _bound(fiber["properties"]["calibration"], {"target_tangent_modulus_kPa": limits.MAX_CALIBRATION_TARGET_KPA,
+                                                "at_strain": limits.MAX_FINAL_STRETCH - 1.0})
+    _bound(props["network"], {"pool_size": limits.MAX_POOL_SIZE, "seed_density": limits.MAX_SEED_DENSITY})
+    _bound(props["resolutions"]["additionalProperties"], dict.fromkeys(("n", "m", "k"), limits.MAX_MESH_DIVISIONS))
+    _bound(props["meshes"]["additionalProperties"], {"cell_fraction": limits.MAX_CELL_FRACTION})
+    _bound(props["cases"]["additionalProperties"], _case_bounds())
+    vary = props["sweeps"]["additionalProperties"]["properties"]["vary"]["properties"]
+    for key, bound in {**_case_bounds(), "cell_fraction": limits.MAX_CELL_FRACTION}.items():
+        if key in vary:
+            vary[key]["items"]["maximum"] = bound
     return schema
+
+
+def _case_bounds() -> dict:
+    """The upper bound (``netfem.limits``) of each bounded number of a case, by key."""
+    from netfem import limits
+
+    return {"A_matrix_nN": limits.MAX_FIBER_A_NN, "A_cell_nN": limits.MAX_FIBER_A_NN, "B": limits.MAX_FIBER_B,
+            "fiber_volume_fraction": limits.MAX_FIBER_VOLUME_FRACTION, "K_cell_kPa": limits.MAX_CELL_BULK_MODULUS_KPA,
+            "eq5_macro_length_um": limits.MAX_EQ5_MACRO_LENGTH_UM, "bending_scale": limits.MAX_BENDING_SCALE}
+
+
+def _bound(node: dict, maxima: dict) -> None:
+    """Give each property of the schema ``node`` named in ``maxima`` its (inclusive) ``maximum``."""
+    for key, bound in maxima.items():
+        node["properties"][key]["maximum"] = bound
 
 
 def _non_finite(node, path: str = "") -> list[str]:

@@ -41,7 +41,7 @@ properties:
     default: {}
     properties:
       G_m_kPa: {description: Matrix shear modulus (kPa), type: number, exclusiveMinimum: 0, default: 4.2}
-      nu_m: {description: Matrix Poisson's ratio, type: number, exclusiveMinimum: -1, exclusiveMaximum: 0.5, default: 0.3}
+      nu_m: {description: Matrix Poisson's ratio, type: number, exclusiveMinimum: -1, default: 0.3}
   fiber:
     description: The fiber law, Eqs. (3)-(4), and the RVE's physical scale.
     type: object
@@ -51,7 +51,7 @@ properties:
       A_nN: {description: Fiber stiffness A of Eq. (3) (nN), type: number, exclusiveMinimum: 0, default: 340.0}
       B: {description: Fiber nonlinearity B of Eq. (3), type: number, exclusiveMinimum: 0, default: 2.5}
       radius_nm: {description: Fiber radius r_f (nm) for the RVE's physical scale, type: number, exclusiveMinimum: 0, default: 100.0}
-      volume_fraction: {description: "Fiber volume fraction φ for the RVE's physical scale; with `calibration`, the reference φ at which the calibration runs are made", type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.04}
+      volume_fraction: {description: "Fiber volume fraction φ for the RVE's physical scale; with `calibration`, the reference φ at which the calibration runs are made", type: number, exclusiveMinimum: 0, default: 0.04}
       calibration:
         description: >
           Derive the study's fiber volume fraction from a target the paper gives: the acellular
@@ -126,7 +126,7 @@ properties:
         eq5_correction: {description: Apply the Eq. (5) volume-averaging correction, type: boolean}
         eq5_macro_length_um: {description: "Physical size of the macroscopic unit length for eq5_correction, μm (required with it; the paper gives none)", type: number, exclusiveMinimum: 0}
         B: {description: "Fiber nonlinearity B of Eq. (3) for this case (default fiber.B)", type: number, exclusiveMinimum: 0}
-        fiber_volume_fraction: {description: "Fiber volume fraction φ for this case (default fiber.volume_fraction, or the calibrated one)", type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+        fiber_volume_fraction: {description: "Fiber volume fraction φ for this case (default fiber.volume_fraction, or the calibrated one)", type: number, exclusiveMinimum: 0}
         bending_scale: {description: "Crosslink bending, an option beside the paper: angular springs between every pair of fibers at an interior crosslink, energy k_p · 2 (cos θ − cos θ0)² / (4 − (cos θ + cos θ0)²) (≈ ½ k_p (θ − θ0)²), small-angle stiffness k_p = bending_scale · EI/ℓ_p with EI = A r_f²/4 and ℓ_p the mean rest length of the pair's two fibers, i.e. k_p / (A L) = bending_scale · φ / (4π ℓ_tot ℓ_p) in RVE units (docs/science.md, Fiber bending at the crosslinks). Dimensionless; 0 (default) is the paper's pin-jointed truss", type: number, minimum: 0}
         sweep: {description: "Set by the sweep expansion: the sweep this case belongs to", type: string}
   sweeps:
@@ -155,7 +155,7 @@ properties:
             A_matrix_nN: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
             A_cell_nN: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
             B: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
-            fiber_volume_fraction: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}}
+            fiber_volume_fraction: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
             K_cell_kPa: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
             cell_fraction: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
   request:

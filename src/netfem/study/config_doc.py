@@ -84,7 +84,40 @@ def config_reference() -> str:
              "| key | type | required | default | range | meaning |", "|---|---|---|---|---|---|"]
     for key, typ, req, default, rng, desc in rows:
         lines.append(f"| `{key}` | {typ} | {req} | {f'`{default}`' if default else ''} | {rng} | {desc} |")
+    lines += ["", BOUNDS_HEADER.rstrip("\n"), "", "| bound | value | why |", "|---|---|---|"]
+    for name, value, reason in bound_reasons():
+        reason = reason.replace("|", "\\|")
+        lines.append(f"| `{name}` | {value} | {reason} |")
     return "\n".join(lines) + "\n"
+
+
+BOUNDS_HEADER = """## Bounds
+
+The upper bounds of the ranges above (and several lower ones) are the constants of `src/netfem/limits.py`,
+which `netfem.study.config.load_schema` puts into the schema; the commands check the same constants on
+their arguments (`netfem pool`, `mesh`, `rve`, `calibrate`) and `netfem run --spec` on a case spec
+(`netfem.study.cases.check_spec`). A bound catches a typo or a value where the model means nothing; the
+paper's values and `config/*.yaml` are well inside every one.
+"""
+
+
+def bound_reasons() -> list[tuple[str, str, str]]:
+    """(name, value, reason) of every constant of ``netfem.limits``, the reason its ``#:`` comment."""
+    import inspect
+    import re
+
+    from netfem import limits
+
+    found, comment = [], []
+    for line in inspect.getsource(limits).splitlines():
+        if line.startswith("#:"):
+            comment.append(line[2:].strip())
+            continue
+        match = re.match(r"([A-Z][A-Z0-9_]*) = ", line)
+        if match and comment:
+            found.append((match.group(1), repr(getattr(limits, match.group(1))), " ".join(comment)))
+        comment = []
+    return found
 
 
 if __name__ == "__main__":

@@ -176,3 +176,41 @@ def run_runtime_min(config: dict, case: str) -> int:
     if not fibers:
         return 5 + n_gp // 5000
     return int(10 + RUNTIME_HEADROOM * run_expected_s(config, case) / 60.0)
+
+
+#: Wall time of ``netfem pool`` per Voronoi seed of a network, s: each network's seed box holds
+#: seed_density × (2 box_half)³ seeds and its generation (Voronoi diagram, clipping, short fibers) is
+#: near linear in them. Measured with ``nice .venv/bin/python benchmarks/pool_rate.py --densities 12 21 50
+#: 100 200 500 1000 --networks 3`` (two runs) on a 2-core machine with a study running: 118-151 us per seed
+#: at densities 12-500 (20 ms per network at 21), 155-175 us at 1000 (n log n); 200 us is above every
+#: density ``netfem.limits.MAX_SEED_DENSITY`` allows.
+POOL_SECONDS_PER_SEED = 200e-6
+
+
+def pool_runtime_min(size: int) -> int:
+    """Wall-time limit of the network_pool rule for a pool of ``size`` networks, minutes (Slurm's
+    ``--time``): 5 for start-up and writing, one more per 20 networks (generous: the paper's pool of 100
+    at density 21 takes ~2 s). Also the limit ``netfem pool`` applies when no ``--runtime-min`` is given,
+    so the command refuses, before it starts, a pool the rule's job would be killed for."""
+    return 5 + int(size) // 20
+
+
+def pool_seconds_estimate(size: int, seed_density: float, box_half: float) -> float:
+    """Expected wall time of generating a pool of ``size`` networks at ``seed_density`` (seeds per unit
+    volume) in a seed box of half edge ``box_half`` (RVE edges), s."""
+    return size * seed_density * (2.0 * box_half) ** 3 * POOL_SECONDS_PER_SEED
+
+
+def check_pool_runtime(size: int, seed_density: float, box_half: float, runtime_min: float | None = None) -> float:
+    """The pool's estimated wall time (s), or ValueError naming the estimate and the limit when it exceeds
+    ``runtime_min`` (the job's runtime, minutes; default :func:`pool_runtime_min`, the rule's): such a job
+    would be killed by its scheduler after the whole limit, with nothing written."""
+    limit_min = float(pool_runtime_min(size) if runtime_min is None else runtime_min)
+    need = pool_seconds_estimate(size, seed_density, box_half)
+    if need > 60.0 * limit_min:
+        where = "the network_pool rule's, 5 + size // 20" if runtime_min is None else "--runtime-min"
+        raise ValueError(f"pool of {size} networks at seed density {seed_density:g} (box half {box_half:g}): estimated "
+                         f"{need / 60.0:.3g} min ({need:.3g} s, {POOL_SECONDS_PER_SEED * 1e6:.0f} us per seed) "
+                         f"exceeds the runtime limit of {limit_min:g} min ({where}); a smaller pool or seed density, "
+                         "or a larger --runtime-min")
+    return need
