@@ -40,8 +40,9 @@ N_STEPS = 3
 OUT = f"seed-{SEED}.nc"
 XDMF = f"seed-{SEED}.xdmf"
 CKPT = OUT + ".checkpoint.npz"
-#: Attributes that say how the file came about, not what it holds.
-HISTORY_ATTRS = {"resumed"}
+#: Attributes that say how the file came about, not what it holds (the history: when, and the command
+#: line, whose --out is another directory here).
+HISTORY_ATTRS = {"resumed", "history"}
 
 #: name → (NETFEM_FAULT, checkpoint step left by the kill = step the rerun resumes from,
 #:         files the kill leaves: visible names, and temporaries as (prefix, suffix))

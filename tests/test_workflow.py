@@ -203,6 +203,40 @@ def _checksum_tool():
     return module
 
 
+def test_a_checksum_record_is_compared_on_every_platform(tmp_path, capsys):
+    """tools/result_checksums.py --check: identical passes on any platform; a difference fails (exit 1) on
+    the recorded platform, and on another one is reported with the files and the fingerprint fields that
+    differ (exit 3)."""
+    tool = _checksum_tool()
+    results = tmp_path / "results"
+    (results / "runs").mkdir(parents=True)
+    run = results / "runs" / "seed-1.nc"
+    xr.Dataset({"composite_stress_11": ("step", np.array([0.0, 1.5]))}).to_netcdf(run)
+    here = tool.platform_fingerprint()
+
+    def check(platform) -> tuple[int, str]:
+        record = tmp_path / "record.json"
+        record.write_text(json.dumps({"platform": platform, "files": files}))
+        code = tool.main([str(results), "--check", str(record)])
+        return code, capsys.readouterr().out
+
+    files = tool.checksums(results)
+    other = {**here, "numpy": "0.0.1", "cpu_features": here["cpu_features"][:-1]}
+    assert tool.platform_differences(here, here) == []
+    assert tool.platform_differences(other, here) == [
+        f"cpu_features: only recorded [], only here {here['cpu_features'][-1:]}", f"numpy: '0.0.1' -> {here['numpy']!r}"]
+    assert check(here)[0] == 0
+    assert check(other)[0] == 0                                          # another platform: still compared
+    files = {"runs/seed-1.nc": {**files["runs/seed-1.nc"], "variables": {"composite_stress_11": "0" * 64}}}
+    code, out = check(here)
+    assert code == 1 and "DIFFERS runs/seed-1.nc: composite_stress_11" in out and "PLATFORM" not in out
+    code, out = check(other)
+    assert code == 3 and "DIFFERS runs/seed-1.nc: composite_stress_11" in out
+    assert f"PLATFORM numpy: '0.0.1' -> {here['numpy']!r}" in out
+    diff, platform = tool.compare_with_record({"platform": other, "files": files}, results)
+    assert diff == ["runs/seed-1.nc: composite_stress_11"] and len(platform) == 2
+
+
 @pytest.mark.workflow
 def test_reduced_study_is_bit_identical_to_its_record(ci_workdir):
     # A refactor must not move a number: every variable of every netCDF file of the reduced study
@@ -210,16 +244,17 @@ def test_reduced_study_is_bit_identical_to_its_record(ci_workdir):
     # tests/data/ci_checksums.json (wall-clock variables and provenance attributes left out, as
     # tools/compare_results.py does). A change that moves numbers on purpose rewrites the record
     # (python tools/result_checksums.py RESULTS --write tests/data/ci_checksums.json) and says so.
-    # Floating-point bits are a property of the platform too (SIMD dispatch, library versions), so
-    # the record is compared only on the platform it names.
+    # Floating-point bits are a property of the platform too (SIMD dispatch, library versions), so the
+    # record names its platform. The outputs are compared on every platform: all identical passes
+    # anywhere; a difference fails on the recorded platform, and on another one it is an expected
+    # failure that lists the files and the fingerprint fields that differ.
     tool = _checksum_tool()
     record = json.loads((REPO / "tests" / "data" / "ci_checksums.json").read_text(encoding="utf-8"))
-    here = tool.platform_fingerprint()
-    if record["platform"] != here:
-        pytest.skip(f"checksums recorded on {record['platform']}, this machine is {here}")
     cfg = load_config(REPO / "config" / "ci.yaml")
-    actual = tool.checksums(ci_workdir / cfg["results_dir"])
-    diff = tool.differences(record["files"], actual)
+    diff, other_platform = tool.compare_with_record(record, ci_workdir / cfg["results_dir"])
+    if diff and other_platform:
+        pytest.xfail(f"{len(diff)} files differ from tests/data/ci_checksums.json, recorded on another platform "
+                     f"({'; '.join(other_platform)}):\n" + "\n".join(diff))
     assert not diff, "the reduced study's outputs differ from tests/data/ci_checksums.json:\n" + "\n".join(diff)
 
 

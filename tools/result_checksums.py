@@ -2,15 +2,17 @@
 
     python tools/result_checksums.py RESULTS                 # print the checksums as JSON
     python tools/result_checksums.py RESULTS --write FILE    # record them (with this machine's platform)
-    python tools/result_checksums.py RESULTS --check FILE    # compare with a record; exit 1 on a difference
+    python tools/result_checksums.py RESULTS --check FILE    # compare with a record (exit codes below)
 
 One SHA-256 per variable of every netCDF file under RESULTS (runs, calibration runs, pools,
 study.nc), over its dtype, shape and bytes, leaving out what ``compare_results.py`` leaves out
 (variables tagged as wall-clock measurements, provenance attributes such as the source revision
 and the history); one per file over the remaining global attributes; one per CSV table of
 RESULTS/statistics. Floating-point bits depend on the platform (NumPy's SIMD dispatch, the
-versions of NumPy, SciPy, Numba and llvmlite), so a record names the platform it was made on and a
-check on another platform reports that instead of comparing.
+versions of NumPy, SciPy, Numba and llvmlite), so a record names the platform it was made on. A check
+compares on every platform: on the recorded one a difference is a failure (exit 1); on another one
+a difference may come from the platform alone, so it is reported with the fingerprint fields that
+differ (exit 3), and identical checksums pass there too (exit 0).
 
 Refactors must not change a checksum; a solver change that moves numbers rewrites the record
 (``--write``) in the same commit and says what moved.
@@ -51,6 +53,30 @@ def platform_fingerprint() -> dict:
     simd = sorted(k for k, v in __cpu_features__.items() if v)
     return {"machine": platform.machine(), "cpu": cpu, "cpu_features": simd, "numpy": np.__version__,
             "scipy": scipy.__version__, "numba": numba.__version__, "llvmlite": llvmlite.__version__}
+
+
+def platform_differences(recorded: dict, here: dict) -> list[str]:
+    """The fingerprint fields (:func:`platform_fingerprint`) that differ between a record's platform and
+    this one, one ``"field: recorded -> here"`` line each (empty: the same platform); for the CPU
+    features, the ones only one side has."""
+    lines = []
+    for key in sorted(set(recorded) | set(here)):
+        a, b = recorded.get(key), here.get(key)
+        if a == b:
+            continue
+        if isinstance(a, list) and isinstance(b, list):
+            only_a, only_b = sorted(set(a) - set(b)), sorted(set(b) - set(a))
+            lines.append(f"{key}: only recorded {only_a}, only here {only_b}")
+        else:
+            lines.append(f"{key}: {a!r} -> {b!r}")
+    return lines
+
+
+def compare_with_record(record: dict, results: Path) -> tuple[list[str], list[str]]:
+    """(the files that differ from ``record`` as :func:`differences` lines, the platform's differences from
+    the record's as :func:`platform_differences` lines): always compared, whatever the platform."""
+    diff = differences(record["files"], checksums(results))
+    return diff, platform_differences(record["platform"], platform_fingerprint())
 
 
 def _digest(values: np.ndarray) -> str:
@@ -117,13 +143,17 @@ def main(argv: list[str]) -> int:
         print(f"wrote {len(sums)} files' checksums to {record}")
         return 0
     rec = json.loads(record.read_text(encoding="utf-8"))
-    if rec["platform"] != platform_fingerprint():
-        print(f"the record was made on another platform: {rec['platform']} (here: {platform_fingerprint()})")
-        return 3
     diff = differences(rec["files"], sums)
+    other = platform_differences(rec["platform"], platform_fingerprint())
     for line in diff:
         print(f"DIFFERS {line}")
     print(f"{len(sums) - len(diff)} of {len(set(sums) | set(rec['files']))} files identical to the record")
+    if diff and other:
+        # not a verdict on the code: the bits may have moved with the platform alone
+        print("the record was made on another platform, which may explain the differences:")
+        for line in other:
+            print(f"PLATFORM {line}")
+        return 3
     return 1 if diff else 0
 
 

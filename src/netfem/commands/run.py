@@ -50,11 +50,32 @@ def register(subparsers) -> None:
     p.set_defaults(func=main)
 
 
+def history_command(args, spec) -> str:
+    """The command line for the run file's ``history``: ``netfem run`` with the arguments given, the
+    ``--spec`` JSON replaced by the case name and the hash of the spec the file holds (its ``case_spec``
+    attribute, the φ of a calibrated case resolved: netfem.study.output.spec_reference)."""
+    import shlex
+
+    from netfem.study.output import spec_reference
+
+    words = ["netfem", "run"]
+    words += (["--spec", spec_reference(spec)] if args.spec is not None
+              else ["--config", str(args.config), "--case", str(args.case)])
+    words += ["--seed", str(args.seed)]
+    for option in ("mesh_file", "pool", "fiber_scale", "out", "results", "mem_mb", "threads"):
+        value = getattr(args, option)
+        if value is not None:
+            words += [f"--{option.replace('_', '-')}", str(value)]
+    words += [f"--{flag.replace('_', '-')}" for flag in ("no_paraview", "restart") if getattr(args, flag)]
+    return shlex.join(words)
+
+
 def main(args) -> int:
     from netfem.fem.solver import ConvergenceError
     from netfem.io import check_target, note_input
     from netfem.study.cases import CaseSpec, case_spec
     from netfem.study.config import load_config
+    from netfem.study.output import made_by
     from netfem.study.run import check_runnable, run_to_files
 
     if args.spec is not None:
@@ -97,12 +118,23 @@ def main(args) -> int:
                 note_input(path, what)
         check_target(out, "run")
         check_target(layout.paraview_series(out))
-        written = run_to_files(spec, args.seed, out, mesh_file=mesh_file, paraview=not args.no_paraview,
-                               pool_file=pool_file, resume=not args.restart, fiber_scale=fiber_scale,
-                               mem_mb=args.mem_mb)
+        # the run file's history names this command line (the spec that run_to_files resolves: hashed there)
+        with made_by(history_command(args, _resolved(spec, fiber_scale))):
+            written = run_to_files(spec, args.seed, out, mesh_file=mesh_file, paraview=not args.no_paraview,
+                                   pool_file=pool_file, resume=not args.restart, fiber_scale=fiber_scale,
+                                   mem_mb=args.mem_mb)
     except ConvergenceError as err:
         log.error("%s", err)
         return 1
     for path in written:
         log.info("wrote %s", path)
     return 0
+
+
+def _resolved(spec, fiber_scale):
+    """``spec`` as ``run_to_files`` will run it: a calibrated spec with the φ of ``fiber_scale``."""
+    if not spec.calibrated or fiber_scale is None:
+        return spec
+    from netfem.study.calibration import read_fiber_scale
+
+    return spec.with_fiber_scale(read_fiber_scale(fiber_scale))

@@ -554,7 +554,8 @@ def _dataset(spec, seed, mesh, pool, model, recorder, options, predictor, resume
     scalars = {"E_tangent_kPa": E_t, "E_secant_kPa": E_s, "cell_volume_fraction": cell_frac,
                "rve_edge_mean_um": float(np.mean(edge_um)),
                "run_time_s": elapsed_before + time.perf_counter() - t0}
-    return run_dataset(spec, seed, per_step, scalars, fields, attrs, extra=extra)
+    return run_dataset(spec, seed, per_step, scalars, fields, attrs, extra=extra,
+                       function="netfem.study.multiscale.run_network")
 
 
 

@@ -5,7 +5,9 @@ Dataset layout (every variable has ``units`` and ``long_name``):
 dimensions
     ``step`` (0..n_steps; step 0 is the undeformed state), ``node``, ``element``,
     ``gauss_point`` (8, :mod:`netfem.fem.hex8` order), ``element_node`` (8),
-    ``i``, ``j`` (3: tensor/vector components 1, 2, 3).
+    ``i``, ``j`` (3: tensor/vector components 1, 2, 3). ``step``, ``i``, ``j`` and ``gauss_point``
+    have coordinate variables (``COORDINATES``: units "1", ``long_name``); the other dimensions are
+    plain indices without one.
 per step
     ``applied_stretch``, ``engineering_strain``, ``composite_stress_11`` [kPa],
     ``reaction_force_1``, ``x1_face_area`` (these two: meshed runs only),
@@ -34,8 +36,12 @@ network runs also
     ``cell_traction_network``/``_pressure(step, cell_quad)`` (Fig. 8), ``cell_surface_quads``,
     ``cell_surface_element``. ``VARIABLES`` defines each.
 global attributes
-    ``case`` (name), ``case_spec`` (the CaseSpec JSON), ``seed``, ``netfem_version``,
-    ``netfem_source_revision`` (git commit of the code, "+modified" if uncommitted edits; netfem.provenance),
+    the CF-1.8 ones of ``netfem.provenance.cf_global_attributes``: ``Conventions``, ``title`` (case and
+    seed), ``history`` (when, and the command that made the run: ``netfem run``'s command line with the
+    ``--spec`` JSON replaced by the case name and the hash of ``case_spec``, or the function call with
+    them; :func:`run_command`),
+    ``source``, ``references``, ``netfem_version``, ``netfem_source_revision`` (git commit of the code,
+    "+modified" if uncommitted edits); then ``case`` (name), ``case_spec`` (the CaseSpec JSON), ``seed``,
     ``mesh_name`` ("none" for the constitutive-law cases), ``model``,
     ``composite_stress_definition``, ``newton_options``.
 
@@ -58,6 +64,9 @@ of the write.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
+import hashlib
 import json
 import logging
 from pathlib import Path
@@ -65,10 +74,9 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-import netfem
 from netfem.io import (RUN_FORMAT, atomic_path, check_target, commit_temporary, discard_temporary, fault_point,
                        fsync_dir, fsync_file, new_temporary)
-from netfem.provenance import source_revision
+from netfem.provenance import cf_global_attributes
 from netfem.study import layout
 
 log = logging.getLogger(__name__)
@@ -152,6 +160,15 @@ EXTRA_DIMS = {
     "rve_snapshot_strain": ("snapshot",),
 }
 
+#: name → (units, long_name) of the coordinate variables of a run file's dimensions: indices, so units "1"
+#: (dimensionless, as the study file's index coordinates), given so that a CF checker finds none missing.
+COORDINATES = {
+    "step": ("1", "load step (0 = undeformed)"),
+    "i": ("1", "first component index of a vector or tensor (1, 2, 3 = x1, x2, x3)"),
+    "j": ("1", "second component index of a tensor (1, 2, 3 = x1, x2, x3)"),
+    "gauss_point": ("1", "Gauss point of the element's 2x2x2 rule (netfem.fem.hex8 order)"),
+}
+
 PER_STEP = [
     "applied_stretch", "engineering_strain", "composite_stress_11", "reaction_force_1", "x1_face_area",
     "lateral_strain_22", "lateral_strain_33", "poisson_ratio_12", "poisson_ratio_13",
@@ -165,8 +182,38 @@ WALL_CLOCK = ("step_time_s", "run_time_s", "rve_time_s")
 WALL_CLOCK_NOTE = "wall clock: differs between runs of the same case and seed"
 
 
+#: The command that makes run files in this context (:func:`made_by`), for their ``history``.
+_COMMAND: contextvars.ContextVar[str | None] = contextvars.ContextVar("netfem_run_command", default=None)
+
+
+@contextlib.contextmanager
+def made_by(command: str):
+    """Within the block, the run datasets say in their ``history`` that ``command`` made them (``netfem run``
+    gives its command line: the run is made deep inside ``run_to_files``, which does not know it)."""
+    token = _COMMAND.set(command)
+    try:
+        yield
+    finally:
+        _COMMAND.reset(token)
+
+
+def spec_reference(spec) -> str:
+    """``<case NAME, case_spec sha256 HEX>``: the spec in a history entry, by the hash (64 hex digits) of
+    the ``case_spec`` attribute the run file holds (the spec as run, its calibrated φ resolved)."""
+    return f"<case {spec.name}, case_spec sha256 {hashlib.sha256(spec.to_json().encode()).hexdigest()}>"
+
+
+def run_command(spec, seed: int, function: str = "netfem.study.run.run_case") -> str:
+    """What made a run, for its ``history``: the command of :func:`made_by` when one is set, else the call
+    ``function(spec=<case ..., case_spec sha256 ...>, seed=S)``."""
+    command = _COMMAND.get()
+    if command is not None:
+        return command
+    return f"{function}(spec={spec_reference(spec)}, seed={int(seed)})"
+
+
 def run_dataset(spec, seed: int, per_step: dict, scalars: dict, fields: dict | None, attrs: dict,
-                extra: dict | None = None) -> xr.Dataset:
+                extra: dict | None = None, function: str = "netfem.study.run.run_case") -> xr.Dataset:
     """Assemble the run dataset.
 
     ``per_step``: name → (n_steps+1,) arrays (names of ``PER_STEP``; missing ones are skipped);
@@ -174,7 +221,8 @@ def run_dataset(spec, seed: int, per_step: dict, scalars: dict, fields: dict | N
     ``displacement`` (n_steps+1, n_nodes, 3), ``gauss_stress`` (n_steps+1, n_el, 8, 3, 3),
     ``reference_coordinates``, ``connectivity``, ``element_region``;
     ``extra`` (network runs): name → array, dimensions from ``EXTRA_DIMS`` (else ``("step",)``),
-    units and long names from ``VARIABLES``.
+    units and long names from ``VARIABLES``; ``function``: the function that made the run, named in the
+    ``history`` unless a command is set (:func:`run_command`).
     """
     n = len(per_step["applied_stretch"])
     data = {}
@@ -196,9 +244,10 @@ def run_dataset(spec, seed: int, per_step: dict, scalars: dict, fields: dict | N
         if name not in VARIABLES:
             raise ValueError(f"extra variable {name} has no entry in VARIABLES")
         data[name] = (EXTRA_DIMS.get(name, ("step",)), np.asarray(value))
-    coords = {"step": np.arange(n)}
+    values = {"step": np.arange(n)}
     if fields is not None:
-        coords.update(i=[1, 2, 3], j=[1, 2, 3], gauss_point=np.arange(8))
+        values.update(i=[1, 2, 3], j=[1, 2, 3], gauss_point=np.arange(8))
+    coords = {name: (name, v, dict(zip(("units", "long_name"), COORDINATES[name]))) for name, v in values.items()}
     ds = xr.Dataset(data, coords=coords)
     for name in ds.data_vars:
         units, long_name = VARIABLES[name]
@@ -208,14 +257,14 @@ def run_dataset(spec, seed: int, per_step: dict, scalars: dict, fields: dict | N
     for big in ("displacement", "gauss_stress", "element_omega"):
         if big in ds:
             ds[big].encoding.update(zlib=True, complevel=4)
+    # CF-1.8 global attributes and provenance, as the pool and study files carry them
+    ds.attrs.update(cf_global_attributes(f"netfem run: case {spec.name}, seed {int(seed)}",
+                                         run_command(spec, seed, function)))
     ds.attrs.update(
         format=RUN_FORMAT,
         case=spec.name,
         case_spec=spec.to_json(),
         seed=int(seed),
-        netfem_version=netfem.__version__,
-        netfem_source_revision=source_revision(),
-        Conventions="CF-1.8",
         step_convention="step 0 is the undeformed state; applied_stretch[k] = 1 + (final - 1) k / n_steps",
     )
     ds.attrs.update({k: (json.dumps(v) if isinstance(v, (dict, list, bool)) or v is None else v)
