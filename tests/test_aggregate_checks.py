@@ -311,8 +311,8 @@ def test_the_variables_of_each_kind_of_case(pristine):
 
     config, _ = pristine
     law, rigid, cell = (required_run_variables(case_spec(config, c)) for c in ("lin00", "lin10", "net10"))
-    assert set(law) == set(RUN_VARIABLES["every run"])
-    assert set(rigid) == set(RUN_VARIABLES["every run"]) | set(RUN_VARIABLES["meshed"])
+    assert set(law) == set(RUN_VARIABLES["uniaxial"])
+    assert set(rigid) == set(RUN_VARIABLES["uniaxial"]) | set(RUN_VARIABLES["meshed"])
     assert set(cell) == set(rigid) | set(RUN_VARIABLES["network"]) | set(RUN_VARIABLES["network cell"])
 
 

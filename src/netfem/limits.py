@@ -72,3 +72,18 @@ MAX_EQ5_MACRO_LENGTH_UM = 1000.0
 #: for 2 mg/mL gels). The calibrated φ is proportional to it: at 1000 kPa the paper's reference (25 kPa at
 #: φ = 0.04) would need φ = 1.6, more fiber than volume. Catches a value in Pa (1e4 for 10 kPa).
 MAX_CALIBRATION_TARGET_KPA = 1.0e3
+#: Largest contraction ε_c of a rigid contracting cell (u = -ε_c X on its nodes): at 0.5 the cell's radius
+#: halves and its volume falls to an eighth; the first matrix layer, of radial size ~ (R/a)^(1/k) - 1 cell
+#: radii, inverts before ε_c = 1, which is no cell at all. Cells contract by a few to ~20 %.
+MAX_CONTRACTION = 0.5
+#: Largest prescribed active stress T_a of a contracting cell, kPa: fibroblasts exert tractions of ~0.1-10 kPa
+#: on their substrates; 100 kPa is ten times the largest, and catches a value in Pa (500 for 0.5 kPa).
+MAX_ACTIVE_STRESS_KPA = 100.0
+#: Smallest far-field box edge over cell radius (netfem.mesh.radial.large_box_mesh): at 15 the cell's pull has
+#: decayed to ~1/200 of its cell-surface value at the box, for u_r ~ r^-2.
+MIN_BOX_RATIO = 15.0
+#: Largest far-field box edge over cell radius: past 100 the outer layers hold displacements below 1e-4 of the
+#: cell's, nothing measurable, only elements.
+MAX_BOX_RATIO = 100.0
+#: Shear modulus of a Hookean cell, kPa: the same bound as the matrix's (cells are 0.1-10 kPa).
+MAX_CELL_SHEAR_MODULUS_KPA = MAX_MATRIX_SHEAR_MODULUS_KPA

@@ -53,6 +53,9 @@ STUDY = result(layout.study())
 _alternatives = lambda names: "|".join(re.escape(n) for n in names) or "$^"
 MESHED_CASES = _alternatives([c for c in config["cases"] if case_spec(config, c).mesh is not None])
 MESHLESS_CASES = _alternatives([c for c in config["cases"] if case_spec(config, c).mesh is None])
+# The paper's meshes (gmsh, rule mesh) and the far-field boxes of a contracting cell (rule mesh_large_box).
+CELL_IN_BOX_MESHES = _alternatives([m for m in config["meshes"] if mesh_spec(config, m).geometry == "cell_in_box"])
+LARGE_BOX_MESHES = _alternatives([m for m in config["meshes"] if mesh_spec(config, m).geometry == "large_box"])
 # The fiber-scale calibration (netfem.study.calibration): reference runs of CALIBRATION_CASE at the
 # reference φ, one per seed, give the φ that every calibrated network run reads from FIBER_SCALE.
 CALIBRATION_CASE = calibration_case(config)

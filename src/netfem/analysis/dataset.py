@@ -256,8 +256,11 @@ def check_run(ds: xr.Dataset, path: str | Path, config: dict, case: str, seed: i
 #: the variables a run file of each kind of case holds (``netfem.study.output``), which the readers use: a run
 #: without one of its kind's is damaged, never "a case without that output"
 RUN_VARIABLES = {
-    "every run": ("applied_stretch", "engineering_strain", "composite_stress_11", "composite_poisson_ratio",
-                  "E_secant_kPa", "E_tangent_kPa"),
+    "uniaxial": ("applied_stretch", "engineering_strain", "composite_stress_11", "composite_poisson_ratio",
+                 "E_secant_kPa", "E_tangent_kPa"),
+    "contracting cell": ("cell_volume_ratio", "cell_radial_contraction"),
+    "rigid contracting cell": ("applied_contraction", "cell_traction_kPa"),
+    "active cell": ("applied_active_stress_kPa",),
     "meshed": ("reference_coordinates", "connectivity", "element_region", "displacement", "gauss_stress"),
     "network": ("element_omega",),
     "network cell": ("cell_volume_ratio", "cell_dimension_ratio_1", "cell_dimension_ratio_3", "cell_pressure",
@@ -265,14 +268,26 @@ RUN_VARIABLES = {
                      "rve_node_position", "rve_fiber_nodes", "rve_snapshot_strain"),
 }
 #: curves finite from step 1 up to the last step the run reached, NaN only after it (a run that stopped); at
-#: step 0, the undeformed state, ν* is 0/0 (NaN) and the others are finite
+#: step 0, the undeformed state, ν* is 0/0 (NaN) and the others are finite (name -> finite at step 0)
 _CURVES = {"applied_stretch": True, "engineering_strain": True, "composite_stress_11": True,
-           "composite_poisson_ratio": False}     # name -> finite at step 0
+           "composite_poisson_ratio": False}
+_CELL_CURVES = {"applied_contraction": True, "applied_active_stress_kPa": True, "cell_volume_ratio": True,
+                "cell_radial_contraction": True, "cell_traction_kPa": True}
+
+
+def _curves(spec: CaseSpec) -> dict[str, bool]:
+    """The curves :func:`check_run_content` checks in a run of ``spec``."""
+    if spec.loading == "uniaxial":
+        return _CURVES
+    return {k: v for k, v in _CELL_CURVES.items() if k in required_run_variables(spec)}
 
 
 def required_run_variables(spec: CaseSpec) -> tuple[str, ...]:
     """The variables a run of ``spec`` holds (:data:`RUN_VARIABLES`)."""
-    kinds = ["every run"]
+    if spec.loading == "uniaxial":
+        kinds = ["uniaxial"]
+    else:
+        kinds = ["contracting cell", "rigid contracting cell" if spec.cell == "rigid" else "active cell"]
     if spec.mesh is not None:
         kinds.append("meshed")
     if spec.is_network and spec.mesh is not None:
@@ -297,7 +312,7 @@ def check_run_content(ds: xr.Dataset, path: str | Path, spec: CaseSpec) -> None:
                          f"damaged or edited; {REMEDY}")
     n = ds.sizes.get("step", 0)
     reached = n
-    for name, at_zero in _CURVES.items():
+    for name, at_zero in _curves(spec).items():
         v = ds[name]
         if v.dims != ("step",):
             raise ValueError(f"{path}: variable {name} has dimensions {v.dims}, not ('step',); {REMEDY}")

@@ -35,7 +35,7 @@ import math
 
 import numpy as np
 
-from netfem.limits import MAX_MESH_DIVISIONS
+from netfem.limits import MAX_MESH_DIVISIONS, MIN_BOX_RATIO  # the far-field box: edge ≥ 15 cell radii
 from netfem.mesh.model import CELL, FACE_SETS, MATRIX, HexMesh
 from netfem.mesh.quality import hex_volumes
 from netfem.mesh.summary import mesh_metadata
@@ -46,8 +46,6 @@ from netfem.mesh.topology import match_element_faces, orient_hexes
 #: at n = 2..8, against 0.39-0.61 at q = 0.2-0.35).
 INNER_BETA = 0.5
 INNER_ROUNDING = 0.5
-#: The far-field box: edge at least this many cell radii.
-MIN_BOX_RATIO = 15.0
 
 
 def _check_divisions(n, m, k):

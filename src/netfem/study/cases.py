@@ -18,26 +18,40 @@ from netfem.study.config import ConfigError
 EQ5_MACRO_LENGTH_UM = 20.0
 
 MATRIX_MODELS = ("linear", "neohookean", "network")
-CELL_MODELS = ("none", "rigid", "network")
+CELL_MODELS = ("none", "rigid", "network", "hookean")
+LOADINGS = ("uniaxial", "cell_contraction", "active_cell")
 
-#: (matrix, cell) combinations whose solver exists in this version; ``snakemake all``
+#: (matrix, cell, loading) combinations whose solver exists in this version; ``snakemake all``
 #: requests only these (the others are described in the config, run when they land).
 RUNNABLE = {
-    ("linear", "none"), ("linear", "rigid"),
-    ("neohookean", "none"), ("neohookean", "rigid"),
-    ("network", "none"), ("network", "rigid"), ("network", "network"),  # FE², netfem.study.multiscale
+    ("linear", "none", "uniaxial"), ("linear", "rigid", "uniaxial"),
+    ("neohookean", "none", "uniaxial"), ("neohookean", "rigid", "uniaxial"),
+    # FE², netfem.study.multiscale
+    ("network", "none", "uniaxial"), ("network", "rigid", "uniaxial"), ("network", "network", "uniaxial"),
+    # a contracting cell in a continuum matrix (netfem.fem.loading)
+    ("linear", "rigid", "cell_contraction"), ("neohookean", "rigid", "cell_contraction"),
+    ("linear", "hookean", "active_cell"), ("neohookean", "hookean", "active_cell"),
 }
+
+
+MESH_GEOMETRIES = ("cell_in_box", "large_box")
 
 
 @dataclass(frozen=True)
 class MeshSpec:
-    """A mesh of the cell-in-box geometry: cell volume fraction and block divisions."""
+    """A mesh: its geometry, cell volume fraction and block divisions.
+
+    ``cell_in_box`` (netfem.mesh.sphere_in_box): the eighth cell ball in the unit cube at ``cell_fraction``.
+    ``large_box`` (netfem.mesh.radial.large_box_mesh): a cell of radius 1/``box_ratio`` in the unit cube, graded
+    radially; its cell fraction is (π/6)/box_ratio³."""
 
     name: str
     cell_fraction: float
     n: int
     m: int
     k: int
+    geometry: str = "cell_in_box"
+    box_ratio: float | None = None
 
 
 @dataclass(frozen=True)
@@ -48,7 +62,7 @@ class CaseSpec:
     matrix: str                  # "linear" | "neohookean" | "network"
     cell: str                    # "none" | "rigid" | "network"
     mesh: str | None             # mesh name; None: continuum constitutive law only
-    final_stretch: float
+    final_stretch: float | None  # uniaxial loading's λ1 at the last step (None for the other loadings)
     n_steps: int
     # Material constants: each model reads only its own (``reads``); the others may be None.
     G_m_kPa: float | None = None
@@ -63,6 +77,12 @@ class CaseSpec:
     eq5_correction: bool = False
     eq5_macro_length_um: float = EQ5_MACRO_LENGTH_UM  # ℓ: the macroscopic unit length, μm
     bending_scale: float = 0.0   # network: crosslink bending, × EI/ℓ (netfem.rve.bending); 0 = the paper's truss
+    loading: str = "uniaxial"    # "uniaxial" (the paper's) | "cell_contraction" | "active_cell"
+    contraction: float | None = None        # cell_contraction: ε_c, dimensionless
+    active_stress_kPa: float | None = None  # active_cell: T_a, kPa
+    outer: str = "fixed"         # cell_contraction, active_cell: outer faces "fixed" | "free"
+    G_cell_kPa: float | None = None         # hookean cell
+    nu_cell: float | None = None
     threads: int = 1             # how the run is computed, not what: never part of its identity
     sweep: str = ""              # the sweep that generated this case ("" for a case of `cases`)
 
@@ -77,7 +97,7 @@ class CaseSpec:
 
     @property
     def runnable(self) -> bool:
-        return (self.matrix, self.cell) in RUNNABLE
+        return (self.matrix, self.cell, self.loading) in RUNNABLE
 
     @property
     def calibrated(self) -> bool:
@@ -110,7 +130,13 @@ class CaseSpec:
         scale where it is not 0 (a truss case's identity is what it was before the option), a network cell
         also A_cell and its pressure model (with K_c for ``bulk``). The thread count is never read for a
         number (each RVE is solved by one thread, start to end)."""
-        keys = ["name", "matrix", "cell", "mesh", "final_stretch", "n_steps", "sweep"]
+        keys = ["name", "matrix", "cell", "mesh", "n_steps", "sweep"]
+        if self.loading == "uniaxial":   # the paper's loading: its spec is what it was before loadings were named
+            keys.append("final_stretch")
+        else:
+            keys += ["loading", "outer", "contraction" if self.loading == "cell_contraction" else "active_stress_kPa"]
+        if self.cell == "hookean":
+            keys += ["G_cell_kPa", "nu_cell"]
         if not self.is_network:
             return tuple(keys + ["G_m_kPa", "nu_m"])
         keys += ["A_matrix_nN", "B", "fiber_radius_nm", "fiber_volume_fraction", "eq5_correction"]
@@ -125,7 +151,8 @@ class CaseSpec:
     def canonical(self) -> "CaseSpec":
         """This spec with every field it does not read at its default: ``from_json(to_json())``."""
         defaults = CaseSpec(name=self.name, matrix=self.matrix, cell=self.cell, mesh=self.mesh,
-                            final_stretch=self.final_stretch, n_steps=self.n_steps)
+                            final_stretch=self.final_stretch if "final_stretch" in self.reads() else None,
+                            n_steps=self.n_steps)
         return replace(defaults, **{k: getattr(self, k) for k in self.reads()})
 
     def to_json(self) -> str:
@@ -141,6 +168,8 @@ class CaseSpec:
             data = json.loads(text)
         except json.JSONDecodeError as err:
             raise ConfigError(f"case spec is not valid JSON: {err}") from err
+        if isinstance(data, dict) and data.get("loading", "uniaxial") != "uniaxial":
+            data.setdefault("final_stretch", None)   # not read by a contraction: absent from its spec
         try:
             return cls(**data)
         except TypeError as err:
@@ -156,6 +185,9 @@ SPEC_SCHEMA_KEYS = {
     "fiber_radius_nm": "fiber.radius_nm", "fiber_volume_fraction": "cases.*.fiber_volume_fraction",
     "K_cell_kPa": "cases.*.K_cell_kPa", "eq5_macro_length_um": "cases.*.eq5_macro_length_um",
     "bending_scale": "cases.*.bending_scale", "threads": "run.threads",
+    "contraction": "cases.*.contraction", "active_stress_kPa": "cases.*.active_stress_kPa",
+    "G_cell_kPa": "cases.*.G_cell_kPa", "nu_cell": "cases.*.nu_cell", "loading": "cases.*.loading",
+    "outer": "cases.*.outer",
 }
 
 
@@ -200,6 +232,13 @@ def mesh_spec(config: dict, name: str) -> MeshSpec:
         raise ConfigError(f"unknown mesh '{name}' (known: {', '.join(sorted(config['meshes']))})")
     m = config["meshes"][name]
     res = config["resolutions"][m["resolution"]]
+    geometry = m.get("geometry", "cell_in_box")
+    if geometry == "large_box":
+        import math
+
+        ratio = float(m["box_ratio"])
+        return MeshSpec(name=name, cell_fraction=math.pi / 6 / ratio**3, n=res["n"], m=res["m"], k=res["k"],
+                        geometry=geometry, box_ratio=ratio)
     return MeshSpec(name=name, cell_fraction=float(m["cell_fraction"]), n=res["n"], m=res["m"], k=res["k"])
 
 
@@ -228,6 +267,12 @@ def case_spec(config: dict, name: str) -> CaseSpec:
         eq5_correction=bool(c.get("eq5_correction", False)),
         eq5_macro_length_um=float(c.get("eq5_macro_length_um", EQ5_MACRO_LENGTH_UM)),
         bending_scale=float(c.get("bending_scale", 0.0)),
+        loading=c.get("loading", "uniaxial"),
+        contraction=c.get("contraction"),
+        active_stress_kPa=c.get("active_stress_kPa"),
+        outer=c.get("outer", "fixed"),
+        G_cell_kPa=c.get("G_cell_kPa"),
+        nu_cell=c.get("nu_cell"),
         threads=int(config["run"]["threads"]),
         sweep=c.get("sweep", ""),
     )

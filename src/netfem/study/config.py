@@ -10,6 +10,7 @@ names a missing mesh, a requested case that does not exist, ...). Both raise
 from __future__ import annotations
 
 import copy
+import logging
 from importlib import resources
 from pathlib import Path
 
@@ -24,6 +25,8 @@ __all__ = ["ConfigError", "load_schema", "load_yaml", "validate_config", "load_c
            "coerce_command_line_strings", "expand_sweeps", "check_config", "check_calibration"]
 
 SCHEMA_NAME = "config.schema.yaml"
+
+log = logging.getLogger("netfem.config")
 
 
 class ConfigError(ValueError):
@@ -48,7 +51,10 @@ def load_schema() -> dict:
                                                 "at_strain": limits.MAX_FINAL_STRETCH - 1.0})
     _bound(props["network"], {"pool_size": limits.MAX_POOL_SIZE, "seed_density": limits.MAX_SEED_DENSITY})
     _bound(props["resolutions"]["additionalProperties"], dict.fromkeys(("n", "m", "k"), limits.MAX_MESH_DIVISIONS))
-    _bound(props["meshes"]["additionalProperties"], {"cell_fraction": limits.MAX_CELL_FRACTION})
+    _bound(props["meshes"]["additionalProperties"], {"cell_fraction": limits.MAX_CELL_FRACTION,
+                                                     "box_ratio": limits.MAX_BOX_RATIO})
+    props["meshes"]["additionalProperties"]["properties"]["box_ratio"]["minimum"] = limits.MIN_BOX_RATIO
+    props["cases"]["additionalProperties"]["properties"]["nu_cell"]["exclusiveMaximum"] = limits.NU_M_BELOW
     _bound(props["cases"]["additionalProperties"], _case_bounds())
     vary = props["sweeps"]["additionalProperties"]["properties"]["vary"]["properties"]
     for key, bound in {**_case_bounds(), "cell_fraction": limits.MAX_CELL_FRACTION}.items():
@@ -63,7 +69,9 @@ def _case_bounds() -> dict:
 
     return {"A_matrix_nN": limits.MAX_FIBER_A_NN, "A_cell_nN": limits.MAX_FIBER_A_NN, "B": limits.MAX_FIBER_B,
             "fiber_volume_fraction": limits.MAX_FIBER_VOLUME_FRACTION, "K_cell_kPa": limits.MAX_CELL_BULK_MODULUS_KPA,
-            "eq5_macro_length_um": limits.MAX_EQ5_MACRO_LENGTH_UM, "bending_scale": limits.MAX_BENDING_SCALE}
+            "eq5_macro_length_um": limits.MAX_EQ5_MACRO_LENGTH_UM, "bending_scale": limits.MAX_BENDING_SCALE,
+            "contraction": limits.MAX_CONTRACTION, "active_stress_kPa": limits.MAX_ACTIVE_STRESS_KPA,
+            "G_cell_kPa": limits.MAX_CELL_SHEAR_MODULUS_KPA}
 
 
 def _bound(node: dict, maxima: dict) -> None:
@@ -225,6 +233,10 @@ def expand_sweeps(config: dict) -> None:
                     if mesh not in config["meshes"]:
                         raise ConfigError(f"config key 'cases.{base}.mesh': unknown mesh '{mesh}' (known: "
                                           f"{', '.join(sorted(config['meshes']))})")
+                    if config["meshes"][mesh].get("geometry", "cell_in_box") != "cell_in_box":
+                        raise ConfigError(f"config key '{key}.vary.cell_fraction': base case '{base}' is on mesh "
+                                          f"'{mesh}' of geometry {config['meshes'][mesh]['geometry']}, which has no "
+                                          "cell_fraction (vary its box_ratio with meshes of their own)")
                     mesh_name = f"{mesh}_c{round(1000 * v):03d}"
                     wanted = {"cell_fraction": v, "resolution": config["meshes"][mesh]["resolution"]}
                     have = config["meshes"].setdefault(mesh_name, wanted)
@@ -253,6 +265,14 @@ def check_config(config: dict) -> None:
                 f"config key 'meshes.{name}.resolution': unknown resolution '{mesh['resolution']}' "
                 f"(known: {', '.join(sorted(resolutions)) or 'none'})"
             )
+        large = mesh.get("geometry", "cell_in_box") == "large_box"
+        needed, other = ("box_ratio", "cell_fraction") if large else ("cell_fraction", "box_ratio")
+        if needed not in mesh:
+            raise ConfigError(f"missing config key 'meshes.{name}.{needed}' (required for geometry "
+                              f"{mesh.get('geometry', 'cell_in_box')})")
+        if other in mesh:
+            raise ConfigError(f"config key 'meshes.{name}.{other}': only meaningful for geometry "
+                              f"{'large_box' if other == 'box_ratio' else 'cell_in_box'}")
     for name, case in config["cases"].items():
         key = f"cases.{name}"
         mesh = case.get("mesh")
@@ -284,6 +304,7 @@ def check_config(config: dict) -> None:
             # Eq. (5) force has no stable state beyond ~4 % strain (README), so a study must choose it
             raise ConfigError(f"missing config key '{key}.eq5_macro_length_um' (required with eq5_correction: "
                               "true: the macroscopic unit length in um, e.g. 5.0; README, Reproduction notes)")
+        _check_case_loading(key, case, config)
         pressure = case.get("cell_pressure", "none")
         if pressure == "bulk" and "K_cell_kPa" not in case:
             raise ConfigError(f"missing config key '{key}.K_cell_kPa' (required for cell_pressure: bulk)")
@@ -295,6 +316,46 @@ def check_config(config: dict) -> None:
     calibration = config.get("fiber", {}).get("calibration")
     if calibration is not None:
         check_calibration(config, calibration)
+
+
+#: the case keys each loading reads beyond the study's load steps (and which cells it takes)
+LOADING_KEYS = {"uniaxial": (), "cell_contraction": ("contraction", "outer"), "active_cell": ("active_stress_kPa", "outer")}
+
+
+def _check_case_loading(key: str, case: dict, config: dict) -> None:
+    """A case's loading and its cell: cell_contraction pulls a rigid cell in, active_cell loads a deformable
+    (network or Hookean) cell; a Hookean cell needs its moduli and a continuum matrix."""
+    loading = case.get("loading", "uniaxial")
+    for k in ("contraction", "active_stress_kPa", "outer"):
+        if k in case and k not in LOADING_KEYS[loading]:
+            raise ConfigError(f"config key '{key}.{k}': only meaningful for loading "
+                              f"{' or '.join(n for n, keys in LOADING_KEYS.items() if k in keys)}")
+    required = {"cell_contraction": "contraction", "active_cell": "active_stress_kPa"}.get(loading)
+    if required is not None and required not in case:
+        raise ConfigError(f"missing config key '{key}.{required}' (required for loading {loading})")
+    if loading == "cell_contraction" and case["cell"] != "rigid":
+        raise ConfigError(f"config key '{key}.cell': loading cell_contraction moves a rigid cell's surface; the "
+                          f"case has cell {case['cell']}")
+    if loading == "active_cell" and case["cell"] not in ("network", "hookean"):
+        raise ConfigError(f"config key '{key}.cell': loading active_cell needs a deformable cell (network or "
+                          f"hookean); the case has cell {case['cell']}")
+    if loading == "active_cell" and case.get("cell_pressure", "none") != "none":
+        raise ConfigError(f"config key '{key}.cell_pressure': an active cell's pressure is prescribed (p = -T_a); "
+                          "it cannot also be solved for")
+    if loading != "uniaxial" and "mesh" in case:
+        mesh = config["meshes"].get(case["mesh"], {})
+        if mesh.get("geometry", "cell_in_box") != "large_box":
+            log.warning("case %s: loading %s on mesh '%s' of geometry cell_in_box: the unit cube's faces are "
+                        "close to the cell (use a large_box mesh for the far field)", key, loading, case["mesh"])
+    hookean = case["cell"] == "hookean"
+    for k in ("G_cell_kPa", "nu_cell"):
+        if hookean and k not in case:
+            raise ConfigError(f"missing config key '{key}.{k}' (required for cell: hookean)")
+        if not hookean and k in case:
+            raise ConfigError(f"config key '{key}.{k}': only meaningful for cell: hookean")
+    if hookean and case["matrix"] == "network":
+        raise ConfigError(f"config key '{key}.cell': a Hookean cell in a network matrix is not implemented (the "
+                          "FE² solver takes network or rigid cells)")
 
 
 def check_calibration(config: dict, calibration: dict) -> None:

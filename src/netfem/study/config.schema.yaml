@@ -99,10 +99,14 @@ properties:
       description: One mesh.
       type: object
       additionalProperties: false
-      required: [cell_fraction, resolution]
+      required: [resolution]
       properties:
-        cell_fraction: {description: Cell volume fraction of the unit cube (the meshed eighth sphere's volume), type: number, exclusiveMinimum: 0}
-        resolution: {description: Name of a resolution in `resolutions`, type: string}
+        geometry:
+          description: "cell_in_box (default): the paper's cell in the unit cube, 7 gmsh blocks, at cell_fraction; large_box: a small cell in a box of edge box_ratio cell radii, graded radially (the far field of a contracting cell)"
+          enum: [cell_in_box, large_box]
+        cell_fraction: {description: "Cell volume fraction of the unit cube (the meshed eighth sphere's volume); required for cell_in_box", type: number, exclusiveMinimum: 0}
+        box_ratio: {description: "large_box: box edge over cell radius (the box edge is 1, the cell radius 1/box_ratio); required for it", type: number}
+        resolution: {description: "Name of a resolution in `resolutions` (large_box: n along the cell's blocks, m radially in the cell, k geometric layers from the cell to the box)", type: string}
   cases:
     description: Named simulation cases.
     type: object
@@ -115,7 +119,15 @@ properties:
       required: [matrix, cell]
       properties:
         matrix: {description: Matrix model, enum: [linear, neohookean, network]}
-        cell: {description: "Cell model (none: no cell)", enum: [none, rigid, network]}
+        cell: {description: "Cell model (none: no cell; hookean: a linear-elastic cell, G_cell_kPa and nu_cell, continuum matrices)", enum: [none, rigid, network, hookean]}
+        loading:
+          description: "What loads the case: uniaxial (default, the paper's stretch of face x1 to loading.final_stretch); cell_contraction (a rigid cell pulls its surface in: u = -contraction X on its nodes); active_cell (a deformable cell carries the active stress active_stress_kPa, σ = σ_passive + T_a I). Each ramped over loading.n_steps equal steps; the symmetry planes stay"
+          enum: [uniaxial, cell_contraction, active_cell]
+        contraction: {description: "cell_contraction: the cell's radial contraction ε_c (dimensionless, u = -ε_c X on the cell)", type: number, exclusiveMinimum: 0}
+        active_stress_kPa: {description: "active_cell: the cell's isotropic contractile stress T_a ≥ 0, kPa (Eq. (10)'s pressure prescribed, p = -T_a)", type: number, minimum: 0}
+        outer: {description: "cell_contraction, active_cell: the outer faces x_i = 1 fixed (a gel anchored to its frame, default) or traction free", enum: [fixed, free]}
+        G_cell_kPa: {description: "hookean cell: shear modulus, kPa", type: number, exclusiveMinimum: 0}
+        nu_cell: {description: "hookean cell: Poisson's ratio", type: number, minimum: 0}
         mesh: {description: Name of a mesh in `meshes`, type: string}
         A_matrix_nN: {description: "Fiber stiffness A of the matrix networks, nN (default fiber.A_nN)", type: number, exclusiveMinimum: 0}
         A_cell_nN: {description: "Fiber stiffness A of the cell networks, nN (default fiber.A_nN)", type: number, exclusiveMinimum: 0}

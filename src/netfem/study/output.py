@@ -44,10 +44,15 @@ global attributes
     "+modified" if uncommitted edits); then ``case`` (name), ``case_spec`` (the CaseSpec JSON), ``seed``,
     ``mesh_name`` ("none" for the constitutive-law cases), ``model``,
     ``composite_stress_definition``, ``newton_options``.
+contracting-cell runs (loading cell_contraction, active_cell: netfem.study.run.run_contraction)
+    per step ``applied_contraction`` or ``applied_active_stress_kPa`` instead of the stretch and the composite
+    measures, ``cell_volume_ratio``, ``cell_radial_contraction`` and, for a rigid cell, ``cell_traction_kPa``;
+    the meshed fields as above.
 
 ParaView: ``seed-{seed}.xdmf`` beside the ``.nc`` (meshed runs only; XDMF 3
 with inline XML data, no HDF5 needed), one time per step of the dataset with
-"time" = the engineering strain ``engineering_strain`` (0 at step 0), point data
+"time" = the engineering strain ``engineering_strain`` (0 at step 0; a contracting cell: its contraction
+``applied_contraction`` or active stress ``applied_active_stress_kPa``), point data
 ``displacement`` and cell data ``cauchy_stress`` (element mean, 9 components
 row-major), ``cauchy_stress_11`` and ``region`` (network runs also ``omega``, ``omega_11``,
 ``omega_33``). Use "Warp By Vector" on ``displacement`` to see the deformed shape.
@@ -127,6 +132,11 @@ VARIABLES = {
     "rve_time_s": ("s", "wall time of the RVE batches in the step"),
     "cell_pressure": ("kPa", "cytoplasmic pressure p (Eq. 10; > 0 pushes outward; 0 for a compressible cell)"),
     "cell_volume_ratio": ("1", "total cell volume / reference cell volume"),
+    "applied_contraction": ("1", "prescribed contraction eps_c of the rigid cell (u = -eps_c X on its nodes)"),
+    "applied_active_stress_kPa": ("kPa", "prescribed active stress T_a of the cell (sigma = sigma_passive + T_a I)"),
+    "cell_radial_contraction": ("1", "radial contraction of the cell, 1 - (V/V0)^(1/3) of its elements"),
+    "cell_traction_kPa": ("kPa", "mean radial traction of the matrix on the rigid cell: the radial reaction at its "
+                                 "nodes over its reference surface area, outward positive"),
     "cell_dimension_ratio_1": ("1", "cell stretch along the x1 axis over the composite's: "
                                     "(X1_a + u1_a)/X1_a / (1 + engineering_strain), a the cell-surface node on x1"),
     "cell_dimension_ratio_3": ("1", "cell stretch along the x3 axis over the composite's: "
@@ -168,6 +178,13 @@ COORDINATES = {
     "j": ("1", "second component index of a tensor (1, 2, 3 = x1, x2, x3)"),
     "gauss_point": ("1", "Gauss point of the element's 2x2x2 rule (netfem.fem.hex8 order)"),
 }
+
+#: the load of each loading, one per run (netfem.fem.loading): what a run's steps are the steps of, and ParaView's time
+LOAD_VARIABLES = ("applied_stretch", "applied_contraction", "applied_active_stress_kPa")
+
+#: the per-step variables of a contracting-cell run (netfem.study.run.run_contraction) beside the solver's counters
+CELL_PER_STEP = ["applied_contraction", "applied_active_stress_kPa", "cell_volume_ratio", "cell_radial_contraction",
+                 "cell_traction_kPa"]
 
 PER_STEP = [
     "applied_stretch", "engineering_strain", "composite_stress_11", "reaction_force_1", "x1_face_area",
@@ -224,9 +241,12 @@ def run_dataset(spec, seed: int, per_step: dict, scalars: dict, fields: dict | N
     units and long names from ``VARIABLES``; ``function``: the function that made the run, named in the
     ``history`` unless a command is set (:func:`run_command`).
     """
-    n = len(per_step["applied_stretch"])
+    loads = [k for k in LOAD_VARIABLES if k in per_step]
+    if len(loads) != 1:
+        raise ValueError(f"a run has exactly one load of {LOAD_VARIABLES} per step, got {loads}")
+    n = len(per_step[loads[0]])
     data = {}
-    for name in PER_STEP:
+    for name in PER_STEP + CELL_PER_STEP:
         if name in per_step:
             arr = np.asarray(per_step[name])
             if arr.shape != (n,):
@@ -273,14 +293,16 @@ def run_dataset(spec, seed: int, per_step: dict, scalars: dict, fields: dict | N
 
 
 def paraview_times(ds: xr.Dataset, target: str | Path = "the .xdmf") -> np.ndarray:
-    """(n_steps+1,) float: the .xdmf time of each step, the engineering strain λ1 − 1 (``engineering_strain``).
+    """(n_steps+1,) float: the .xdmf time of each step, the engineering strain λ1 − 1 (``engineering_strain``), or
+    for a contracting cell its load (``applied_contraction`` ε_c, ``applied_active_stress_kPa`` T_a).
 
     Raises ValueError naming ``target`` (the series to be written) if a strain is
     not finite or two steps share one (ParaView needs distinct times).
     """
-    t = np.asarray(ds["engineering_strain"].values, dtype=float)
+    name = "engineering_strain" if "engineering_strain" in ds else next(k for k in LOAD_VARIABLES if k in ds)
+    t = np.asarray(ds[name].values, dtype=float)
     if not np.all(np.isfinite(t)) or np.unique(t).size != t.size:
-        raise ValueError(f"{target}: the engineering strains {t.tolist()} of case {ds.attrs.get('case', '?')} are "
+        raise ValueError(f"{target}: the {name} values {t.tolist()} of case {ds.attrs.get('case', '?')} are "
                          "not finite and distinct: they cannot be the ParaView times")
     return t
 

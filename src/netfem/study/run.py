@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from netfem.fem.assembly import MechanicalProblem
-from netfem.fem.loading import FaceStretch
+from netfem.fem.loading import ActiveCellStress, CellContraction, FaceStretch, Loading
 from netfem.fem.composite import CompositeProbe, moduli
 from netfem.fem.materials import Hooke, NeoHookean, Section
 from netfem.fem.solver import NewtonOptions, solve_path
@@ -42,9 +42,12 @@ def check_runnable(spec: CaseSpec) -> None:
 
     if not (isinstance(spec.n_steps, int) and 1 <= spec.n_steps <= MAX_LOAD_STEPS):
         raise ValueError(f"case '{spec.name}': n_steps must be an integer in [1, {MAX_LOAD_STEPS}], got {spec.n_steps!r}")
-    if not (isinstance(spec.final_stretch, (int, float)) and 1.0 < spec.final_stretch <= MAX_FINAL_STRETCH):
+    if spec.loading == "uniaxial" and not (isinstance(spec.final_stretch, (int, float))
+                                           and 1.0 < spec.final_stretch <= MAX_FINAL_STRETCH):
         raise ValueError(f"case '{spec.name}': final_stretch must be in (1, {MAX_FINAL_STRETCH}] (uniaxial tension), "
                          f"got {spec.final_stretch!r}")
+    if spec.loading != "uniaxial":
+        _check_cell_loading(spec)
     missing = [k for k in spec.reads() if k not in ("mesh", "fiber_volume_fraction") and getattr(spec, k) is None]
     if missing:
         raise ValueError(f"case '{spec.name}': the spec lacks {', '.join(missing)} (read by its "
@@ -63,10 +66,28 @@ def check_runnable(spec: CaseSpec) -> None:
         raise ValueError(f"case '{spec.name}': eq5_correction applies to network matrices only")
     if spec.matrix not in ("linear", "neohookean"):
         raise ValueError(f"case '{spec.name}': unknown matrix model '{spec.matrix}'")
-    if spec.cell not in ("none", "rigid"):
+    if spec.cell not in ("none", "rigid", "hookean"):
         raise ValueError(f"case '{spec.name}': unknown cell model '{spec.cell}'")
-    if spec.cell == "rigid" and spec.mesh is None:
-        raise ValueError(f"case '{spec.name}': a rigid cell needs a mesh")
+    if spec.cell in ("rigid", "hookean") and spec.mesh is None:
+        raise ValueError(f"case '{spec.name}': a {spec.cell} cell needs a mesh")
+
+
+def _check_cell_loading(spec: CaseSpec) -> None:
+    """A contracting cell: a loading this version solves, with its magnitude, on a mesh."""
+    from netfem.study.cases import LOADINGS
+
+    if spec.loading not in LOADINGS:
+        raise ValueError(f"case '{spec.name}': unknown loading '{spec.loading}' (known: {', '.join(LOADINGS)})")
+    if not spec.runnable:
+        raise ValueError(f"case '{spec.name}': loading {spec.loading} with a {spec.matrix} matrix and cell {spec.cell} "
+                         "is not implemented in this version (a continuum matrix: a rigid cell contracting, or a "
+                         "Hookean cell with an active stress)")
+    magnitude = spec.contraction if spec.loading == "cell_contraction" else spec.active_stress_kPa
+    if magnitude is None:
+        raise ValueError(f"case '{spec.name}': loading {spec.loading} needs its "
+                         f"{'contraction' if spec.loading == 'cell_contraction' else 'active_stress_kPa'}")
+    if spec.mesh is None:
+        raise ValueError(f"case '{spec.name}': loading {spec.loading} needs a mesh with a cell")
 
 
 def needs_mesh(spec: CaseSpec) -> bool:
@@ -81,26 +102,45 @@ def matrix_material(spec: CaseSpec):
     raise ValueError(f"case '{spec.name}': no continuum material for matrix '{spec.matrix}'")
 
 
-def case_loading(spec: CaseSpec) -> FaceStretch:
-    """The loading of a meshed case: the x1-face stretch of Fig. 1b to ``spec.final_stretch`` in
-    ``spec.n_steps`` equal steps, with every node of a rigid cell fixed."""
+def cell_material(spec: CaseSpec):
+    """The material of a Hookean cell: Hooke's law (Eq. 8) with G_cell and ν_cell in a linear matrix, its
+    Neo-Hookean extension (Eq. 9, the same small-strain moduli) in a Neo-Hookean one, so that the problem has
+    one strain measure."""
+    if spec.matrix == "linear":
+        return Hooke(spec.G_cell_kPa, spec.nu_cell)
+    if spec.matrix == "neohookean":
+        return NeoHookean(spec.G_cell_kPa, spec.nu_cell)
+    raise ValueError(f"case '{spec.name}': a Hookean cell needs a continuum matrix, not '{spec.matrix}'")
+
+
+def case_loading(spec: CaseSpec) -> Loading:
+    """The loading of a meshed case (netfem.fem.loading), ramped over ``spec.n_steps`` equal steps: the x1-face
+    stretch of Fig. 1b to ``spec.final_stretch`` with every node of a rigid cell fixed (uniaxial), a rigid cell
+    contracting by ε_c (cell_contraction), or an active stress T_a in a deformable cell (active_cell)."""
+    if spec.loading == "cell_contraction":
+        return CellContraction(contraction=spec.contraction, n_steps=spec.n_steps, outer=spec.outer)
+    if spec.loading == "active_cell":
+        return ActiveCellStress(T_a_kPa=spec.active_stress_kPa, n_steps=spec.n_steps, outer=spec.outer)
     return FaceStretch(final_stretch=spec.final_stretch, n_steps=spec.n_steps, rigid_cell=spec.cell == "rigid")
 
 
-def build_problem(spec: CaseSpec, mesh: HexMesh, loading: FaceStretch | None = None) -> MechanicalProblem:
-    """Sections, boundary conditions and constraints of a meshed continuum case under ``loading``
-    (default :func:`case_loading`: Fig. 1b)."""
+def build_problem(spec: CaseSpec, mesh: HexMesh, loading: Loading | None = None) -> MechanicalProblem:
+    """Sections (the matrix; a Hookean cell), boundary conditions and constraints of a meshed continuum case
+    under ``loading`` (default :func:`case_loading`; the rigid cell of a stretch or a contraction carries no
+    material: its nodes are prescribed)."""
     loading = case_loading(spec) if loading is None else loading
     region = np.asarray(mesh.element_region)
     rigid = spec.cell == "rigid"
-    if rigid:
+    if rigid or spec.cell == "hookean":
         matrix_elements = np.nonzero(region == MATRIX)[0]
         if not np.any(region == CELL):
-            raise ValueError(f"case '{spec.name}': mesh '{mesh.name}' has no cell elements for a rigid cell")
+            raise ValueError(f"case '{spec.name}': mesh '{mesh.name}' has no cell elements for a {spec.cell} cell")
     else:
         matrix_elements = np.arange(mesh.n_elements)  # every element is matrix (0 % cell on a mesh)
     material = matrix_material(spec)
     sections = [Section(material, matrix_elements, region="matrix")]
+    if spec.cell == "hookean":
+        sections.append(Section(cell_material(spec), np.nonzero(region == CELL)[0], region="cell"))
     return MechanicalProblem(mesh.nodes, mesh.hexes, sections, loading.prescribed(mesh),
                              constraints=loading.constraints(mesh, material.small_strain), label=spec.name)
 
@@ -205,6 +245,82 @@ def run_meshed(spec: CaseSpec, seed: int, mesh: HexMesh, options: NewtonOptions 
     return run_dataset(spec, seed, per_step, scalars, fields, attrs)
 
 
+def cell_measures(mesh: HexMesh, u: np.ndarray, f_int: np.ndarray, rigid: bool) -> dict:
+    """What a contracting cell does at one state: V/V0 of the cell elements, the radial contraction
+    1 − (V/V0)^(1/3), and for a rigid cell the mean radial traction the matrix exerts on it [kPa]: the radial
+    reaction at the cell's nodes, Σ f·X/|X| (outward positive, ``f_int`` the nodal forces (3 n_nodes,)), over
+    the reference area of the cell surface. A cell contracting against the matrix feels a positive (outward)
+    traction, the force it must generate per unit area."""
+    from netfem.fem.faces import vector_areas
+    from netfem.mesh.quality import hex_volumes
+
+    cell = np.asarray(mesh.element_region) == CELL
+    v0 = hex_volumes(mesh.nodes, mesh.hexes[cell]).sum()
+    v = hex_volumes(mesh.nodes + u, mesh.hexes[cell]).sum()
+    out = {"cell_volume_ratio": v / v0, "cell_radial_contraction": 1.0 - (v / v0) ** (1.0 / 3.0)}
+    if rigid:
+        nodes = np.unique(mesh.hexes[cell])
+        X = mesh.nodes[nodes]
+        r = np.linalg.norm(X, axis=1)
+        on = r > 0          # the centre node has no direction (and carries no net force by symmetry)
+        f = f_int.reshape(-1, 3)[nodes]
+        radial = float(np.einsum("ij,ij->i", f[on], X[on] / r[on, None]).sum())
+        area = float(np.linalg.norm(vector_areas(mesh.nodes, mesh.cell_surface_quads), axis=1).sum())
+        out["cell_traction_kPa"] = -radial / area
+    return out
+
+
+def run_contraction(spec: CaseSpec, seed: int, mesh: HexMesh, options: NewtonOptions | None = None):
+    """Finite-element run of a contracting cell in a continuum matrix (loading cell_contraction or active_cell,
+    :func:`case_loading`): per step the applied load, the cell's volume ratio and radial contraction and, for a
+    rigid cell, the traction it must generate (:func:`cell_measures`); the displacement and stress fields from
+    which the radial profiles are measured (netfem.analysis.contraction)."""
+    t0 = time.perf_counter()
+    options = options or NewtonOptions()
+    loading = case_loading(spec)
+    problem = build_problem(spec, mesh, loading)
+    loads = loading.loads()
+    n = loads.size
+    disp = np.empty((n, mesh.n_nodes, 3))
+    gstress = np.empty((n, mesh.n_elements, 8, 3, 3))
+    measured: dict[str, np.ndarray] = {}
+    rigid = spec.cell == "rigid"
+    name = "applied_contraction" if spec.loading == "cell_contraction" else "applied_active_stress_kPa"
+
+    def on_step(k, x, rec):
+        u = problem.displacement(x, rec.load)
+        disp[k] = u
+        gstress[k] = problem.gauss_cauchy()
+        for key, val in cell_measures(mesh, u, problem.last_f_int, rigid).items():
+            measured.setdefault(key, np.empty(n))[k] = val
+        log.info("%s step %2d/%d: %s %.4g  cell V/V0 %.6f%s  Newton %d%s  %.3f s", spec.name, k, spec.n_steps, name,
+                 loads[k], measured["cell_volume_ratio"][k],
+                 f"  traction {measured['cell_traction_kPa'][k]:.4g} kPa" if rigid else "", rec.iterations,
+                 f" (cut-backs {rec.cutbacks})" if rec.cutbacks else "", rec.time_s)
+
+    records = solve_path(problem, loads, options=options, label=spec.name, on_step=on_step)
+    per_step = {name: loads, **measured,
+                "newton_iterations": np.array([r.iterations for r in records], dtype=np.int64),
+                "cutbacks": np.array([r.cutbacks for r in records], dtype=np.int64),
+                "n_substeps": np.array([len(r.substep_loads) for r in records], dtype=np.int64),
+                "step_time_s": np.array([r.time_s for r in records])}
+    vol = problem.wdet.sum(axis=1)
+    fields = {"displacement": disp, "gauss_stress": gstress, "reference_coordinates": mesh.nodes,
+              "connectivity": mesh.hexes, "element_region": mesh.element_region}
+    materials = ", ".join(f"{sec.region} {sec.material.name}" for sec in problem.sections)
+    attrs = {
+        "mesh_name": mesh.name,
+        "model": f"hex8 total-Lagrangian FE, 2x2x2 Gauss, {materials}, loading {spec.loading} (outer faces "
+                 f"{spec.outer})" + (": cell nodes u = -contraction X, cell elements without material" if rigid
+                                     else ": sigma = sigma_passive + T_a I in the cell"),
+        "newton_options": asdict(options),
+        "n_nodes": mesh.n_nodes, "n_elements": mesh.n_elements, "n_free_dofs": problem.n_free,
+    }
+    scalars = {"cell_volume_fraction": float(vol[np.asarray(mesh.element_region) == CELL].sum() / vol.sum()),
+               "run_time_s": time.perf_counter() - t0}
+    return run_dataset(spec, seed, per_step, scalars, fields, attrs)
+
+
 def run_case(spec: CaseSpec, seed: int, mesh: HexMesh | None = None, options: NewtonOptions | None = None,
              pool=None, checkpoint: str | Path | None = None):
     """Run ``spec`` (with ``mesh`` if the case is meshed) → ``xarray.Dataset`` (see :mod:`netfem.study.output`).
@@ -239,6 +355,8 @@ def run_case(spec: CaseSpec, seed: int, mesh: HexMesh | None = None, options: Ne
         return run_constitutive(spec, seed)
     if spec.mesh is not None and mesh.name != spec.mesh:
         log.warning("case %s: running on mesh '%s' instead of '%s'", spec.name, mesh.name, spec.mesh)
+    if spec.loading != "uniaxial":
+        return run_contraction(spec, seed, mesh, options)
     return run_meshed(spec, seed, mesh, options)
 
 
