@@ -136,11 +136,12 @@ class _Walk:
 
         record = json.loads(path.read_text(encoding="utf-8"))
         inputs = record.get(INPUTS_ATTR) or {}
-        for run_path in record.get("reference_runs", []):
+        runs, pools = _calibration_input_files(path, record)
+        for run_path in runs:
             role = f"run:seed-{_run_seed(run_path)}"
-            if self.input(depth + 1, f"reference run", run_path, inputs.get(role)):
+            if self.input(depth + 1, "reference run", run_path, inputs.get(role)):
                 self.file(Path(run_path), depth + 2)
-        for pool_path in record.get("reference_pools", []):
+        for pool_path in pools:
             self.input(depth + 1, "pool", pool_path, inputs.get(f"pool:{Path(pool_path).name}"))
 
 
@@ -162,6 +163,23 @@ def _run_input_files(path: Path, attrs: dict, record: dict | None) -> dict[str, 
     where = {"mesh": layout.mesh(str(spec.get("mesh"))), "pool": layout.pool(attrs["seed"]),
              "fiber_scale": layout.fiber_scale()}
     return {role: layout.under(str(root), where[role]) for role in roles if role in where}
+
+
+def _calibration_input_files(path: Path, record: dict) -> tuple[list[str], list[str]]:
+    """The reference runs and pools of a calibration file: where the layout puts them when the file lies in a
+    results directory (``RESULTS/calibration/fiber_scale.json``), else the (working-directory relative) paths
+    it recorded."""
+    from netfem.study import layout
+
+    runs = list(record.get("reference_runs", []))
+    pools = list(record.get("reference_pools", []))
+    if path.name != Path(layout.fiber_scale()).name or path.parent.name != layout.CALIBRATION:
+        return runs, pools
+    root = str(path.parent.parent)
+    case = record.get("reference_case", "")
+    runs = [layout.under(root, layout.calibration_run(case, Path(p).stem.removeprefix("seed-"))) for p in runs]
+    pools = [layout.under(root, f"{layout.NETWORKS}/{Path(p).name}") for p in pools]
+    return runs, pools
 
 
 def _run_seed(path) -> str:
@@ -256,7 +274,8 @@ def _record_calibration(path: Path) -> list[str]:
     if INPUTS_ATTR in record:
         return ["already records its inputs: nothing to do"]
     inputs, specs = {}, set()
-    for run_path in record.get("reference_runs", []):
+    runs, pools = _calibration_input_files(path, record)
+    for run_path in runs:
         run = xr.load_dataset(run_path)
         seed = str(run.attrs["seed"])
         modulus = tangent_modulus_at(run["engineering_strain"].values, run["composite_stress_11"].values,
@@ -270,9 +289,9 @@ def _record_calibration(path: Path) -> list[str]:
     if len(specs) != 1:
         raise ValueError(f"{path}: its reference runs hold {len(specs)} different case specs; rerun the calibration")
     unchecked = []
-    for pool in record.get("reference_pools", []):
+    for pool in pools:
         inputs[f"pool:{Path(pool).name}"] = file_sha256(pool)
-    if not record.get("reference_pools"):
+    if not pools:
         unchecked.append("pools: the file does not name them (their hashes are recorded by the runs)")
     record[INPUTS_ATTR] = inputs
     record["reference_case_spec"] = json.loads(specs.pop())
