@@ -12,17 +12,10 @@ compliance-checker package (``compliance_checker/data/cf-standard-name-table.xml
 No netfem variable has a ``standard_name``: the table names geophysical quantities, and none of them is
 a stress, strain or fiber-network quantity of a gel (``long_name`` says what each is).
 
-Zero failures at every priority (the checker's errors, warnings and suggestions), with one documented
-exception: CF-1.8 §2.2 admits byte, short, int, float, double, char and string variables, and netfem
-writes its integer variables (indices, counts, connectivity) as int64, which CF admits from version 1.9
-on. Writing them as int32 would change the stored data (their dtype, the bytes and the recorded
-checksums); the fix that changes only an attribute is to declare a later CF version in ``Conventions``
-(``netfem.provenance.CONVENTIONS``, for every kind of file at once). Until then the one remaining
-failure of a file is the §2.2 data-type check, naming exactly its int64 variables; from CF-1.9 on the
-test expects none.
-
-The same files also go through ``cfchecker`` (the CF community's checker, when its UDUNITS-2 C library
-is installed) with the same standard-name table, as a second reading.
+Zero failures at every priority (the checker's errors, warnings and suggestions). netfem declares CF-1.10
+(``netfem.provenance.CONVENTIONS``): it writes its integer variables (indices, counts, connectivity) as
+int64, which CF admits from version 1.9 on and CF-1.8 §2.2 did not. (``cfchecker``, the CF community's
+checker, knows CF only up to 1.8 in its last release, 4.1.0: it is not used.)
 """
 
 from __future__ import annotations
@@ -35,6 +28,7 @@ import numpy as np
 import pytest
 
 import tiny_study
+from cf_check import cf_failures
 from netfem.cli import main as cli_main
 from netfem.study import layout
 
@@ -43,10 +37,6 @@ pytestmark = pytest.mark.filterwarnings("ignore:The ioos_sos checker is deprecat
 
 #: The version of the CF standard-name table bundled in the pinned compliance-checker (6.1.0).
 STANDARD_NAME_TABLE_VERSION = "93"
-
-#: The priorities of the checker's results (compliance_checker.base.BaseCheck): errors, warnings, suggestions.
-PRIORITIES = {3: "high", 2: "medium", 1: "low"}
-
 
 @pytest.fixture(scope="module")
 def files(tmp_path_factory):
@@ -85,50 +75,6 @@ def files(tmp_path_factory):
     return out
 
 
-def _conventions_version(path) -> str:
-    with netCDF4.Dataset(path) as nc:
-        conventions = nc.getncattr("Conventions")
-    assert conventions.startswith("CF-"), (path, conventions)
-    return conventions[len("CF-"):]
-
-
-def _int64_variables(path) -> set[str]:
-    with netCDF4.Dataset(path) as nc:
-        return {name for name, var in nc.variables.items() if var.dtype == np.int64}
-
-
-def _cf_failures(path) -> set[tuple[str, str, str]]:
-    """{(priority, check, message)} of every failed check of the compliance checker's CF suite at the
-    file's own CF version."""
-    from compliance_checker.runner import CheckSuite
-
-    suite = CheckSuite()
-    suite.load_all_available_checkers()
-    name = f"cf:{_conventions_version(path)}"
-    ds = suite.load_dataset(str(path))
-    try:
-        groups, errors = suite.run_all(ds, [name], skip_checks=[])[name]
-    finally:
-        ds.close()
-    assert not errors, (path, errors)                                   # a check that crashed checked nothing
-    failures = set()
-    for result in groups:
-        value = result.value
-        passed = value[0] == value[1] if isinstance(value, tuple) else bool(value)
-        if not passed:
-            failures |= {(PRIORITIES[result.weight], result.name, m) for m in (result.msgs or [""])}
-    return failures
-
-
-def _expected_failures(path) -> set[tuple[str, str, str]]:
-    """The failures that remain (module docstring): CF before 1.9 does not admit int64 variables."""
-    major, minor = map(int, _conventions_version(path).split("."))
-    if (major, minor) >= (1, 9):
-        return set()
-    return {("high", "§2.2 Data Types", f"The variable {v} failed because the datatype is int64")
-            for v in _int64_variables(path)}
-
-
 def test_the_checker_reads_its_bundled_standard_name_table(files, monkeypatch):
     from compliance_checker.cf.util import StandardNameTable
 
@@ -146,11 +92,27 @@ def test_the_checker_reads_its_bundled_standard_name_table(files, monkeypatch):
 
 @pytest.mark.parametrize("kind", ["pool", "continuum run, constitutive law", "continuum run, meshed", "network run",
                                   "calibration run", "study"])
-def test_cf_checker_finds_nothing_but_the_int64_variables(files, kind, monkeypatch):
+def test_cf_checker_finds_nothing(files, kind, monkeypatch):
     monkeypatch.delenv("CF_STANDARD_NAME_TABLE", raising=False)
-    path = files[kind]
-    failures = _cf_failures(path)
-    assert failures == _expected_failures(path), (kind, sorted(failures - _expected_failures(path)))
+    assert cf_failures(files[kind]) == set(), kind
+
+
+def test_int64_variables_are_why_the_files_declare_cf_1_10(files):
+    """CF-1.8 §2.2 admits no int64 variable, CF-1.9 on do: netfem writes indices, counts and connectivity as
+    int64, so its files declare a later version; checked at 1.8 the same file fails exactly on those."""
+    path = files["network run"]
+    with netCDF4.Dataset(path) as nc:
+        int64 = {name for name, var in nc.variables.items() if var.dtype == np.int64}
+    assert int64
+    import shutil
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        old = shutil.copy(path, f"{tmp}/cf18.nc")
+        with netCDF4.Dataset(old, "r+") as nc:
+            nc.setncattr("Conventions", "CF-1.8")
+        assert cf_failures(old) == {("high", "§2.2 Data Types", f"The variable {v} failed because the datatype is "
+                                     "int64") for v in int64}
 
 
 def test_the_checker_sees_what_the_writers_add(files, tmp_path):
@@ -163,7 +125,7 @@ def test_the_checker_sees_what_the_writers_add(files, tmp_path):
     with netCDF4.Dataset(bad, "r+") as nc:
         nc.delncattr("title")
         nc["gauss_point"].delncattr("long_name")
-    found = _cf_failures(bad) - _expected_failures(bad)
+    found = cf_failures(bad)
     assert {p for p, _, _ in found} == {"high", "medium"}, found
     messages = " ".join(m for _, _, m in found)
     assert "title" in messages and "gauss_point" in messages, found
@@ -202,31 +164,3 @@ def test_run_files_carry_the_global_attributes_of_the_pool_and_study_files(files
     assert set(coords) == ({"step"} if kind == "continuum run, constitutive law" else {"step", "i", "j", "gauss_point"})
     for name, attrs in coords.items():
         assert attrs["units"] == "1" and attrs["long_name"], name
-
-
-def test_cfchecker_agrees_on_the_run_files(files, tmp_path):
-    """cfchecker (a second reading, with the same standard-name table): nothing on a run file; on the pool
-    and the study the one warning tests/test_dataset_provenance.py accounts for (a string-valued index)."""
-    try:
-        from cfchecker.cfchecks import CFChecker
-    except Exception as err:  # not installed, or its UDUNITS-2 C library missing
-        pytest.skip(f"cfchecker is not importable ({type(err).__name__}: {err})")
-    from importlib.resources import files as package_files
-
-    table = package_files("compliance_checker") / "data" / "cf-standard-name-table.xml"
-    tables = {"cfStandardNamesXML": str(table)}
-    for key, (root, date) in {"cfAreaTypesXML": ("area_type_table", "date"),
-                              "cfRegionNamesXML": ("standardized_region_list", "date")}.items():
-        # no file has an area_type or region: empty tables lose nothing and need no download
-        p = tmp_path / f"{root}.xml"
-        p.write_text(f'<?xml version="1.0"?>\n<{root}><version_number>0</version_number><{date}>none</{date}></{root}>\n')
-        tables[key] = str(p)
-    string_index = {"pool": "xyz", "study": "case"}
-    for kind, path in files.items():
-        results = CFChecker(version=f"CF-{_conventions_version(path)}", silent=True, **tables).checker(str(path))
-        found = [("global", c, m) for c in ("FATAL", "ERROR", "WARN") for m in results["global"][c]]
-        for name, res in results["variables"].items():
-            found += [(name, c, m) for c in ("FATAL", "ERROR", "WARN") for m in res[c]]
-        expected = ([(string_index[kind], "WARN", "(5): Possible incorrect declaration of a coordinate variable.")]
-                    if kind in string_index else [])
-        assert found == expected, (kind, found)

@@ -1,11 +1,11 @@
-"""``results/study.nc`` and the network pools are CF-1.8 files that say what made them.
+"""``results/study.nc`` and the network pools are CF-1.10 files that say what made them.
 
 The study dataset is built by ``netfem aggregate`` from the tiny study of tests/tiny_study.py (real
 continuum runs and network-run files written by the run writer), which gives it every dimension a study can
-have. What is expected comes from the CF conventions 1.8 (§2.6.2 global attributes ``Conventions``,
+have. What is expected comes from the CF conventions 1.10 (§2.6.2 global attributes ``Conventions``,
 ``title``, ``history``, ``source``, ``references``; §3.1 ``units`` a UDUNITS-2 string; §5 coordinate
-variables), from UDUNITS-2 (the unit grammar, checked with cfunits when it is installed), from the CF
-checker (cfchecker) when it is installed, and from the run files themselves (every copied number).
+variables), from UDUNITS-2 (the unit grammar, checked with cf-units), from the CF checker (compliance-checker,
+tests/cf_check.py), and from the run files themselves (every copied number).
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ import xarray as xr
 import netfem
 import tiny_study
 from netfem.analysis.dataset import run_file
-from netfem.provenance import config_sha256, source_revision
+from netfem.provenance import CONVENTIONS, config_sha256, source_revision
 
 ISO_TIME = r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ"
 
@@ -51,13 +51,13 @@ def pool_file(tmp_path_factory):
     return write_pool(generate_pool(3, 2, seed_density=8.0), tmp_path_factory.mktemp("pool") / "pool-3.nc")
 
 
-# ================================================================== global attributes (CF-1.8 §2.6)
+# ================================================================== global attributes (CF §2.6)
 
 def test_study_global_attributes(study):
     config, root, out = study
     with xr.open_dataset(out) as ds:
         a = ds.attrs
-    assert a["Conventions"] == "CF-1.8"
+    assert a["Conventions"] == CONVENTIONS == "CF-1.10"
     assert "reference" not in a                                           # CF's name is `references`
     assert "J. Biomech. Eng. 135 (2013) 071007" in a["references"] and "Lai" in a["references"]
     assert netfem.__version__ in a["source"] and source_revision() in a["source"]
@@ -102,7 +102,7 @@ def test_history_time_honours_source_date_epoch(monkeypatch):
     assert re.fullmatch(ISO_TIME, timestamp())
 
 
-# ================================================================== coordinates (CF-1.8 §5)
+# ================================================================== coordinates (CF §5)
 
 def test_every_dimension_has_a_coordinate(study):
     _, _, out = study
@@ -124,19 +124,21 @@ def test_every_dimension_has_a_coordinate(study):
         assert ds["snapshot"].values.tolist() == [0, 1]                   # the runs' two snapshots
 
 
-# ================================================================== units (CF-1.8 §3.1: UDUNITS-2)
+# ================================================================== units (CF §3.1: UDUNITS-2)
 
 def _udunits_validator():
-    """(is_valid(units) -> bool, what checked): cfunits (UDUNITS-2 itself) when it can be imported, else a
-    parser of the few forms netfem writes: "1" or an SI prefix symbol followed by a unit symbol, each taken
-    from the UDUNITS-2 database (udunits2-prefixes.xml: k, M, G, m, u, n, p; udunits2-base/derived.xml:
-    m, s, N, Pa). Either rejects "1 (box edge = 1)"."""
-    try:
-        from cfunits import Units
-    except Exception:  # not installed, or libudunits2 missing (cfunits loads it when imported)
-        form = re.compile(r"1|(?:[kMGmunp])?(?:Pa|N|m|s)")
-        return (lambda u: form.fullmatch(u) is not None), "whitelist of UDUNITS-2 symbols"
-    return (lambda u: bool(Units(u).isvalid)), "cfunits (UDUNITS-2)"
+    """(is_valid(units) -> bool, what checked): cf-units (its wheel bundles UDUNITS-2, the library CF names for
+    units), which rejects "1 (box edge = 1)"."""
+    from cf_units import Unit
+
+    def valid(u: str) -> bool:
+        try:
+            Unit(u)
+        except ValueError:
+            return False
+        return True
+
+    return valid, "cf-units (UDUNITS-2)"
 
 
 def _units(path) -> dict:
@@ -202,7 +204,7 @@ def test_pool_file_provenance(pool_file, tmp_path):
 
     with xr.open_dataset(pool_file) as ds:
         a = ds.attrs
-    assert a["Conventions"] == "CF-1.8"
+    assert a["Conventions"] == CONVENTIONS == "CF-1.10"
     assert a["netfem_source_revision"] == source_revision() and a["netfem_version"] == netfem.__version__
     assert "J. Biomech. Eng. 135 (2013) 071007" in a["references"] and netfem.__version__ in a["source"]
     assert re.fullmatch(rf"{ISO_TIME}: netfem\.network\.pool\.generate_pool\(seed=3, size=2, .*seed_density=8\.0.*\) "
@@ -214,58 +216,18 @@ def test_pool_file_provenance(pool_file, tmp_path):
     assert len(lines) == 2 and lines[1] == a["history"]
 
 
-# ================================================================== the CF checker
-
-def _cf_checker():
-    try:
-        from cfchecker.cfchecks import CFChecker
-    except Exception as err:  # not installed, or libudunits2 missing
-        pytest.skip(f"cfchecker is not importable ({type(err).__name__}: {err}); install the udunits2 library "
-                    "(Debian: libudunits2-dev) and the cfchecker package to run the CF checker")
-    return CFChecker
-
-
-def _empty_tables(tmp_path) -> dict:
-    """Empty standard-name, area-type and region tables: no variable here has a standard_name, area_type or
-    region, so an empty table loses nothing (a standard_name would be reported unknown), and the check needs
-    no download of the published tables."""
-    files = {"cfStandardNamesXML": ("standard_name_table", "last_modified"),
-             "cfAreaTypesXML": ("area_type_table", "date"), "cfRegionNamesXML": ("standardized_region_list", "date")}
-    out = {}
-    for key, (root, date) in files.items():
-        p = tmp_path / f"{root}.xml"
-        p.write_text(f'<?xml version="1.0"?>\n<{root}><version_number>0</version_number>'
-                     f"<{date}>none</{date}></{root}>\n")
-        out[key] = str(p)
-    return out
-
-
-def _cf_messages(path, tmp_path) -> list[tuple[str, str, str]]:
-    checker = _cf_checker()(version="CF-1.8", silent=True, **_empty_tables(tmp_path))
-    results = checker.checker(str(path))
-    found = [("global", cat, m) for cat in ("FATAL", "ERROR", "WARN") for m in results["global"][cat]]
-    for name, res in results["variables"].items():
-        found += [(name, cat, m) for cat in ("FATAL", "ERROR", "WARN") for m in res[cat]]
-    return found
-
-
-#: The one warning accepted: a string-valued index (``case`` of the study, ``xyz`` of a pool) is stored as a
-#: char array named like its dimension, which CF-1.8 §5 recommends against for a multi-dimensional coordinate;
-#: xarray needs that name to read it back as the index every reader selects by (``ds.sel(case=...)``).
-STRING_INDEX_WARNING = "(5): Possible incorrect declaration of a coordinate variable."
-
-
-def test_cf_checker_finds_no_error(study, pool_file, tmp_path):
-    for path, string_index in ((study[2], "case"), (pool_file, "xyz")):
-        messages = _cf_messages(path, tmp_path)
-        assert not [m for m in messages if m[1] in ("FATAL", "ERROR")], (path, messages)
-        assert messages == [(string_index, "WARN", STRING_INDEX_WARNING)], (path, messages)
-
+# ================================================================== the CF checker (every file kind: tests/test_cf_conventions.py)
 
 def test_cf_checker_sees_a_bad_unit(study, tmp_path):
-    """The check above can fail: the old units of element_centroid are an error to the checker."""
+    """The CF check of tests/test_cf_conventions.py can fail: the old units of element_centroid are an error to
+    the checker (UDUNITS-2 cannot parse them)."""
+    from cf_check import cf_failures
+
     bad = tmp_path / "bad.nc"
     shutil.copy(study[2], bad)
+    assert cf_failures(bad) == set()
     with netCDF4.Dataset(bad, "r+") as nc:
         nc["element_centroid"].setncattr("units", "1 (box edge = 1)")
-    assert ("element_centroid", "ERROR", "(3.1): Invalid units: 1 (box edge = 1)") in _cf_messages(bad, tmp_path)
+    found = cf_failures(bad)
+    assert found and all(p == "high" for p, _, _ in found), found
+    assert any("element_centroid" in m and "units" in m for _, _, m in found), found

@@ -47,14 +47,4 @@ if ! "$VENV/bin/python" -c "import gmsh; gmsh.initialize(interruptible=False); g
   "$VENV/bin/python" -c "import gmsh; gmsh.initialize(interruptible=False); gmsh.finalize()" \
     || { log "gmsh still fails to load"; exit 1; }
 fi
-# cfunits (the CF checker's units, a test dependency) loads the UDUNITS-2 C library at import: install it
-# (and its unit database) with apt-get only when the import fails.
-if ! "$VENV/bin/python" -c "import cfunits" >/dev/null 2>&1; then
-  log "cfunits cannot load libudunits2; installing it with apt-get"
-  if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; else SUDO=; fi
-  export DEBIAN_FRONTEND=noninteractive
-  $SUDO apt-get update -qq
-  $SUDO apt-get install -y -qq --no-install-recommends libudunits2-0 libudunits2-data >/dev/null
-  "$VENV/bin/python" -c "import cfunits" || { log "cfunits still fails to load libudunits2"; exit 1; }
-fi
 log "ready: $VENV"

@@ -2,7 +2,7 @@
 
 ``source_revision()`` is the git commit of the code; ``config_sha256(config)`` the hash of a study
 configuration; ``history_line(command)`` one CF ``history`` entry; ``cf_global_attributes`` the global
-attributes of the CF conventions (CF-1.8 §2.6.2: ``title``, ``history``, ``source``, ``references``)
+attributes of the CF conventions (CF §2.6.2: ``title``, ``history``, ``source``, ``references``)
 plus ``netfem_version`` and ``netfem_source_revision``.
 """
 
@@ -17,7 +17,7 @@ import subprocess
 from pathlib import Path
 
 #: The conventions netfem's netCDF files follow (global attribute ``Conventions``).
-CONVENTIONS = "CF-1.8"
+CONVENTIONS = "CF-1.10"
 
 #: The study netfem reproduces (global attribute ``references``).
 REFERENCES = ("V. K. Lai, M. F. Hadi, R. T. Tranquillo, V. H. Barocas, A multiscale approach to modeling the "
@@ -92,7 +92,7 @@ def history_line(command: str) -> str:
 
 
 def cf_global_attributes(title: str, command: str, previous_history: str | None = None) -> dict[str, str]:
-    """The global attributes of a netfem netCDF file (CF-1.8 §2.6): ``Conventions``, ``title``, ``history``
+    """The global attributes of a netfem netCDF file (CF §2.6): ``Conventions``, ``title``, ``history``
     (this file's :func:`history_line`, then ``previous_history`` when the data come from an earlier file,
     newest first), ``source``, ``references``, ``netfem_version`` and ``netfem_source_revision``.
     ``institution`` is not set: nothing in a run says where it was made."""

@@ -11,7 +11,7 @@ i : int           vector component 1, 2, 3 (x1, x2, x3)
 snapshot : int    representative-RVE snapshot index 0.. (its strain: ``rve_snapshot_strain``)
 
 Every dimension has a coordinate, every ``units`` is a UDUNITS-2 string (lengths and areas are in units of
-the box edge, "1", said in ``comment``), and the global attributes follow CF-1.8 (``Conventions``,
+the box edge, "1", said in ``comment``), and the global attributes follow CF-1.10 (``Conventions``,
 ``title``, ``history``, ``source``, ``references``; netfem.provenance) plus ``config`` (the validated
 configuration as JSON), ``config_sha256`` (netfem.provenance.config_sha256) and the netfem version and
 source revision of the aggregation. ``netfem_source_revision(case, seed)`` is the revision each run file

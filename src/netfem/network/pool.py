@@ -221,7 +221,7 @@ def _history_command(pool: NetworkPool) -> str:
 
 def pool_to_dataset(pool: NetworkPool):
     """The pool as an ``xarray.Dataset`` with units, long names and the global attributes of
-    ``netfem.provenance.cf_global_attributes`` (``Conventions`` CF-1.8, ``history``, ``source``,
+    ``netfem.provenance.cf_global_attributes`` (``Conventions`` CF-1.10, ``history``, ``source``,
     ``references``, netfem version and source revision) beside the generator's (``pool.attrs``)."""
     import xarray as xr
 
@@ -233,7 +233,7 @@ def pool_to_dataset(pool: NetworkPool):
     ds = xr.Dataset({name: (dims, data[name], dict(attrs)) for name, (dims, _, attrs) in _VARIABLES.items()},
                     coords={"xyz": ("xyz", np.array(["x", "y", "z"]),
                                     {"long_name": "Cartesian component of node_xyz (RVE axes 1, 2, 3)"})})
-    # CF-1.8 global attributes and provenance (netfem.provenance): these describe this writing of the file and
+    # CF global attributes and provenance (netfem.provenance): these describe this writing of the file and
     # win over a read pool's own; its history is kept below the new entry
     attrs = cf_global_attributes("Voronoi fiber-network pool (netfem)", _history_command(pool),
                                  previous_history=pool.attrs.get("history"))

@@ -36,7 +36,7 @@ network runs also
     ``cell_traction_network``/``_pressure(step, cell_quad)`` (Fig. 8), ``cell_surface_quads``,
     ``cell_surface_element``. ``VARIABLES`` defines each.
 global attributes
-    the CF-1.8 ones of ``netfem.provenance.cf_global_attributes``: ``Conventions``, ``title`` (case and
+    the CF ones of ``netfem.provenance.cf_global_attributes``: ``Conventions``, ``title`` (case and
     seed), ``history`` (when, and the command that made the run: ``netfem run``'s command line with the
     ``--spec`` JSON replaced by the case name and the hash of ``case_spec``, or the function call with
     them; :func:`run_command`),
@@ -277,7 +277,7 @@ def run_dataset(spec, seed: int, per_step: dict, scalars: dict, fields: dict | N
     for big in ("displacement", "gauss_stress", "element_omega"):
         if big in ds:
             ds[big].encoding.update(zlib=True, complevel=4)
-    # CF-1.8 global attributes and provenance, as the pool and study files carry them
+    # CF global attributes and provenance, as the pool and study files carry them
     ds.attrs.update(cf_global_attributes(f"netfem run: case {spec.name}, seed {int(seed)}",
                                          run_command(spec, seed, function)))
     ds.attrs.update(
