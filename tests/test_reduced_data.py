@@ -36,7 +36,11 @@ def test_a_run_keeps_geometry_snapshots_and_the_final_displacement():
                       "gauss_stress": (("step", "element", "gauss_point"), np.ones((3, 1, 8)))},
                      attrs={"case": "a"})
     out = reduce_run(run)
-    assert "gauss_stress" not in out and out.attrs == {"case": "a"}
+    # the reduced file names the run it stands for (the figures check it against the study's record)
+    from netfem.analysis.dataset import REDUCED_FROM_ATTR
+    from netfem.provenance import content_sha256
+
+    assert "gauss_stress" not in out and out.attrs == {"case": "a", REDUCED_FROM_ATTR: content_sha256(run)}
     np.testing.assert_array_equal(out["displacement"].values[-1], u[-1])
     assert np.isnan(out["displacement"].values[:-1]).all()
     np.testing.assert_array_equal(out["reference_coordinates"].values, u[0])
