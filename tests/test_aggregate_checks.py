@@ -313,7 +313,7 @@ def test_the_variables_of_each_kind_of_case(pristine):
     law, rigid, cell = (required_run_variables(case_spec(config, c)) for c in ("lin00", "lin10", "net10"))
     assert set(law) == set(RUN_VARIABLES["uniaxial"])
     assert set(rigid) == set(RUN_VARIABLES["uniaxial"]) | set(RUN_VARIABLES["meshed"])
-    assert set(cell) == set(rigid) | set(RUN_VARIABLES["network"]) | set(RUN_VARIABLES["network cell"])
+    assert set(cell) == set(rigid) | set(RUN_VARIABLES["network"]) | set(RUN_VARIABLES["network cell"]) | set(RUN_VARIABLES["stretched network cell"])
 
 
 def test_a_curve_with_a_hole_names_the_step(runs):

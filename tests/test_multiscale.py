@@ -317,13 +317,13 @@ def test_cli_runs_a_network_case_and_removes_its_checkpoint(cell_mesh, pool, tmp
     from netfem.mesh.io import write_mesh
 
     write_mesh(cell_mesh, tmp_path / "t.msh")
-    write_pool(pool, tmp_path / "pool-3.nc")
+    write_pool(pool, tmp_path / "pool-21.nc")       # the fixture's pool is seed 21's: the run is seed 21's
     sp = spec("cell_equal_incompressible", "network", cell_pressure="incompressible", n_steps=2)
-    out = tmp_path / "runs" / "seed-3.nc"
-    args = ["run", "--spec", sp.to_json(), "--seed", "3", "--mesh-file", str(tmp_path / "t.msh"),
+    out = tmp_path / "runs" / "seed-21.nc"
+    args = ["run", "--spec", sp.to_json(), "--seed", "21", "--mesh-file", str(tmp_path / "t.msh"),
             "--out", str(out)]
     assert cli_main(args) == 2  # a network case without --pool: a clean error
-    assert cli_main(args + ["--pool", str(tmp_path / "pool-3.nc")]) == 0
+    assert cli_main(args + ["--pool", str(tmp_path / "pool-21.nc")]) == 0
     assert not ckpt.checkpoint_path(out).exists()
     with xr.open_dataset(out) as ds:
         assert ds.sizes["step"] == 3 and "element_omega" in ds and "cell_pressure" in ds

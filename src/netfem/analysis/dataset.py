@@ -263,9 +263,9 @@ RUN_VARIABLES = {
     "active cell": ("applied_active_stress_kPa",),
     "meshed": ("reference_coordinates", "connectivity", "element_region", "displacement", "gauss_stress"),
     "network": ("element_omega",),
-    "network cell": ("cell_volume_ratio", "cell_dimension_ratio_1", "cell_dimension_ratio_3", "cell_pressure",
-                     "cell_surface_quads", "cell_traction_network", "cell_traction_pressure", "rve_fiber_stretch",
-                     "rve_node_position", "rve_fiber_nodes", "rve_snapshot_strain"),
+    "network cell": ("cell_volume_ratio", "cell_pressure", "cell_surface_quads", "cell_traction_network",
+                     "cell_traction_pressure", "rve_fiber_stretch", "rve_node_position", "rve_fiber_nodes"),
+    "stretched network cell": ("cell_dimension_ratio_1", "cell_dimension_ratio_3", "rve_snapshot_strain"),
 }
 #: curves finite from step 1 up to the last step the run reached, NaN only after it (a run that stopped); at
 #: step 0, the undeformed state, ν* is 0/0 (NaN) and the others are finite (name -> finite at step 0)
@@ -293,7 +293,7 @@ def required_run_variables(spec: CaseSpec) -> tuple[str, ...]:
     if spec.is_network and spec.mesh is not None:
         kinds.append("network")
     if spec.cell == "network":
-        kinds.append("network cell")
+        kinds += ["network cell"] + (["stretched network cell"] if spec.loading == "uniaxial" else [])
     return tuple(v for k in kinds for v in RUN_VARIABLES[k])
 
 

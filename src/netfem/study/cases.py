@@ -28,9 +28,10 @@ RUNNABLE = {
     ("neohookean", "none", "uniaxial"), ("neohookean", "rigid", "uniaxial"),
     # FE², netfem.study.multiscale
     ("network", "none", "uniaxial"), ("network", "rigid", "uniaxial"), ("network", "network", "uniaxial"),
-    # a contracting cell in a continuum matrix (netfem.fem.loading)
+    # a contracting cell (netfem.fem.loading): in a continuum matrix, and in the FE² network matrix
     ("linear", "rigid", "cell_contraction"), ("neohookean", "rigid", "cell_contraction"),
     ("linear", "hookean", "active_cell"), ("neohookean", "hookean", "active_cell"),
+    ("network", "rigid", "cell_contraction"), ("network", "network", "active_cell"),
 }
 
 

@@ -80,6 +80,8 @@ log = logging.getLogger("netfem.run")
 ASSIGNMENT_KEY = 0x6E6574  # "net"
 #: Strains at which the representative cell RVE is stored (paper Fig. 6a).
 SNAPSHOT_STRAINS = (0.01, 0.05, 0.10)
+#: the representative RVE of a contracting cell at these fractions of its final load (contraction or T_a)
+SNAPSHOT_LOAD_FRACTIONS = (0.1, 0.5, 1.0)
 
 
 def assign_networks(n_elements: int, pool_size: int, seed: int) -> np.ndarray:
@@ -197,13 +199,28 @@ def build_network_model(spec: CaseSpec, mesh: HexMesh, prepared: PreparedNetwork
     problem = MechanicalProblem(mesh.nodes, mesh.hexes, sections, loading.prescribed(mesh),
                                 constraints=constraints + loading.constraints(mesh, small_strain=False),
                                 label=spec.name)
-    # Uniaxial-strain guess u = load (X1 - X1_min) e1 for the first step (before the secant predictor has
-    # two states): every free RVE starts from F = diag(1 + ε, 1, 1) instead of F = I.
     unit = np.zeros(problem.n_unknowns)
-    u1 = np.zeros((mesh.n_nodes, 3))
-    u1[:, 0] = mesh.nodes[:, 0] - mesh.nodes[:, 0].min()
-    unit[:problem.n_free] = u1.ravel()[problem.free_dofs]
+    unit[:problem.n_free] = first_guess_field(spec, mesh).ravel()[problem.free_dofs]
     return NetworkModel(spec, mesh, problem, materials, nets, pressure, unit)
+
+
+def first_guess_field(spec: CaseSpec, mesh: HexMesh) -> np.ndarray:
+    """(n_nodes, 3) displacement per unit load that starts the first step's Newton iterations (before the secant
+    predictor has two states), so that the RVEs start near their deformation instead of at F = I.
+
+    Uniaxial: u = (X1 − X1_min) e1, uniaxial strain. A rigid contracting cell: the linear-elastic field of a
+    sphere contracting in an infinite solid, u = −X inside the cell and u = −(a/r)³ X outside (u_r = −a³/r²,
+    whatever the moduli). An active cell: zero (its contraction is what the run finds)."""
+    u = np.zeros((mesh.n_nodes, 3))
+    if spec.loading == "uniaxial":
+        u[:, 0] = mesh.nodes[:, 0] - mesh.nodes[:, 0].min()
+    elif spec.loading == "cell_contraction":
+        surface = np.unique(np.asarray(mesh.cell_surface_quads))
+        a = float(np.linalg.norm(mesh.nodes[surface], axis=1).mean())
+        r = np.linalg.norm(mesh.nodes, axis=1)
+        scale = np.where(r <= a, 1.0, (a / np.maximum(r, a)) ** 3)
+        u = -mesh.nodes * scale[:, None]
+    return u
 
 
 # ----------------------------------------------------------------------------- recording
@@ -236,10 +253,15 @@ class NetworkRecorder:
         }
         for c in COUNTERS:
             a[f"rve_{c}" if not c.startswith("rve_") else c] = np.zeros(n)
-        for key in ("reaction_force_1", "x1_face_area", "composite_stress_11", "engineering_strain",
-                    "lateral_strain_22", "lateral_strain_33", "poisson_ratio_12", "poisson_ratio_13",
-                    "composite_poisson_ratio"):
-            a[key] = np.full(n, np.nan)
+        self.uniaxial = model.spec.loading == "uniaxial"
+        if self.uniaxial:
+            for key in ("reaction_force_1", "x1_face_area", "composite_stress_11", "engineering_strain",
+                        "lateral_strain_22", "lateral_strain_33", "poisson_ratio_12", "poisson_ratio_13",
+                        "composite_poisson_ratio"):
+                a[key] = np.full(n, np.nan)
+        else:   # a contracting cell (netfem.study.run.cell_measures)
+            for key in ("cell_radial_contraction",) + (("cell_traction_kPa",) if model.spec.cell == "rigid" else ()):
+                a[key] = np.full(n, np.nan)
         # representative RVE (paper Fig. 6a): Gauss point 0 of the network element nearest the cell centre
         # (the origin), among the cell elements of a network cell, else among all network elements
         s_i = len(model.materials) - 1 if model.network_cell else 0
@@ -252,8 +274,13 @@ class NetworkRecorder:
         self.rep_network = int(mat.point_networks[8 * k])
         self.rep_fibers = net.fiber_nodes
         self.rep_length0 = net.fiber_length0
-        strains = (model.spec.stretches() - 1.0)
-        snap = sorted({int(1 + np.argmin(np.abs(strains[1:] - s))) for s in SNAPSHOT_STRAINS}) if n > 1 else []
+        if self.uniaxial:
+            strains = (model.spec.stretches() - 1.0)
+            snap = sorted({int(1 + np.argmin(np.abs(strains[1:] - s))) for s in SNAPSHOT_STRAINS}) if n > 1 else []
+        else:   # a contracting cell: at a tenth, half and all of its load
+            loads = case_loading(model.spec).loads()
+            snap = sorted({int(1 + np.argmin(np.abs(loads[1:] - f * loads[-1]))) for f in SNAPSHOT_LOAD_FRACTIONS}
+                          ) if n > 1 else []
         self.snapshot_steps = np.array(snap, dtype=np.int64)
         a["rve_node_position"] = np.full((len(snap), net.n_nodes, 3), np.nan)
         a["rve_fiber_stretch"] = np.full((len(snap), net.n_fibers), np.nan)
@@ -265,9 +292,15 @@ class NetworkRecorder:
         u = problem.displacement(x, load)
         a["displacement"][k] = u
         a["gauss_stress"][k] = problem.gauss_cauchy()
-        m = self.probe.measure(u, problem.last_f_int, 1.0 + load)  # FaceStretch: load = λ1 - 1
-        for key, val in m.items():
-            a[key][k] = val
+        if self.uniaxial:
+            m = self.probe.measure(u, problem.last_f_int, 1.0 + load)  # FaceStretch: load = λ1 - 1
+            for key, val in m.items():
+                a[key][k] = val
+        else:
+            from netfem.study.run import cell_measures
+
+            for key, val in cell_measures(mesh, u, problem.last_f_int, model.spec.cell == "rigid").items():
+                a[key][k] = val
         for mat, dn in zip(model.materials, self.deformed):
             a["element_omega"][k, mat.elements] = dn.element_omega(mat.accepted)
         if rec is not None:
@@ -285,6 +318,8 @@ class NetworkRecorder:
         if model.network_cell:
             pc = model.pressure
             p = pc.pressure(pc.unknowns(problem, x)) if pc.n_unknowns else 0.0
+            if model.spec.loading == "active_cell":
+                p = -load        # Eq. (10) with its pressure prescribed: p = -T_a
             a["cell_pressure"][k] = p
             a["cell_volume_ratio"][k] = pc.volume_ratio(u)
             # n·σ·n with σ the cell element's mean network Cauchy stress and n its current outward normal
@@ -293,7 +328,7 @@ class NetworkRecorder:
             sig = a["gauss_stress"][k, owner].mean(axis=1)
             a["cell_traction_network"][k] = np.einsum("qi,qij,qj->q", normals, sig, normals)
             a["cell_traction_pressure"][k] = -p
-        if self.axis_nodes != (-1, -1) and model.spec.cell != "none":
+        if self.uniaxial and self.axis_nodes != (-1, -1) and model.spec.cell != "none":
             r1, r3 = cell_dimension_ratios(mesh, u, self.axis_nodes, m["engineering_strain"],
                                            m["lateral_strain_33"])
             a["cell_dimension_ratio_1"][k], a["cell_dimension_ratio_3"][k] = r1, r3
@@ -359,7 +394,7 @@ def _restore(model: NetworkModel, recorder: NetworkRecorder, arrays: dict) -> Pa
         copies.append((dst, src))
     n_unknowns = model.problem.n_unknowns
     step, load, x = int(get("path_step")), float(get("path_load")), get("path_x")
-    loads = model.spec.stretches() - 1.0
+    loads = case_loading(model.spec).loads()
     if not 0 <= step < loads.size or load != float(loads[step]):
         raise ValueError(f"checkpoint: step {step} at load {load!r} is not on this run's path")
     has_prev = bool(get("path_has_prev"))
@@ -411,7 +446,6 @@ def run_network(spec: CaseSpec, seed: int, mesh: HexMesh, pool: NetworkPool,
 
 def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predictor, t0):
     problem = model.problem
-    stretches = spec.stretches()
     loads = case_loading(spec).loads()  # FaceStretch: u1 = load · L1 on the x1 face, load = λ1 - 1
     recorder = NetworkRecorder(model, pool, spec.n_steps)
     meta = _meta(spec, seed, mesh, pool, options, model)
@@ -423,9 +457,15 @@ def _run(spec, seed, mesh, pool, model, options, checkpoint, after_step, predict
         counters = _take_counters(model)
         recorder.record(k, x, state.load, rec, counters)
         a = recorder.arrays
-        log.info("%s step %2d/%d: stretch %.4f  sigma11 %.6g kPa  nu* %.4f  Newton %d%s  RVE fact/solve %.2f  "
-                 "%.1f s%s", spec.name, k, spec.n_steps, stretches[k], a["composite_stress_11"][k],
-                 a["composite_poisson_ratio"][k], rec.iterations,
+        if spec.loading == "uniaxial":
+            what = (f"stretch {1.0 + loads[k]:.4f}  sigma11 {a['composite_stress_11'][k]:.6g} kPa  "
+                    f"nu* {a['composite_poisson_ratio'][k]:.4f}")
+        else:
+            what = (f"{'contraction' if spec.loading == 'cell_contraction' else 'T_a'} {loads[k]:.4g}  "
+                    f"cell radial contraction {a['cell_radial_contraction'][k]:.4g}"
+                    + (f"  traction {a['cell_traction_kPa'][k]:.4g} kPa" if "cell_traction_kPa" in a else ""))
+        log.info("%s step %2d/%d: %s  Newton %d%s  RVE fact/solve %.2f  "
+                 "%.1f s%s", spec.name, k, spec.n_steps, what, rec.iterations,
                  f" (cut-backs {rec.cutbacks})" if rec.cutbacks else "",
                  counters["factorizations"] / max(counters["rve_solves"], 1), rec.time_s,
                  _progress(k, spec.n_steps, time.perf_counter() - t0, k - first_step))
@@ -489,14 +529,21 @@ def _dataset(spec, seed, mesh, pool, model, recorder, options, predictor, resume
     from netfem.study.output import run_dataset
 
     problem = model.problem
-    stretches = spec.stretches()
     a = recorder.arrays
-    E_t, E_s = moduli(a["engineering_strain"], a["composite_stress_11"])
-    per_step = {k: a[k] for k in ("engineering_strain", "composite_stress_11", "reaction_force_1", "x1_face_area",
-                                  "lateral_strain_22", "lateral_strain_33", "poisson_ratio_12", "poisson_ratio_13",
-                                  "composite_poisson_ratio", "newton_iterations", "cutbacks", "n_substeps",
-                                  "step_time_s")}
-    per_step["applied_stretch"] = stretches
+    uniaxial = spec.loading == "uniaxial"
+    counts = ("newton_iterations", "cutbacks", "n_substeps", "step_time_s")
+    if uniaxial:
+        stretches = spec.stretches()
+        E_t, E_s = moduli(a["engineering_strain"], a["composite_stress_11"])
+        per_step = {k: a[k] for k in ("engineering_strain", "composite_stress_11", "reaction_force_1", "x1_face_area",
+                                      "lateral_strain_22", "lateral_strain_33", "poisson_ratio_12", "poisson_ratio_13",
+                                      "composite_poisson_ratio") + counts}
+        per_step["applied_stretch"] = stretches
+    else:   # a contracting cell: its load and what the cell does (netfem.study.run.cell_measures)
+        loads = case_loading(spec).loads()
+        per_step = {k: a[k] for k in ("cell_volume_ratio", "cell_radial_contraction", "cell_traction_kPa") + counts
+                    if k in a}
+        per_step["applied_contraction" if spec.loading == "cell_contraction" else "applied_active_stress_kPa"] = loads
     vol = problem.wdet.sum(axis=1)
     region = np.asarray(mesh.element_region)
     cell_frac = float(vol[region == CELL].sum() / vol.sum()) if spec.cell != "none" else 0.0
@@ -507,26 +554,29 @@ def _dataset(spec, seed, mesh, pool, model, recorder, options, predictor, resume
         "rve_factorizations", "rve_iterations", "rve_substeps", "rve_loose", "rve_saddle_escapes",
         "rve_shallow_saddles", "rve_rescues", "rve_time_s")}
     extra["element_network"] = model.element_networks
-    if spec.cell != "none":
+    if spec.cell != "none" and uniaxial:
         extra.update(cell_dimension_ratio_1=a["cell_dimension_ratio_1"],
                      cell_dimension_ratio_3=a["cell_dimension_ratio_3"])
     if model.network_cell:
-        extra.update(cell_pressure=a["cell_pressure"], cell_volume_ratio=a["cell_volume_ratio"],
+        if uniaxial:
+            extra["cell_volume_ratio"] = a["cell_volume_ratio"]
+        extra.update(cell_pressure=a["cell_pressure"],
                      cell_traction_network=a["cell_traction_network"],
                      cell_traction_pressure=a["cell_traction_pressure"],
                      cell_surface_quads=np.asarray(mesh.cell_surface_quads),
                      cell_surface_element=np.asarray(mesh.cell_surface_element))
     extra.update(rve_node_position=a["rve_node_position"], rve_fiber_stretch=a["rve_fiber_stretch"],
-                 rve_fiber_nodes=recorder.rep_fibers, rve_snapshot_step=recorder.snapshot_steps,
-                 rve_snapshot_strain=(stretches - 1.0)[recorder.snapshot_steps])
+                 rve_fiber_nodes=recorder.rep_fibers, rve_snapshot_step=recorder.snapshot_steps)
+    if uniaxial:
+        extra["rve_snapshot_strain"] = (stretches - 1.0)[recorder.snapshot_steps]
     A_by = {s.region: m.params.A_nN for s, m in zip(problem.sections, model.materials)}
     attrs = {
         "mesh_name": mesh.name,
         "model": (f"FE2: hex8 total-Lagrangian FE, 2x2x2 Gauss, a fiber-network RVE (Eq. 1) at every Gauss point "
                   f"of the network elements (A: {A_by} nN, B = {spec.B}); cell {spec.cell}"
                   + (" (all cell nodes fixed, cell elements without material)" if spec.cell == "rigid" else "")
-                  + (f", cell pressure {spec.cell_pressure}" if model.network_cell else "")),
-        "composite_stress_definition": "x1-face reaction force / current x1-face area (Cauchy)",
+                  + (f", cell pressure {spec.cell_pressure}" if model.network_cell and uniaxial else "")
+                  + ("" if uniaxial else f"; loading {spec.loading}, outer faces {spec.outer}")),
         "newton_options": options.__dict__,
         "n_nodes": mesh.n_nodes, "n_elements": mesh.n_elements, "n_free_dofs": problem.n_free,
         "n_rves": int(sum(m.n_points for m in model.materials)),
@@ -551,9 +601,11 @@ def _dataset(spec, seed, mesh, pool, model, recorder, options, predictor, resume
     # the physical RVE edge L = sqrt(l_tot pi r_f^2 / phi) of the seed's networks (mean over the pool)
     edge_um = rve_edge_nm(model.materials[0].prepared.total_length, spec.fiber_radius_nm,
                           spec.fiber_volume_fraction) / 1e3
-    scalars = {"E_tangent_kPa": E_t, "E_secant_kPa": E_s, "cell_volume_fraction": cell_frac,
-               "rve_edge_mean_um": float(np.mean(edge_um)),
+    scalars = {"cell_volume_fraction": cell_frac, "rve_edge_mean_um": float(np.mean(edge_um)),
                "run_time_s": elapsed_before + time.perf_counter() - t0}
+    if uniaxial:
+        scalars = {"E_tangent_kPa": E_t, "E_secant_kPa": E_s, **scalars}
+        attrs["composite_stress_definition"] = "x1-face reaction force / current x1-face area (Cauchy)"
     return run_dataset(spec, seed, per_step, scalars, fields, attrs, extra=extra,
                        function="netfem.study.multiscale.run_network")
 

@@ -80,8 +80,8 @@ def _check_cell_loading(spec: CaseSpec) -> None:
         raise ValueError(f"case '{spec.name}': unknown loading '{spec.loading}' (known: {', '.join(LOADINGS)})")
     if not spec.runnable:
         raise ValueError(f"case '{spec.name}': loading {spec.loading} with a {spec.matrix} matrix and cell {spec.cell} "
-                         "is not implemented in this version (a continuum matrix: a rigid cell contracting, or a "
-                         "Hookean cell with an active stress)")
+                         "is not implemented in this version (a rigid cell contracting in any matrix; an active "
+                         "stress in a Hookean cell of a continuum matrix or in a network cell)")
     magnitude = spec.contraction if spec.loading == "cell_contraction" else spec.active_stress_kPa
     if magnitude is None:
         raise ValueError(f"case '{spec.name}': loading {spec.loading} needs its "
