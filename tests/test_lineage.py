@@ -258,7 +258,9 @@ def test_record_checks_an_old_calibration_by_recomputing_its_moduli(tmp_path, ca
     rc, _ = _cli(["provenance", "--record", path], caplog)
     assert rc == 0, caplog.text
     now = json.loads(path.read_text())
-    assert now[INPUTS_ATTR] == {f"run:seed-{s}": file_sha256(p) for s, p in zip((1, 2), runs)}
+    from netfem.study.lineage import run_role
+
+    assert now[INPUTS_ATTR] == {run_role(spec.name, s): file_sha256(p) for s, p in zip((1, 2), runs)}
     assert now["reference_case_spec"] == json.loads(spec.to_json())
     del now[INPUTS_ATTR]
     now["reference_tangent_modulus_kPa"]["2"] *= 1.01

@@ -44,7 +44,7 @@ from netfem.io import STUDY_FORMAT, note_input
 from netfem.provenance import canonical_json, cf_global_attributes, config_sha256, content_sha256
 from netfem.study import layout
 from netfem.study.cases import CaseSpec, calibration_case, case_seeds, case_spec, mesh_spec
-from netfem.study.lineage import INPUTS_ATTR
+from netfem.study.lineage import INPUTS_ATTR, run_role
 
 log = logging.getLogger(__name__)
 
@@ -445,7 +445,7 @@ def aggregate_runs(config: dict, cases: list[str], results: str | Path = "result
         "format": STUDY_FORMAT,
         "config": json.dumps(config, sort_keys=True),
         "config_sha256": config_sha256(config),
-        INPUTS_ATTR: canonical_json({f"run:{case}/seed-{seed}": content_sha256(ds)
+        INPUTS_ATTR: canonical_json({run_role(case, seed): content_sha256(ds)
                                      for (case, seed), ds in sorted(runs.items())}),
     })
     return out

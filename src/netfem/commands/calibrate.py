@@ -73,10 +73,10 @@ def main(args) -> int:
     record["reference_runs"] = [str(p) for p in args.runs]
     record["reference_pools"] = [str(p) for p in args.pools]
     from netfem.provenance import content_sha256
-    from netfem.study.lineage import INPUTS_ATTR, file_sha256
+    from netfem.study.lineage import INPUTS_ATTR, file_sha256, pool_role, run_role
 
-    record[INPUTS_ATTR] = {f"run:seed-{run.attrs['seed']}": content_sha256(run) for run in runs}
-    record[INPUTS_ATTR].update({f"pool:{Path(p).name}": file_sha256(p) for p in args.pools})
+    record[INPUTS_ATTR] = {run_role(record["reference_case"], run.attrs["seed"]): content_sha256(run) for run in runs}
+    record[INPUTS_ATTR].update({pool_role(p): file_sha256(p) for p in args.pools})
     write_fiber_scale(record, args.out)
     log.info("fiber volume fraction %.6g (reference %.6g; %s tangent modulus at %.3g: %.4g ± %.2g kPa over %d "
              "seeds, target %.4g kPa)%s → %s", record["fiber_volume_fraction"], record["reference_volume_fraction"],

@@ -92,7 +92,7 @@ class _Walk:
         from netfem.analysis.dataset import check_study_content
         from netfem.provenance import config_sha256
         from netfem.study import layout
-        from netfem.study.lineage import recorded_inputs
+        from netfem.study.lineage import parse_run_role, recorded_inputs
 
         with xr.open_dataset(path) as ds:
             ds.load()
@@ -113,9 +113,9 @@ class _Walk:
                                  "rebuild it with `snakemake -R aggregate`)")
         results = path.parent
         for role, sha in sorted(record.items()):
-            case, seed = role.removeprefix("run:").split("/seed-")
-            run_path = Path(layout.under(str(results), layout.run(case, int(seed))))
-            if self.input(depth + 1, f"run {case}/seed-{seed}", run_path, sha):
+            case, seed = parse_run_role(role)
+            run_path = Path(layout.under(str(results), layout.run(case, seed)))
+            if self.input(depth + 1, f"run {layout.run_name(case, seed)}", run_path, sha):
                 self.file(run_path, depth + 2)
 
     def _run(self, path: Path, depth: int) -> None:
@@ -132,17 +132,17 @@ class _Walk:
                 self.file(Path(input_path), depth + 2)
 
     def _calibration(self, path: Path, depth: int) -> None:
-        from netfem.study.lineage import INPUTS_ATTR
+        from netfem.study.lineage import INPUTS_ATTR, pool_role, run_role
 
         record = json.loads(path.read_text(encoding="utf-8"))
         inputs = record.get(INPUTS_ATTR) or {}
         runs, pools = _calibration_input_files(path, record)
         for run_path in runs:
-            role = f"run:seed-{_run_seed(run_path)}"
+            role = run_role(record.get("reference_case", ""), _run_seed(run_path))
             if self.input(depth + 1, "reference run", run_path, inputs.get(role)):
                 self.file(Path(run_path), depth + 2)
         for pool_path in pools:
-            self.input(depth + 1, "pool", pool_path, inputs.get(f"pool:{Path(pool_path).name}"))
+            self.input(depth + 1, "pool", pool_path, inputs.get(pool_role(pool_path)))
 
 
 def _run_input_files(path: Path, attrs: dict, record: dict | None) -> dict[str, str]:
@@ -177,8 +177,8 @@ def _calibration_input_files(path: Path, record: dict) -> tuple[list[str], list[
         return runs, pools
     root = str(path.parent.parent)
     case = record.get("reference_case", "")
-    runs = [layout.under(root, layout.calibration_run(case, Path(p).stem.removeprefix("seed-"))) for p in runs]
-    pools = [layout.under(root, f"{layout.NETWORKS}/{Path(p).name}") for p in pools]
+    runs = [layout.under(root, layout.calibration_run(case, layout.run_seed(p))) for p in runs]
+    pools = [str(Path(layout.under(root, layout.NETWORKS)) / Path(p).name) for p in pools]
     return runs, pools
 
 
@@ -268,7 +268,7 @@ def _record_calibration(path: Path) -> list[str]:
     from netfem.io import atomic_path
     from netfem.provenance import content_sha256
     from netfem.study.calibration import tangent_modulus_at
-    from netfem.study.lineage import INPUTS_ATTR, file_sha256
+    from netfem.study.lineage import INPUTS_ATTR, file_sha256, pool_role, run_role
 
     record = json.loads(path.read_text(encoding="utf-8"))
     if INPUTS_ATTR in record:
@@ -284,13 +284,13 @@ def _record_calibration(path: Path) -> list[str]:
             raise ValueError(f"{path}: its reference modulus of seed {seed} is not the one {run_path} gives "
                              f"({record['reference_tangent_modulus_kPa'].get(seed)!r} recorded, {modulus!r} now): "
                              "it was made from other runs; rerun the calibration")
-        inputs[f"run:seed-{seed}"] = content_sha256(run)
+        inputs[run_role(record["reference_case"], seed)] = content_sha256(run)
         specs.add(run.attrs["case_spec"])
     if len(specs) != 1:
         raise ValueError(f"{path}: its reference runs hold {len(specs)} different case specs; rerun the calibration")
     unchecked = []
     for pool in pools:
-        inputs[f"pool:{Path(pool).name}"] = file_sha256(pool)
+        inputs[pool_role(pool)] = file_sha256(pool)
     if not pools:
         unchecked.append("pools: the file does not name them (their hashes are recorded by the runs)")
     record[INPUTS_ATTR] = inputs

@@ -164,3 +164,24 @@ def run_input_paths(config: dict, case: str, seed: int | str, results: str) -> d
     if spec.calibrated:
         paths["fiber_scale"] = layout.under(results, layout.fiber_scale())
     return paths
+
+
+def run_role(case: str, seed: int | str) -> str:
+    """The role of a run among a file's inputs (a study's runs, a calibration's reference runs)."""
+    from netfem.study import layout
+
+    return f"run:{layout.run_name(case, seed)}"
+
+
+def parse_run_role(role: str) -> tuple[str, int] | None:
+    """``(case, seed)`` of a :func:`run_role`, else None."""
+    from netfem.study import layout
+
+    if not role.startswith("run:"):
+        return None
+    return layout.parse_run(role.removeprefix("run:") + ".nc")
+
+
+def pool_role(pool_file: str | os.PathLike) -> str:
+    """The role of a network pool among a calibration's inputs (by the pool file's name)."""
+    return f"pool:{Path(pool_file).name}"
