@@ -12,6 +12,7 @@ runs of the continuum cases through `run_case` against Lamé's closed forms (net
 """
 
 import copy
+import json
 import math
 
 import numpy as np
@@ -57,7 +58,7 @@ def test_a_contraction_configuration_validates_and_resolves():
 def test_a_uniaxial_spec_keeps_the_identity_it_had_before_loadings_were_named():
     """The spec JSON is the runs' identity (Snakemake reruns on a change): the paper's cases must not move."""
     config = validate_config(_config())
-    assert set(__import__("json").loads(case_spec(config, "stretch").to_json())) == {
+    assert set(json.loads(case_spec(config, "stretch").to_json())) == {
         "name", "matrix", "cell", "mesh", "final_stretch", "n_steps", "sweep", "G_m_kPa", "nu_m"}
 
 
@@ -65,7 +66,7 @@ def test_a_contraction_spec_reads_its_loading_not_the_stretch_and_round_trips():
     config = validate_config(_config())
     for name in ("rigid_in", "active"):
         spec = case_spec(config, name)
-        data = __import__("json").loads(spec.to_json())
+        data = json.loads(spec.to_json())
         assert "final_stretch" not in data and data["loading"] == spec.loading and "outer" in data
         assert CaseSpec.from_json(spec.to_json()) == spec.canonical()
 

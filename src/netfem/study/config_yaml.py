@@ -60,12 +60,17 @@ def _construct_bool(loader, node):
     return yaml.SafeLoader.construct_yaml_bool(loader, node)
 
 
+def _refuse_yaml11_number(node):
+    """The number forms of YAML 1.1 alone, ints and floats alike: digit separators and base 60."""
+    if "_" in node.value:
+        _refuse(node, "a number with digit separators", "write it without underscores")
+    if ":" in node.value:
+        _refuse(node, "a base-60 number", "quote it if it is text")
+
+
 def _construct_int(loader, node):
     value = node.value
-    if "_" in value:
-        _refuse(node, "a number with digit separators", "write it without underscores")
-    if ":" in value:
-        _refuse(node, "a base-60 number", "quote it if it is text")
+    _refuse_yaml11_number(node)
     if value.lstrip("+-").startswith("0b"):
         _refuse(node, "a binary number", "write it in decimal")
     if not _INT_12.match(value):  # a leading zero: octal in 1.1, decimal in 1.2
@@ -75,11 +80,7 @@ def _construct_int(loader, node):
 
 
 def _construct_float(loader, node):
-    value = node.value
-    if "_" in value:
-        _refuse(node, "a number with digit separators", "write it without underscores")
-    if ":" in value:
-        _refuse(node, "a base-60 number", "quote it if it is text")
+    _refuse_yaml11_number(node)
     return yaml.SafeLoader.construct_yaml_float(loader, node)
 
 

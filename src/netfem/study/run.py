@@ -216,13 +216,7 @@ def run_meshed(spec: CaseSpec, seed: int, mesh: HexMesh, options: NewtonOptions 
     records = solve_path(problem, loading.loads(), options=options, label=spec.name, on_step=on_step)
     E_t, E_s = moduli(comp["engineering_strain"], comp["composite_stress_11"])
     per_step = dict(comp)
-    per_step.update(
-        applied_stretch=stretches,
-        newton_iterations=np.array([r.iterations for r in records], dtype=np.int64),
-        cutbacks=np.array([r.cutbacks for r in records], dtype=np.int64),
-        n_substeps=np.array([len(r.substep_loads) for r in records], dtype=np.int64),
-        step_time_s=np.array([r.time_s for r in records]),
-    )
+    per_step.update(applied_stretch=stretches, **_solver_counters(records))
     vol = problem.wdet.sum(axis=1)
     cell_frac = float(vol[np.asarray(mesh.element_region) == CELL].sum() / vol.sum()) if spec.cell == "rigid" else 0.0
     fields = {
@@ -243,6 +237,14 @@ def run_meshed(spec: CaseSpec, seed: int, mesh: HexMesh, options: NewtonOptions 
     scalars = {"E_tangent_kPa": E_t, "E_secant_kPa": E_s, "cell_volume_fraction": cell_frac,
                "run_time_s": time.perf_counter() - t0}
     return run_dataset(spec, seed, per_step, scalars, fields, attrs)
+
+
+def _solver_counters(records) -> dict[str, np.ndarray]:
+    """Newton iterations, cut-backs, sub-steps and wall time of each load step of ``solve_path``'s records."""
+    return {"newton_iterations": np.array([r.iterations for r in records], dtype=np.int64),
+            "cutbacks": np.array([r.cutbacks for r in records], dtype=np.int64),
+            "n_substeps": np.array([len(r.substep_loads) for r in records], dtype=np.int64),
+            "step_time_s": np.array([r.time_s for r in records])}
 
 
 def cell_measures(mesh: HexMesh, u: np.ndarray, f_int: np.ndarray, rigid: bool) -> dict:
@@ -299,11 +301,7 @@ def run_contraction(spec: CaseSpec, seed: int, mesh: HexMesh, options: NewtonOpt
                  f" (cut-backs {rec.cutbacks})" if rec.cutbacks else "", rec.time_s)
 
     records = solve_path(problem, loads, options=options, label=spec.name, on_step=on_step)
-    per_step = {name: loads, **measured,
-                "newton_iterations": np.array([r.iterations for r in records], dtype=np.int64),
-                "cutbacks": np.array([r.cutbacks for r in records], dtype=np.int64),
-                "n_substeps": np.array([len(r.substep_loads) for r in records], dtype=np.int64),
-                "step_time_s": np.array([r.time_s for r in records])}
+    per_step = {name: loads, **measured, **_solver_counters(records)}
     vol = problem.wdet.sum(axis=1)
     fields = {"displacement": disp, "gauss_stress": gstress, "reference_coordinates": mesh.nodes,
               "connectivity": mesh.hexes, "element_region": mesh.element_region}
@@ -446,11 +444,11 @@ def run_to_files(spec: CaseSpec, seed: int, out: str | Path, mesh: HexMesh | Non
         ds.attrs["fiber_scale_file"] = str(fiber_scale)
         ds.attrs["fiber_scale_calibration"] = json.dumps(calibration, sort_keys=True)
     from netfem.provenance import canonical_json
-    from netfem.study.lineage import INPUTS_ATTR, inputs_record, mesh_sha256
+    from netfem.study.lineage import INPUTS_ATTR, file_sha256, mesh_sha256
 
     # the mesh as used (read from its file, or given), the pool and calibration files as read
-    record = json.loads(inputs_record({"pool": pool_file,
-                                       "fiber_scale": fiber_scale if calibration is not None else None}))
+    record = {role: file_sha256(path) for role, path in
+              (("pool", pool_file), ("fiber_scale", fiber_scale if calibration is not None else None)) if path}
     if mesh is not None:
         record["mesh"] = mesh_sha256(mesh)
     ds.attrs[INPUTS_ATTR] = canonical_json(record)
