@@ -14,6 +14,7 @@ runs of the continuum cases through `run_case` against Lamé's closed forms (net
 import copy
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -62,6 +63,17 @@ def test_a_uniaxial_spec_keeps_the_identity_it_had_before_loadings_were_named():
         "name", "matrix", "cell", "mesh", "final_stretch", "n_steps", "sweep", "G_m_kPa", "nu_m"}
 
 
+def test_a_case_newton_tolerance_is_part_of_its_identity_and_reaches_the_solver():
+    """``newton_rtol`` is in the spec (Snakemake reruns the case on a change) only where it is set, so every
+    case at the solver's default keeps its identity; the run records the tolerance it was solved to."""
+    config = validate_config(_config(tol={**_config()["cases"]["rigid_in"], "newton_rtol": 1e-9}))
+    assert "newton_rtol" not in json.loads(case_spec(config, "rigid_in").to_json())
+    spec = case_spec(config, "tol")
+    assert json.loads(spec.to_json())["newton_rtol"] == 1e-9 and CaseSpec.from_json(spec.to_json()) == spec.canonical()
+    ds = run_case(replace(spec, n_steps=1), 1, mesh=large_box_mesh("m", 1 / 15, 1.0, 2, 1, 3))
+    assert json.loads(ds.attrs["newton_options"])["rtol"] == 1e-9
+
+
 def test_a_contraction_spec_reads_its_loading_not_the_stretch_and_round_trips():
     config = validate_config(_config())
     for name in ("rigid_in", "active"):
@@ -95,9 +107,14 @@ def test_a_contraction_spec_reads_its_loading_not_the_stretch_and_round_trips():
     ({"matrix": "network", "cell": "network", "mesh": "far", "loading": "active_cell", "active_stress_kPa": 1.0,
       "cell_pressure": "incompressible"}, "cases.x.cell_pressure"),
     ({"matrix": "linear", "cell": "rigid", "mesh": "cell10", "outer": "free"}, "cases.x.outer"),
+    ({"matrix": "linear", "cell": "rigid", "mesh": "far", "loading": "cell_contraction", "contraction": 0.02,
+      "newton_rtol": 1e-13}, "cases.x.newton_rtol"),                      # below the solver's round-off floor
+    ({"matrix": "linear", "cell": "rigid", "mesh": "far", "loading": "cell_contraction", "contraction": 0.02,
+      "newton_rtol": 1e-5}, "cases.x.newton_rtol"),                       # no longer a converged state
 ], ids=["no cell", "no contraction", "contraction on a stretch", "contraction 1", "negative contraction",
         "active rigid cell", "negative T_a", "T_a 500 kPa", "hookean without G", "hookean nu 0.5",
-        "hookean cell in a network", "active and incompressible", "outer on a stretch"])
+        "hookean cell in a network", "active and incompressible", "outer on a stretch", "newton_rtol 1e-13",
+        "newton_rtol 1e-5"])
 def test_a_bad_contraction_case_is_refused_naming_the_key(case, key):
     with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
         validate_config(_config(x=case))

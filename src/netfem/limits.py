@@ -87,3 +87,9 @@ MIN_BOX_RATIO = 15.0
 MAX_BOX_RATIO = 100.0
 #: Shear modulus of a Hookean cell, kPa: the same bound as the matrix's (cells are 0.1-10 kPa).
 MAX_CELL_SHEAR_MODULUS_KPA = MAX_MATRIX_SHEAR_MODULUS_KPA
+#: Smallest relative residual tolerance of a case's macroscopic Newton solve (``newton_rtol``): below 1e-12 it is
+#: the solver's round-off floor (``NewtonOptions.floor``), which stops a solve anyway.
+MIN_NEWTON_RTOL = 1.0e-12
+#: Largest ``newton_rtol``: above 1e-6 a step is accepted with residual forces as large as the staggered Eq. (5)
+#: pass's own tolerance, no longer a converged state.
+MAX_NEWTON_RTOL = 1.0e-6

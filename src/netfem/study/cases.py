@@ -84,6 +84,7 @@ class CaseSpec:
     outer: str = "fixed"         # cell_contraction, active_cell: outer faces "fixed" | "free"
     G_cell_kPa: float | None = None         # hookean cell
     nu_cell: float | None = None
+    newton_rtol: float | None = None        # the macroscopic Newton's relative residual tolerance; None: the solver's
     threads: int = 1             # how the run is computed, not what: never part of its identity
     sweep: str = ""              # the sweep that generated this case ("" for a case of `cases`)
 
@@ -138,6 +139,8 @@ class CaseSpec:
             keys += ["loading", "outer", "contraction" if self.loading == "cell_contraction" else "active_stress_kPa"]
         if self.cell == "hookean":
             keys += ["G_cell_kPa", "nu_cell"]
+        if self.newton_rtol is not None:   # a case at the solver's tolerance keeps the spec it had before the key
+            keys.append("newton_rtol")
         if not self.is_network:
             return tuple(keys + ["G_m_kPa", "nu_m"])
         keys += ["A_matrix_nN", "B", "fiber_radius_nm", "fiber_volume_fraction", "eq5_correction"]
@@ -188,7 +191,7 @@ SPEC_SCHEMA_KEYS = {
     "bending_scale": "cases.*.bending_scale", "threads": "run.threads",
     "contraction": "cases.*.contraction", "active_stress_kPa": "cases.*.active_stress_kPa",
     "G_cell_kPa": "cases.*.G_cell_kPa", "nu_cell": "cases.*.nu_cell", "loading": "cases.*.loading",
-    "outer": "cases.*.outer",
+    "outer": "cases.*.outer", "newton_rtol": "cases.*.newton_rtol",
 }
 
 
@@ -274,6 +277,7 @@ def case_spec(config: dict, name: str) -> CaseSpec:
         outer=c.get("outer", "fixed"),
         G_cell_kPa=c.get("G_cell_kPa"),
         nu_cell=c.get("nu_cell"),
+        newton_rtol=c.get("newton_rtol"),
         threads=int(config["run"]["threads"]),
         sweep=c.get("sweep", ""),
     )

@@ -56,6 +56,7 @@ def load_schema() -> dict:
     props["meshes"]["additionalProperties"]["properties"]["box_ratio"]["minimum"] = limits.MIN_BOX_RATIO
     props["cases"]["additionalProperties"]["properties"]["nu_cell"]["exclusiveMaximum"] = limits.NU_M_BELOW
     _bound(props["cases"]["additionalProperties"], _case_bounds())
+    props["cases"]["additionalProperties"]["properties"]["newton_rtol"]["minimum"] = limits.MIN_NEWTON_RTOL
     vary = props["sweeps"]["additionalProperties"]["properties"]["vary"]["properties"]
     for key, bound in {**_case_bounds(), "cell_fraction": limits.MAX_CELL_FRACTION}.items():
         if key in vary:
@@ -71,7 +72,7 @@ def _case_bounds() -> dict:
             "fiber_volume_fraction": limits.MAX_FIBER_VOLUME_FRACTION, "K_cell_kPa": limits.MAX_CELL_BULK_MODULUS_KPA,
             "eq5_macro_length_um": limits.MAX_EQ5_MACRO_LENGTH_UM, "bending_scale": limits.MAX_BENDING_SCALE,
             "contraction": limits.MAX_CONTRACTION, "active_stress_kPa": limits.MAX_ACTIVE_STRESS_KPA,
-            "G_cell_kPa": limits.MAX_CELL_SHEAR_MODULUS_KPA}
+            "G_cell_kPa": limits.MAX_CELL_SHEAR_MODULUS_KPA, "newton_rtol": limits.MAX_NEWTON_RTOL}
 
 
 def _bound(node: dict, maxima: dict) -> None:

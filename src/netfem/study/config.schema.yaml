@@ -140,6 +140,7 @@ properties:
         B: {description: "Fiber nonlinearity B of Eq. (3) for this case (default fiber.B)", type: number, exclusiveMinimum: 0}
         fiber_volume_fraction: {description: "Fiber volume fraction φ for this case (default fiber.volume_fraction, or the calibrated one)", type: number, exclusiveMinimum: 0}
         bending_scale: {description: "Crosslink bending, an option beside the paper: angular springs between every pair of fibers at an interior crosslink, energy k_p · 2 (cos θ − cos θ0)² / (4 − (cos θ + cos θ0)²) (≈ ½ k_p (θ − θ0)²), small-angle stiffness k_p = bending_scale · EI/ℓ_p with EI = A r_f²/4 and ℓ_p the mean rest length of the pair's two fibers, i.e. k_p / (A L) = bending_scale · φ / (4π ℓ_tot ℓ_p) in RVE units (docs/science.md, Fiber bending at the crosslinks). Dimensionless; 0 (default) is the paper's pin-jointed truss", type: number, minimum: 0}
+        newton_rtol: {description: "Relative residual tolerance of the macroscopic Newton solve (default: the solver's 1e-10): max |residual| over the free dofs / max |internal force| at acceptance, beside the unchanged displacement test. A network matrix's residual cannot fall below the noise of its RVE solves; a contracting cell's largest nodal forces sit on its small surface while the far field's large elements carry that noise, so its residual stalls at 2-3e-10 (docs/contraction-study, Cost). Dimensionless", type: number}
         sweep: {description: "Set by the sweep expansion: the sweep this case belongs to", type: string}
   sweeps:
     description: >

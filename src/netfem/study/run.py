@@ -16,7 +16,7 @@ from __future__ import annotations
 import json
 import logging
 import time
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
@@ -327,6 +327,8 @@ def run_case(spec: CaseSpec, seed: int, mesh: HexMesh | None = None, options: Ne
     ``checkpoint`` path (resume, :mod:`netfem.study.checkpoint`).
     """
     check_runnable(spec)
+    if spec.newton_rtol is not None:  # the case's own tolerance is part of what it computes: it wins
+        options = replace(options or NewtonOptions(), rtol=spec.newton_rtol)
     if spec.calibrated:
         raise ValueError(f"case '{spec.name}' takes the study's calibrated fiber volume fraction "
                          "(fiber_volume_fraction=None): give the spec its φ, spec.with_fiber_scale(read_fiber_scale("
