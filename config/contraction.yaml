@@ -32,5 +32,7 @@ cases:
   contract_neohookean_20: {matrix: neohookean, cell: rigid, mesh: far, loading: cell_contraction, contraction: 0.20}
   contract_network_02: {matrix: network, cell: rigid, mesh: far, loading: cell_contraction, contraction: 0.02, fiber_volume_fraction: 0.015953453962953293, newton_rtol: 1.0e-9}
   contract_network_20: {matrix: network, cell: rigid, mesh: far, loading: cell_contraction, contraction: 0.20, fiber_volume_fraction: 0.015953453962953293, newton_rtol: 1.0e-9}
-  # the active network cell: T_a to be chosen on seed 1 for a ~10 % volume contraction (a trial value here)
-  active_network: {matrix: network, cell: network, mesh: far, loading: active_cell, active_stress_kPa: 0.5, fiber_volume_fraction: 0.015953453962953293, newton_rtol: 1.0e-9}
+  # the active network cell, T_a for a ~10 % volume contraction, chosen on seed 1 before the study's runs: a trial
+  # run to 0.5 kPa in steps of 0.025 kPa contracted the cell radially by 2.94 %, 4.04 % and 4.97 % at 0.05, 0.075
+  # and 0.1 kPa; the quadratic through them reaches 1 - 0.9^(1/3) = 3.45 % (V/V0 = 0.9) at 0.0612 kPa, rounded
+  active_network: {matrix: network, cell: network, mesh: far, loading: active_cell, active_stress_kPa: 0.06, fiber_volume_fraction: 0.015953453962953293, newton_rtol: 1.0e-9}
