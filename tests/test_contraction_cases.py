@@ -39,8 +39,7 @@ def _config(**cases) -> dict:
         "cases": {"rigid_in": {"matrix": "linear", "cell": "rigid", "mesh": "far", "loading": "cell_contraction",
                                "contraction": 0.02},
                   "active": {"matrix": "linear", "cell": "hookean", "mesh": "far", "loading": "active_cell",
-                             "active_stress_kPa": 0.5, "G_cell_kPa": 1.0, "nu_cell": 0.3, "outer": "free"},
-                  "stretch": {"matrix": "linear", "cell": "rigid", "mesh": "cell10"}},
+                             "active_stress_kPa": 0.5, "G_cell_kPa": 1.0, "nu_cell": 0.3, "outer": "free"}},
     }
     base["cases"].update(cases)
     return base
@@ -58,7 +57,9 @@ def test_a_contraction_configuration_validates_and_resolves():
 
 def test_a_uniaxial_spec_keeps_the_identity_it_had_before_loadings_were_named():
     """The spec JSON is the runs' identity (Snakemake reruns on a change): the paper's cases must not move."""
-    config = validate_config(_config())
+    config = _config()
+    config["cases"] = {"stretch": {"matrix": "linear", "cell": "rigid", "mesh": "cell10"}}   # a paper study
+    config = validate_config(config)
     assert set(json.loads(case_spec(config, "stretch").to_json())) == {
         "name", "matrix", "cell", "mesh", "final_stretch", "n_steps", "sweep", "G_m_kPa", "nu_m"}
 
@@ -118,6 +119,16 @@ def test_a_contraction_spec_reads_its_loading_not_the_stretch_and_round_trips():
 def test_a_bad_contraction_case_is_refused_naming_the_key(case, key):
     with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
         validate_config(_config(x=case))
+
+
+def test_a_study_mixing_stretched_and_contracting_cases_is_refused_naming_them():
+    """A study is the paper's (every case stretched) or a contraction study (none): each kind has its own analysis."""
+    from netfem.study.config import study_kind
+
+    assert study_kind(validate_config(_config())) == "contraction"
+    stretch = {"matrix": "linear", "cell": "rigid", "mesh": "cell10"}
+    with pytest.raises(ConfigError, match=r"cases stretch are stretched uniaxially.*cases rigid_in, active load"):
+        validate_config(_config(stretch=stretch))
 
 
 def test_nan_active_stress_is_refused():

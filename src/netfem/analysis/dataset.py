@@ -58,10 +58,31 @@ ELEMENT_FIELDS = {
 }
 
 
+def _study_config(ds: xr.Dataset) -> dict | None:
+    """The configuration a study was aggregated with (its ``config`` attribute), None for one without (a study
+    built by hand)."""
+    return json.loads(ds.attrs["config"]) if "config" in ds.attrs else None
+
+
+def study_kind_of(ds: xr.Dataset) -> str:
+    """The kind of the study ``ds`` (netfem.study.config.study_kind of its configuration): ``paper`` or
+    ``contraction``; ``paper`` for a study without a recorded configuration (the paper's analysis is the
+    one that reads a study's variables only)."""
+    from netfem.study.config import study_kind
+
+    config = _study_config(ds)
+    return "paper" if config is None else study_kind(config)
+
+
 def paper_cases(ds: xr.Dataset) -> xr.Dataset:
-    """The study without the sweep-generated cases and the Eq. (5)-corrected ones (the paper ran
-    neither; its figures, tests and claims use the rest)."""
+    """The study without the sweep-generated cases, the Eq. (5)-corrected ones (the paper ran neither; its
+    figures, tests and claims use the rest) and any case not stretched uniaxially (a contraction study's, which
+    config validation keeps out of a paper study: checked here too, so no paper analysis ever reads one)."""
     keep = np.ones(ds.sizes["case"], dtype=bool)
+    config = _study_config(ds)
+    if config is not None:
+        loaded = {n for n, c in config.get("cases", {}).items() if c.get("loading", "uniaxial") != "uniaxial"}
+        keep &= ~np.isin(ds["case"].values.astype(str), list(loaded))
     if "sweep" in ds.coords:
         keep &= ds["sweep"].values == ""
     if "eq5_correction" in ds.coords:
@@ -572,22 +593,26 @@ def _cell_tractions(runs, index, shape_c, n_quad):
 
 
 def _representative_rve(runs, index, shape_c, n_snap):
-    """The representative RVE (paper Fig. 6a): its mean fiber stretch at each snapshot, and the strains."""
+    """The representative RVE (paper Fig. 6a): its mean fiber stretch at each snapshot, and the strains where the
+    runs have them (a stretched cell's; an active cell's snapshots are of its load steps, with no strain)."""
     lam = np.full(shape_c[:2] + (n_snap,), np.nan)
     strain = np.full(shape_c[:2] + (n_snap,), np.nan)
     for key, ds in runs.items():
         if "rve_fiber_stretch" in ds:
             k = ds.sizes["snapshot"]
             lam[index[key] + (slice(0, k),)] = ds["rve_fiber_stretch"].mean("rve_fiber").values
-            strain[index[key] + (slice(0, k),)] = ds["rve_snapshot_strain"].values
-    return {
+            if "rve_snapshot_strain" in ds:
+                strain[index[key] + (slice(0, k),)] = ds["rve_snapshot_strain"].values
+    out = {
         "rve_mean_fiber_stretch": (("case", "seed", "snapshot"), lam, {
             "units": "1", "long_name": "mean fiber stretch of the representative RVE (Gauss point 0 of the network "
                                        "element nearest the cell centre: a cell element where the cell is a network) "
                                        "at each snapshot"}),
-        "rve_snapshot_strain": (("case", "seed", "snapshot"), strain, {
-            "units": "1", "long_name": "engineering strain of each representative-RVE snapshot"}),
     }
+    if any("rve_snapshot_strain" in ds for ds in runs.values()):
+        out["rve_snapshot_strain"] = (("case", "seed", "snapshot"), strain, {
+            "units": "1", "long_name": "engineering strain of each representative-RVE snapshot"})
+    return out
 
 
 def _revisions(runs, index, shape_c):

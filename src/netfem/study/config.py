@@ -22,7 +22,8 @@ from netfem.io import note_input
 from netfem.study.config_yaml import load_yaml
 
 __all__ = ["ConfigError", "load_schema", "load_yaml", "validate_config", "load_config", "workflow_config",
-           "coerce_command_line_strings", "expand_sweeps", "check_config", "check_calibration"]
+           "coerce_command_line_strings", "expand_sweeps", "check_config", "check_calibration", "study_kind",
+           "STUDY_KINDS"]
 
 SCHEMA_NAME = "config.schema.yaml"
 
@@ -314,9 +315,31 @@ def check_config(config: dict) -> None:
     for i, name in enumerate(config.get("request", [])):
         if name not in config["cases"]:
             raise ConfigError(f"config key 'request[{i}]': unknown case '{name}'")
+    study_kind(config)
     calibration = config.get("fiber", {}).get("calibration")
     if calibration is not None:
         check_calibration(config, calibration)
+
+
+#: The kinds of study, each with its own analysis (claims, statistics, figures): ``paper`` (the paper's
+#: uniaxial stretch, netfem.analysis.claims) and ``contraction`` (a contracting cell, docs/contraction-study,
+#: netfem.analysis.contraction_findings).
+STUDY_KINDS = ("paper", "contraction")
+
+
+def study_kind(config: dict) -> str:
+    """The kind of study the ``cases`` of ``config`` (sweep-generated ones included) make: ``paper`` when every
+    case is stretched uniaxially, ``contraction`` when none is. ConfigError naming the cases of both kinds
+    otherwise: the two analyses answer different questions of different loadings, and one study's claims,
+    statistics and figures are one kind's, so a study mixing them would lose half its cases silently."""
+    loadings = {name: case.get("loading", "uniaxial") for name, case in config.get("cases", {}).items()}
+    uniaxial = [name for name, loading in loadings.items() if loading == "uniaxial"]
+    other = [name for name, loading in loadings.items() if loading != "uniaxial"]
+    if uniaxial and other:
+        raise ConfigError(f"config key 'cases': cases {', '.join(uniaxial)} are stretched uniaxially (the paper's "
+                          f"study) and cases {', '.join(other)} load a contracting cell (a contraction study); a "
+                          "study is one or the other (each has its own analysis): put them in two configurations")
+    return "paper" if uniaxial or not other else "contraction"
 
 
 #: the case keys each loading reads beyond the study's load steps (and which cells it takes)
