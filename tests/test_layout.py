@@ -130,11 +130,17 @@ def test_the_files_beside_a_run_and_the_analysis_reader_use_the_layout():
 def test_the_figure_registry_covers_every_figure_netfem_figures_writes():
     from netfem.cli import build_parser
 
-    # the paper's study makes every figure netfem figures can make; the reduced one a subset
-    paper = load_config(REPO / "config" / "config.yaml")
-    assert set(figures_for(paper, requested_cases(paper))) == set(FIGURES)
-    ci = load_config(REPO / "config" / "ci.yaml")
-    assert set(figures_for(ci, requested_cases(ci))) <= set(FIGURES)
+    # the paper's study and the contraction study make every figure netfem figures can make, and none of the
+    # other's; the reduced ones a subset of their full study's
+    made = {}
+    for name in ("config.yaml", "ci.yaml", "contraction.yaml", "ci-contraction.yaml"):
+        cfg = load_config(REPO / "config" / name)
+        made[name] = set(figures_for(cfg, requested_cases(cfg)))
+    assert made["config.yaml"] | made["contraction.yaml"] == set(FIGURES)
+    assert not made["config.yaml"] & made["contraction.yaml"]
+    assert made["ci.yaml"] <= made["config.yaml"] and made["ci-contraction.yaml"] <= made["contraction.yaml"]
+    assert made["contraction.yaml"] == {"fig_contraction_profiles", "fig_contraction_alignment",
+                                        "fig_contraction_traction"}
     # `netfem figures --only` offers exactly the registry's names, and each can go into the report
     parser = build_parser()
     sub = next(a for a in parser._actions if a.dest == "command").choices["figures"]

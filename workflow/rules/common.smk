@@ -11,6 +11,7 @@ from netfem.analysis.figures.registry import figures_for
 from netfem.study import layout, resources
 from netfem.study.cases import (calibration_case, case_seeds, case_spec, mesh_spec, meshes_needed,
                                 reference_spec, requested_cases)
+from netfem.study.config import study_kind
 from netfem.study.lineage import run_input_paths
 
 # Rules call the `netfem` of the interpreter that runs Snakemake (the venv's).
@@ -48,6 +49,10 @@ RUNS = [result(layout.run(case, seed)) for case in CASES for seed in case_seeds(
 POOLS = [result(layout.pool(seed)) for seed in config["seeds"]]
 POOL_SIZE = config["network"]["pool_size"]
 STUDY = result(layout.study())
+# The paper's study or a contraction study (netfem.study.config.study_kind): a contraction study's claims and
+# statistics measure the run files (displacements, orientation tensors), so those rules read them too.
+STUDY_KIND = study_kind(config)
+ANALYSIS_RUNS = RUNS if STUDY_KIND == "contraction" else []
 # Cases with a mesh write a ParaView series beside the .nc (rule run_case); the constitutive-law cases
 # do not (rule run_constitutive). Regexes of the case names ("$^" matches none).
 _alternatives = lambda names: "|".join(re.escape(n) for n in names) or "$^"

@@ -55,6 +55,19 @@ def add_study_argument(parser) -> None:
                         help="study dataset from `netfem aggregate`")
 
 
+def add_results_argument(parser) -> None:
+    parser.add_argument("--results", default=None,
+                        help="results directory holding the run files (a contraction study's measures read them); "
+                             "default: the study dataset's directory")
+
+
+def results_of(args):
+    """The results directory of ``add_results_argument``: given, else the directory of ``--study``."""
+    from pathlib import Path
+
+    return Path(args.results) if args.results is not None else Path(args.study).parent
+
+
 def load_study(path):
     """The study dataset in memory; FileNotFoundError (a clean CLI error) naming a missing file."""
     from pathlib import Path

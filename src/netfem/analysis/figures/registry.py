@@ -1,4 +1,5 @@
-"""The paper's figures by name: which function draws each, and which figures a study's cases support.
+"""The figures by name (the paper's, and a contraction study's): which function draws each, and which figures a
+study's cases support.
 
 ``FIGURES`` is what ``netfem figures`` can make; ``figures_for`` is which of them a study makes (the
 workflow asks it which figure files to declare; each figure's function returns None without its cases,
@@ -28,6 +29,10 @@ FIGURES = {
     "fig_bulk_modulus_sweep": "fig_bulk_modulus_sweep:plot",
     "fig_mesh_refinement": "fig_bulk_and_refinement:plot_refinement",
     "fig_sweeps": "fig_sweeps:plot",
+    # a contraction study (docs/contraction-study)
+    "fig_contraction_profiles": "fig_contraction:plot_profiles",
+    "fig_contraction_alignment": "fig_contraction:plot_alignment",
+    "fig_contraction_traction": "fig_contraction:plot_traction",
 }
 
 
@@ -35,9 +40,12 @@ def figures_for(config: dict, cases: list[str]) -> list[str]:
     """Names (keys of ``FIGURES``) of the figures that the ``cases`` of the validated ``config`` support,
     in the order the workflow lists them."""
     from netfem.study.cases import case_spec
+    from netfem.study.config import study_kind
 
     specs = [case_spec(config, c) for c in cases]
-    paper = [s for s in specs if not s.sweep]
+    if study_kind(config) == "contraction":
+        return _contraction_figures(specs)
+    paper = [s for s in specs if not s.sweep and s.loading == "uniaxial"]
     names = []
     if any(s.cell in ("none", "rigid") for s in paper):
         names += ["fig3_stress_strain", "fig4_moduli"]
@@ -60,3 +68,13 @@ def figures_for(config: dict, cases: list[str]) -> list[str]:
     if any(s.sweep for s in specs):
         names.append("fig_sweeps")
     return names
+
+
+def _contraction_figures(specs) -> list[str]:
+    """The figures of a contraction study's cases: the profiles and the tractions need a rigid contracting cell,
+    the alignment one in the network matrix (the continua have no fibers)."""
+    rigid = [s for s in specs if s.loading == "cell_contraction"]
+    names = ["fig_contraction_profiles"] if rigid else []
+    if any(s.matrix == "network" for s in rigid):
+        names.append("fig_contraction_alignment")
+    return names + (["fig_contraction_traction"] if rigid else [])
