@@ -14,7 +14,7 @@ fiber:
   radius_nm: 100.0
 network:
   pool_size: 3
-  seed_density: 7.0    # ~60 fibers per network instead of ~600: RVE solves ~10x cheaper
+  seed_density: 7.0    # ~120 fibers per network (measured: 361 in pool 1) instead of ~350 at the default 21
 resolutions:
   # 92 hexes: the cell n³ + 3n²m = 20, the matrix 3n²k = 72, growing by 15^(1/6) = 1.57 per layer on the axes, so
   # that three node layers fall in the decay exponent's fit range 1.5a-5a (k = 3 leaves one: no fit)

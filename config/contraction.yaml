@@ -1,8 +1,8 @@
 # Beyond the paper: a contracting cell and how far a fibrous matrix carries its pull
 # (docs/contraction-study: the question, the findings and their criteria, stated before the runs).
 #   snakemake -j2 --configfile config/contraction.yaml
-# Not runnable end to end yet: its analysis (profiles, decay exponents, findings) is still to come; the runs
-# and the meshes are (netfem run --config config/contraction.yaml --case NAME --seed S).
+# One DAG to claims.md (the findings C1-C7), statistics/ and the contraction figures; one run by hand:
+# netfem run --config config/contraction.yaml --case NAME --seed S. The reduced study: config/ci-contraction.yaml.
 results_dir: results/contraction
 seeds: [1, 2, 3]
 loading:

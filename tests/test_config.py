@@ -26,9 +26,12 @@ def paper_config() -> dict:
 
 
 def test_paper_and_ci_configs_are_valid():
-    for name in ("config.yaml", "ci.yaml"):
+    from netfem.study.config import study_kind
+
+    for name, kind in (("config.yaml", "paper"), ("ci.yaml", "paper"), ("contraction.yaml", "contraction"),
+                       ("ci-contraction.yaml", "contraction")):
         cfg = load_config(REPO / "config" / name)
-        assert cfg["loading"]["n_steps"] >= 1
+        assert cfg["loading"]["n_steps"] >= 1 and study_kind(cfg) == kind
 
 
 def test_paper_config_describes_the_whole_study():

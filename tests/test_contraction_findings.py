@@ -145,7 +145,8 @@ def test_c6_is_the_tractions_per_unit_contraction_ratio_by_seed():
     assert row["verdict"] == "measured" and row["value"].startswith("network: 4.375 [4.375, 4.375] (3 seeds)")
 
 
-@pytest.mark.parametrize("volumes, verdict", [((0.90, 0.91, 0.89), "reproduced"), ((0.90, 0.93, 0.89), "not reproduced"),
+@pytest.mark.parametrize("volumes, verdict", [((0.90, 0.91, 0.89), "reproduced"),
+                                              ((0.90, 0.93, 0.89), "not reproduced"),
                                               ((0.88, 0.92, 0.90), "reproduced")])
 def test_c7_holds_when_every_seed_is_in_the_band(volumes, verdict):
     assert _verdicts(_study(volumes=volumes))["C7"] == verdict       # the band 0.88-0.92, ends included
@@ -188,8 +189,9 @@ def test_claims_stats_and_figures_of_a_tiny_real_contraction_study(tmp_path, rep
     assert main(["mesh", "--name", "far", "--geometry", "large_box", "--box-ratio", "15", "--n", str(res["n"]),
                  "--m", str(res["m"]), "--k", str(res["k"]), "--out-dir", str(results / "meshes")]) == 0
     for seed in config["seeds"]:
-        assert main(["pool", "--seed", str(seed), "--size", str(config["network"]["pool_size"]), "--seed-density",
-                     str(config["network"]["seed_density"]), "--out", str(results / "networks" / f"pool-{seed}.nc")]) == 0
+        network = config["network"]
+        assert main(["pool", "--seed", str(seed), "--size", str(network["pool_size"]), "--seed-density",
+                     str(network["seed_density"]), "--out", str(results / "networks" / f"pool-{seed}.nc")]) == 0
     from netfem.study.cases import case_seeds
 
     for case in config["cases"]:
@@ -212,4 +214,4 @@ def test_claims_stats_and_figures_of_a_tiny_real_contraction_study(tmp_path, rep
     for name in ("fig_contraction_profiles", "fig_contraction_alignment", "fig_contraction_traction"):
         for ext in ("png", "pdf"):
             assert (results / "figures" / f"{name}.{ext}").stat().st_size > 0
-    assert time.perf_counter() - start < 120     # measured ~40 s on 2 loaded cores
+    assert time.perf_counter() - start < 120     # measured 41 s on 2 cores loaded by other jobs

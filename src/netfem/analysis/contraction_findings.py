@@ -164,13 +164,14 @@ def _c2(study):
         _, x = _values(study, network, "n", 2)
         rows.append(_one_sample("C2", f"n_network − n_Hookean at ε_c = {_pct(eps)}", x, _single(study, hookean, "n")))
         r = rows[-1]
-        parts.append(f"{_pct(eps)}: n_network = {r['mean']:.4f} ({r['n_seeds']} seeds) vs n_Hookean {r['reference']:.4f}, "
-                     f"difference {_diff_text(r)}")
+        parts.append(f"{_pct(eps)}: n_network = {r['mean']:.4f} ({r['n_seeds']} seeds) vs n_Hookean "
+                     f"{r['reference']:.4f}, difference {_diff_text(r)}")
     return Measured({"rows": rows}, "; ".join(parts), _test_text(rows, [f"{_pct(e)}: " for e in (SMALL, LARGE)]), rows)
 
 
 def _c3(study):
-    n_nh, n_h = _single(study, _case(study, "neohookean", SMALL), "n"), _single(study, _case(study, "linear", SMALL), "n")
+    n_nh = _single(study, _case(study, "neohookean", SMALL), "n")
+    n_h = _single(study, _case(study, "linear", SMALL), "n")
     text = f"n_NH − n_Hookean = {n_nh - n_h:+.4f} at {_pct(SMALL)} (n_NH = {n_nh:.4f}, n_Hookean = {n_h:.4f})"
     try:
         large = (_single(study, _case(study, "neohookean", LARGE), "n")

@@ -1,4 +1,5 @@
-"""``netfem figures``: the paper's figures from the study dataset (PNG + PDF)."""
+"""``netfem figures``: the study's figures (the paper's, or a contraction study's) from the study dataset and its
+run files (PNG + PDF)."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ log = logging.getLogger("netfem.figures")
 logging.getLogger("fontTools").setLevel(logging.WARNING)  # PDF font subsetting chatter
 
 def register(sub) -> None:
-    p = sub.add_parser("figures", help="the paper's figures from the study dataset")
+    p = sub.add_parser("figures", help="the figures of the study (the paper's or a contraction study's)")
     add_study_argument(p)
     p.add_argument("--results", default=layout.DEFAULT_RESULTS, help="results directory (run files for field maps)")
     p.add_argument("--out-dir", default=layout.under(layout.DEFAULT_RESULTS, layout.FIGURES),
