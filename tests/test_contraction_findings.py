@@ -105,6 +105,12 @@ def test_a_run_without_nodes_in_the_fit_range_has_no_exponent_and_says_why():
     assert math.isnan(m.n) and "no decay exponent" in m.note
 
 
+def test_a_run_without_the_variables_the_measures_read_is_refused_naming_them():
+    run = _run().drop_vars("displacement").assign_attrs(case="contract_linear_02", seed=1)
+    with pytest.raises(ValueError, match=r"run contract_linear_02/seed-1: no variable displacement"):
+        run_measures(run)
+
+
 def test_lame_in_a_very_large_shell_decays_as_the_infinite_medium():
     # b → ∞: u_r = −ε a³/r², n = 2 (netfem.theory.lame); a fixed outer face at b = L pulls the field down: n > 2
     assert lame_exponent(A, 1e6, G, NU) == pytest.approx(2.0, abs=1e-9)
@@ -215,3 +221,21 @@ def test_claims_stats_and_figures_of_a_tiny_real_contraction_study(tmp_path, rep
         for ext in ("png", "pdf"):
             assert (results / "figures" / f"{name}.{ext}").stat().st_size > 0
     assert time.perf_counter() - start < 120     # measured 41 s on 2 cores loaded by other jobs
+
+
+def test_the_papers_analysis_never_reads_a_contraction_case():
+    """paper_cases and uniaxial_cases drop every case the study's config loads otherwise than uniaxially (config
+    validation refuses such a mix; a study file made otherwise is still read safely), and a study's kind is its
+    config's."""
+    import json
+
+    from netfem.analysis.dataset import paper_cases, study_kind_of, uniaxial_cases
+
+    config = {"cases": {"stretch": {"matrix": "linear", "cell": "rigid"},
+                        "pull": {"matrix": "linear", "cell": "rigid", "loading": "cell_contraction"}}}
+    ds = xr.Dataset(coords={"case": ["stretch", "pull"], "sweep": ("case", ["", ""]),
+                            "eq5_correction": ("case", [False, False])}, attrs={"config": json.dumps(config)})
+    assert list(paper_cases(ds)["case"].values) == list(uniaxial_cases(ds)["case"].values) == ["stretch"]
+    del config["cases"]["stretch"]
+    assert study_kind_of(ds.assign_attrs(config=json.dumps(config))) == "contraction"
+    assert study_kind_of(xr.Dataset()) == "paper"      # no recorded config: a hand-built paper study

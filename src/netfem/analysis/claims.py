@@ -41,7 +41,7 @@ import xarray as xr
 
 from netfem.analysis.claims_cell import (bulk_modulus_series, common_seeds, final_mean, region_means,
                                         region_n1_squared, transverse_traction)
-from netfem.analysis.dataset import network_cell_pairs, paper_cases
+from netfem.analysis.dataset import network_cell_pairs, paper_cases, uniaxial_cases
 from netfem.analysis.robustness import seed_verdicts, target_sensitivity
 from netfem.analysis.statistics import (DegenerateSampleError, bonferroni_pairwise, one_way_anova,
                                         repeated_measures_anova)
@@ -1351,8 +1351,9 @@ CLAIMS.sort(key=lambda c: _SECTION_ORDER.get(c.section, len(_SECTION_ORDER)))
 
 def _evaluate(ds: xr.Dataset, keys: list[str] | None = None) -> list[dict]:
     """The rows of the claims ``keys`` (None: every claim) on the study ``ds``: a claim sees the paper's cases
-    (:func:`paper_cases`), one with ``full_study`` the whole study (the K_c sweep's cases)."""
+    (:func:`paper_cases`), one with ``full_study`` the whole study (the K_c sweep's cases), its uniaxial cases."""
     paper = paper_cases(ds)
+    ds = uniaxial_cases(ds)
     rows = []
     for claim in CLAIMS:
         if keys is not None and claim.key not in keys:

@@ -97,8 +97,17 @@ def _shell_mean(r: np.ndarray, values: np.ndarray, lo: float, hi: float) -> floa
     return float(values[inside].mean()) if inside.any() else math.nan
 
 
+#: what every contraction run holds that the measures read (``dataset.RUN_VARIABLES``, "meshed")
+MEASURED_VARIABLES = ("reference_coordinates", "displacement", "connectivity", "element_region", "cell_volume_ratio")
+
+
 def run_measures(run: xr.Dataset) -> RunMeasures:
-    """The :class:`RunMeasures` of one contraction run file (variables of ``dataset.RUN_VARIABLES``)."""
+    """The :class:`RunMeasures` of one contraction run file (variables of ``dataset.RUN_VARIABLES``). ValueError
+    naming the run and the variables it lacks (a constitutive-law or damaged run)."""
+    missing = [v for v in MEASURED_VARIABLES if v not in run]
+    if missing:
+        raise ValueError(f"run {run.attrs.get('case', '?')}/seed-{run.attrs.get('seed', '?')}: no variable "
+                         f"{', '.join(missing)}, which a contraction run's measures read")
     a = cell_radius(run)
     notes = []
     try:

@@ -74,15 +74,22 @@ def study_kind_of(ds: xr.Dataset) -> str:
     return "paper" if config is None else study_kind(config)
 
 
-def paper_cases(ds: xr.Dataset) -> xr.Dataset:
-    """The study without the sweep-generated cases, the Eq. (5)-corrected ones (the paper ran neither; its
-    figures, tests and claims use the rest) and any case not stretched uniaxially (a contraction study's, which
-    config validation keeps out of a paper study: checked here too, so no paper analysis ever reads one)."""
-    keep = np.ones(ds.sizes["case"], dtype=bool)
+def uniaxial_cases(ds: xr.Dataset) -> xr.Dataset:
+    """The study without any case not stretched uniaxially (a contraction study's, which config validation keeps
+    out of a paper study: dropped here too, so that no paper analysis ever reads one)."""
     config = _study_config(ds)
-    if config is not None:
-        loaded = {n for n, c in config.get("cases", {}).items() if c.get("loading", "uniaxial") != "uniaxial"}
-        keep &= ~np.isin(ds["case"].values.astype(str), list(loaded))
+    if config is None:
+        return ds
+    loaded = [n for n, c in config.get("cases", {}).items() if c.get("loading", "uniaxial") != "uniaxial"]
+    keep = ~np.isin(ds["case"].values.astype(str), loaded)
+    return ds if keep.all() else ds.isel(case=np.flatnonzero(keep))
+
+
+def paper_cases(ds: xr.Dataset) -> xr.Dataset:
+    """The study's uniaxial cases (:func:`uniaxial_cases`) without the sweep-generated cases and the Eq. (5)-corrected
+    ones (the paper ran neither; its figures, tests and claims use the rest)."""
+    ds = uniaxial_cases(ds)
+    keep = np.ones(ds.sizes["case"], dtype=bool)
     if "sweep" in ds.coords:
         keep &= ds["sweep"].values == ""
     if "eq5_correction" in ds.coords:
