@@ -145,6 +145,12 @@ def test_c5_paired_test_on_hand_values():
     assert test["ci_low"] == pytest.approx(d.mean() - 4.3027 * d.std(ddof=1) / math.sqrt(3), abs=1e-4)
 
 
+def test_c2_reports_the_networks_mean_exponent_with_its_interval():
+    # n = 1.6, 1.7, 1.65: mean 1.65, s = 0.05, half-width t_{0.975, 2} s/√3 = 4.3027 × 0.028868 = 0.1242
+    row = next(r for r in evaluate_findings(_study()) if r["id"] == "C2")
+    assert "n_network = 1.6500 [1.5258, 1.7742] (3 seeds)" in row["value"]
+
+
 def test_c6_is_the_tractions_per_unit_contraction_ratio_by_seed():
     # traction (1 + 30 ε) ε s: per unit contraction (1 + 30 ε) s, so the ratio is 7/1.6 = 4.375 for every seed
     row = next(r for r in evaluate_findings(_study()) if r["id"] == "C6")

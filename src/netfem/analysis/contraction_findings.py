@@ -124,6 +124,12 @@ def _diff_text(row: dict) -> str:
     return f"{row['diff']:+.3g} [{row['ci_low']:+.3g}, {row['ci_high']:+.3g}]"
 
 
+def _mean_text(row: dict) -> str:
+    """The seeds' mean with its 95 % t-interval, of a one-sample row (its difference's interval, shifted back)."""
+    ref = row["reference"]
+    return f"{row['mean']:.4f} [{row['ci_low'] + ref:.4f}, {row['ci_high'] + ref:.4f}] ({row['n_seeds']} seeds)"
+
+
 def _test_text(rows: list[dict], labels: list[str]) -> str:
     return "; ".join(f"{label}t({r['df']}) = {r['t']:.3g}, p = {r['p_value']:.3g}" for label, r in zip(labels, rows))
 
@@ -164,8 +170,8 @@ def _c2(study):
         _, x = _values(study, network, "n", 2)
         rows.append(_one_sample("C2", f"n_network − n_Hookean at ε_c = {_pct(eps)}", x, _single(study, hookean, "n")))
         r = rows[-1]
-        parts.append(f"{_pct(eps)}: n_network = {r['mean']:.4f} ({r['n_seeds']} seeds) vs n_Hookean "
-                     f"{r['reference']:.4f}, difference {_diff_text(r)}")
+        parts.append(f"{_pct(eps)}: n_network = {_mean_text(r)} vs n_Hookean {r['reference']:.4f}, difference "
+                     f"{_diff_text(r)}")
     return Measured({"rows": rows}, "; ".join(parts), _test_text(rows, [f"{_pct(e)}: " for e in (SMALL, LARGE)]), rows)
 
 
@@ -186,8 +192,8 @@ def _c4(study):
     case = _case(study, "network", LARGE)
     _, x = _values(study, case, "omega_near", 2)
     row = _one_sample("C4", f"Ω_rr over a ≤ r ≤ 2a − 1/3 at ε_c = {_pct(LARGE)}", x, ISOTROPIC)
-    return Measured({"rows": [row]}, f"Ω_rr(a–2a) = {row['mean']:.4f} ({row['n_seeds']} seeds), above 1/3 by "
-                    f"{_diff_text(row)}", _test_text([row], [""]), [row])
+    return Measured({"rows": [row]}, f"Ω_rr(a–2a) = {_mean_text(row)}, above 1/3 by {_diff_text(row)}",
+                    _test_text([row], [""]), [row])
 
 
 def _c5(study):
