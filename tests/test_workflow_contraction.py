@@ -2,7 +2,8 @@
 
 The same DAG as config/contraction.yaml's (docs/contraction-study) in a temporary copy of the workflow: meshes, pools,
 runs, the study dataset, and the study's own analysis: claims.md with the findings C1–C7, the statistics tables and
-the contraction figures, none of the paper's. Measured: 104 s and 111 s (with the no-op check) on 2 cores loaded by other jobs (load 5-6; its runs ~70 s).
+the contraction figures, none of the paper's. Measured: 104 s and 111 s on 2 cores loaded by other jobs (load 5-6),
+~70 s of it the runs.
 """
 
 import subprocess
