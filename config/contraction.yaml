@@ -20,17 +20,17 @@ resolutions:
 meshes:
   far: {geometry: large_box, box_ratio: 15.0, resolution: far}
 cases:
-  # newton_rtol 1e-9 for the network runs (the solver's default is 1e-10): the far field's large elements carry
-  # the RVE solves' noise, which a contraction's small cell-surface forces do not dwarf, and the residual stalls
-  # at 2-3e-10 (docs/contraction-study, Cost: accepted at 1e-9 the 1 % step's displacements are within 3e-11 of
-  # the stalled iterate's, and its Newton error estimate is 1.4e-11)
-  # a rigid cell contracting by 2 % (linear for the continua) and by 20 % (enough to align fibers), the outer
-  # faces fixed (a gel anchored to its frame)
+  # The network runs take their own newton_rtol (the solver's default is 1e-10): the far field's large elements
+  # carry the RVE solves' absolute noise, which a contraction's small cell-surface forces do not dwarf, so the
+  # macroscopic residual stalls at a floor that grows as the step's contraction shrinks: 2-3e-10 at 1 % (the 20 %
+  # case's first step), 3e-9 at 0.1 % (the 2 % case's). Each case's tolerance is a few times its measured floor;
+  # the displacement test (utol 1e-8) is unchanged (docs/contraction-study, Cost: the 1 % step accepted at 1e-9
+  # is within 3e-11 of the stalled iterate, its Newton error estimate 1.4e-11).
   contract_linear_02: {matrix: linear, cell: rigid, mesh: far, loading: cell_contraction, contraction: 0.02}
   contract_linear_20: {matrix: linear, cell: rigid, mesh: far, loading: cell_contraction, contraction: 0.20}
   contract_neohookean_02: {matrix: neohookean, cell: rigid, mesh: far, loading: cell_contraction, contraction: 0.02}
   contract_neohookean_20: {matrix: neohookean, cell: rigid, mesh: far, loading: cell_contraction, contraction: 0.20}
-  contract_network_02: {matrix: network, cell: rigid, mesh: far, loading: cell_contraction, contraction: 0.02, fiber_volume_fraction: 0.015953453962953293, newton_rtol: 1.0e-9}
+  contract_network_02: {matrix: network, cell: rigid, mesh: far, loading: cell_contraction, contraction: 0.02, fiber_volume_fraction: 0.015953453962953293, newton_rtol: 1.0e-8}
   contract_network_20: {matrix: network, cell: rigid, mesh: far, loading: cell_contraction, contraction: 0.20, fiber_volume_fraction: 0.015953453962953293, newton_rtol: 1.0e-9}
   # the active network cell, T_a for a ~10 % volume contraction, chosen on seed 1 before the study's runs: a trial
   # run to 0.5 kPa in steps of 0.025 kPa contracted the cell radially by 2.94 %, 4.04 % and 4.97 % at 0.05, 0.075

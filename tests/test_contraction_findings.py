@@ -16,7 +16,7 @@ import xarray as xr
 import yaml
 
 from netfem.analysis.contraction_findings import FINDINGS, evaluate_findings, findings_markdown, lame_exponent
-from netfem.analysis.contraction_study import FAR, NEAR, ContractionStudy, fit_edges, run_measures
+from netfem.analysis.contraction_study import FAR, NEAR, ContractionStudy, fit_edges, run_measures, small_linearity
 from netfem.study.cases import CaseSpec
 
 A, L = 1 / 15, 1.0      # the far-field box: cell radius and box edge (box edges)
@@ -155,6 +155,15 @@ def test_c6_is_the_tractions_per_unit_contraction_ratio_by_seed():
     # traction (1 + 30 ε) ε s: per unit contraction (1 + 30 ε) s, so the ratio is 7/1.6 = 4.375 for every seed
     row = next(r for r in evaluate_findings(_study()) if r["id"] == "C6")
     assert row["verdict"] == "measured" and row["value"].startswith("network: 4.375 [4.375, 4.375] (3 seeds)")
+
+
+@pytest.mark.parametrize("power, expected", [(1.0, 1.0), (2.0, 2.0), (1.5, math.sqrt(2.0))])
+def test_the_small_contraction_linearity_is_the_secant_ratio_on_the_runs_path(power, expected):
+    # T = c ε^p along a 20-step path to 2 %: T/ε ∝ ε^(p-1), so (T(1 %)/1 %) / (T(0.5 %)/0.5 %) = 2^(p-1)
+    eps = np.linspace(0.0, 0.02, 21)
+    run = xr.Dataset({"applied_contraction": ("step", eps), "cell_traction_kPa": ("step", 3.0 * eps**power)})
+    assert small_linearity(run) == pytest.approx(expected, rel=1e-12)
+    assert math.isnan(small_linearity(run.isel(step=[0, 20])))      # no step at 0.5 % or 1 %: not measured
 
 
 @pytest.mark.parametrize("volumes, verdict", [((0.90, 0.91, 0.89), "reproduced"),

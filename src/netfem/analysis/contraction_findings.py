@@ -20,7 +20,7 @@ import numpy as np
 from scipy import stats
 
 from netfem.analysis.contraction import decay_exponent
-from netfem.analysis.contraction_study import FIT_RANGE, ContractionStudy, fit_edges
+from netfem.analysis.contraction_study import FIT_RANGE, SMALL_PAIR, ContractionStudy, fit_edges
 
 ALPHA = 0.05
 LEVEL = 0.95
@@ -229,6 +229,14 @@ def _c6(study):
             text += f"; {matrix}: {float(_stiffening(study, matrix)[1][0]):.3f}"
         except NotEvaluable:
             pass
+    try:   # the linearity at small contractions, on the small case's own path
+        seeds_small, small = _values(study, _case(study, "network", SMALL), "small_linearity", 1)
+        lo_eps, hi_eps = (_pct(e) for e in SMALL_PAIR)
+        ms, los, his = _interval(small)
+        text += (f"; network between {lo_eps} and {hi_eps} (steps of the {_pct(SMALL)} run): {ms:.3f}"
+                 + (f" [{los:.3f}, {his:.3f}]" if len(seeds_small) > 1 else " (1 seed)"))
+    except NotEvaluable:
+        pass
     return Measured({"mean": m}, "network: " + text, "— (no criterion: mean and 95 % t-interval over seeds)")
 
 

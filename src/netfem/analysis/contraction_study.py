@@ -48,7 +48,28 @@ class RunMeasures:
     omega_far: float          # the same over FAR
     traction_kPa: float       # mean radial traction of the matrix on a rigid cell (cell_traction_kPa)
     volume_ratio: float       # V/V0 of the cell (cell_volume_ratio)
+    # the traction per unit contraction at SMALL_PAIR[1] over that at SMALL_PAIR[0], from steps of the run's own path
+    # (NaN where the path has no step at either): 1 for a matrix linear at small contractions
+    small_linearity: float = math.nan
     note: str = ""
+
+
+#: The two small contractions whose tractions per unit contraction the linearity at small ε_c compares (0.5 % and
+#: 1 %: steps 5 and 10 of the 2 % run's 20)
+SMALL_PAIR = (0.005, 0.01)
+
+
+def small_linearity(run: xr.Dataset) -> float:
+    """(T(ε2)/ε2) / (T(ε1)/ε1) for (ε1, ε2) = SMALL_PAIR, T the matrix's radial traction on a rigid cell at the steps
+    whose applied contraction is ε1 and ε2; NaN for a run without those steps or without a traction."""
+    if "cell_traction_kPa" not in run or "applied_contraction" not in run:
+        return math.nan
+    eps = run["applied_contraction"].values
+    steps = [np.flatnonzero(np.abs(eps - e) <= 1e-9 * e) for e in SMALL_PAIR]
+    if any(k.size == 0 for k in steps):
+        return math.nan
+    t1, t2 = (float(run["cell_traction_kPa"].values[k[0]]) for k in steps)
+    return (t2 / SMALL_PAIR[1]) / (t1 / SMALL_PAIR[0])
 
 
 def _last(run: xr.Dataset, name: str) -> float:
@@ -123,7 +144,8 @@ def run_measures(run: xr.Dataset) -> RunMeasures:
         notes.append("no matrix element centroid in a shell of the alignment")
     return RunMeasures(cell_radius=a, box_edge=float(run["reference_coordinates"].values.max()), n=n, n_se=se,
                        n_points=used, omega_near=near, omega_far=far, traction_kPa=_last(run, "cell_traction_kPa"),
-                       volume_ratio=_last(run, "cell_volume_ratio"), note="; ".join(notes))
+                       volume_ratio=_last(run, "cell_volume_ratio"), small_linearity=small_linearity(run),
+                       note="; ".join(notes))
 
 
 @dataclass
@@ -203,5 +225,6 @@ def summary_rows(study: ContractionStudy) -> list[dict]:
                          "active_stress_kPa": s.active_stress_kPa if s.active_stress_kPa is not None else math.nan,
                          "seed": seed, "cell_radius": d["cell_radius"], "n": d["n"], "n_se": d["n_se"],
                          "n_bins": d["n_points"], "omega_rr_near": d["omega_near"], "omega_rr_far": d["omega_far"],
-                         "traction_kPa": d["traction_kPa"], "volume_ratio": d["volume_ratio"], "note": d["note"]})
+                         "traction_kPa": d["traction_kPa"], "volume_ratio": d["volume_ratio"],
+                         "small_linearity": d["small_linearity"], "note": d["note"]})
     return rows
