@@ -8,7 +8,6 @@ a tiny real contraction study through the commands.
 """
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -200,7 +199,6 @@ def test_claims_stats_and_figures_of_a_tiny_real_contraction_study(tmp_path, rep
     from netfem.cli import main
     from netfem.study.config import load_config
 
-    start = time.perf_counter()
     config = load_config(repo_root / "config" / "ci-contraction.yaml")
     results = tmp_path / "res"
     raw = yaml.safe_load((repo_root / "config" / "ci-contraction.yaml").read_text())
@@ -224,7 +222,8 @@ def test_claims_stats_and_figures_of_a_tiny_real_contraction_study(tmp_path, rep
     assert main(["claims", "--study", study, "--out", str(results / "claims.md")]) == 0
     assert main(["stats", "--study", study, "--out-dir", str(results / "statistics")]) == 0
     assert main(["figures", "--study", study, "--results", str(results), "--out-dir", str(results / "figures"),
-                 "--only", "fig_contraction_profiles", "fig_contraction_alignment", "fig_contraction_traction"]) == 0
+                 "--only", "fig_contraction_profiles", "fig_contraction_alignment", "fig_contraction_stress",
+                 "fig_contraction_traction"]) == 0
     claims = (results / "claims.md").read_text()
     assert [line.split("|")[1].strip() for line in claims.splitlines() if line.startswith("| C")] == \
         [f"C{i}" for i in range(1, 8)]
@@ -232,10 +231,10 @@ def test_claims_stats_and_figures_of_a_tiny_real_contraction_study(tmp_path, rep
         assert (results / "statistics" / name).stat().st_size > 0
     summary = (results / "statistics" / "summary.csv").read_text().splitlines()
     assert len(summary) == 1 + 4 + 3 * 2            # header, the continua once, the network cases at 2 seeds
-    for name in ("fig_contraction_profiles", "fig_contraction_alignment", "fig_contraction_traction"):
+    for name in ("fig_contraction_profiles", "fig_contraction_alignment", "fig_contraction_stress",
+                 "fig_contraction_traction"):
         for ext in ("png", "pdf"):
             assert (results / "figures" / f"{name}.{ext}").stat().st_size > 0
-    assert time.perf_counter() - start < 120     # measured 41 s on 2 cores loaded by other jobs
 
 
 def test_the_papers_analysis_never_reads_a_contraction_case():

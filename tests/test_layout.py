@@ -140,7 +140,7 @@ def test_the_figure_registry_covers_every_figure_netfem_figures_writes():
     assert not made["config.yaml"] & made["contraction.yaml"]
     assert made["ci.yaml"] <= made["config.yaml"] and made["ci-contraction.yaml"] <= made["contraction.yaml"]
     assert made["contraction.yaml"] == {"fig_contraction_profiles", "fig_contraction_alignment",
-                                        "fig_contraction_traction"}
+                                        "fig_contraction_stress", "fig_contraction_traction"}
     # `netfem figures --only` offers exactly the registry's names, and each can go into the report
     parser = build_parser()
     sub = next(a for a in parser._actions if a.dest == "command").choices["figures"]

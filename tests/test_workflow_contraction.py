@@ -36,7 +36,7 @@ def test_the_reduced_contraction_study_runs_end_to_end(tmp_path, repo_root):
         assert (results / "statistics" / name).stat().st_size > 0
     figures = sorted(p.stem for p in (results / "figures").glob("fig*.png"))
     assert figures == sorted(figures_for(cfg, requested_cases(cfg))) == [
-        "fig_contraction_alignment", "fig_contraction_profiles", "fig_contraction_traction"]
+        "fig_contraction_alignment", "fig_contraction_profiles", "fig_contraction_stress", "fig_contraction_traction"]
     # a second run has nothing to do
     again = subprocess.run([str(SNAKEMAKE), "-n", "-j2", "--configfile", "config/ci-contraction.yaml"], cwd=work,
                            capture_output=True, text=True, timeout=300)

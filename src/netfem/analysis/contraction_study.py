@@ -113,6 +113,17 @@ def element_omega_rr(run: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
     return np.linalg.norm(c[keep], axis=1), omega[keep]
 
 
+def element_stress_rr(run: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
+    """(r of the centroid, σ_rr in kPa) of every matrix element at the last step: the radial component at the
+    centroid of the element's Gauss-point mean Cauchy stress, finite ones only."""
+    X = run["reference_coordinates"].values
+    c = X[run["connectivity"].values].mean(axis=1)
+    sigma = run["gauss_stress"].transpose("step", "element", "gauss_point", "i", "j").values[-1].mean(axis=1)
+    srr = radial_component(c, sigma)
+    keep = (run["element_region"].values == 0) & np.isfinite(srr)
+    return np.linalg.norm(c[keep], axis=1), srr[keep]
+
+
 def _shell_mean(r: np.ndarray, values: np.ndarray, lo: float, hi: float) -> float:
     inside = (r >= lo) & (r <= hi)
     return float(values[inside].mean()) if inside.any() else math.nan

@@ -6,6 +6,9 @@ aligns the fibers, and how the matrix resists it.
   continuum has one run: no band); the infinite medium's (a/r)² and the decay exponent's fit range are marked.
 * :func:`plot_alignment` -- Ω_rr against r/a at the study's largest contraction (20 %): binned element means per
   seed, their mean and range; the isotropic 1/3 and the shells of findings C4 and C5 are marked.
+* :func:`plot_stress` -- the matrix's radial stress |σ_rr| against r/a, log-log, one panel per contraction, per
+  matrix: binned element means (centroids), the seeds' mean and range; the infinite linear medium's (a/r)³ through
+  the first bin of the linear matrix is marked.
 * :func:`plot_traction` -- the matrix's mean radial traction on the rigid cell against the applied contraction,
   per matrix, and the same per unit contraction (1 if the matrix were linear: finding C6).
 """
@@ -17,7 +20,8 @@ import warnings
 import numpy as np
 import xarray as xr
 
-from netfem.analysis.contraction_study import FAR, FIT_RANGE, NEAR, ContractionStudy, element_omega_rr, radial_profile
+from netfem.analysis.contraction_study import (FAR, FIT_RANGE, NEAR, ContractionStudy, element_omega_rr,
+                                               element_stress_rr, radial_profile)
 from netfem.analysis.figures.style import MATRIX_COLOURS, MATRIX_LABELS, figure
 
 MATRICES = ("linear", "neohookean", "network")
@@ -108,6 +112,48 @@ def plot_alignment(ds: xr.Dataset, results="results"):
     ax.set_xlabel("element centroid distance / cell radius, r/a")
     ax.set_ylabel("radial fiber alignment Ω$_{rr}$")
     ax.legend(frameon=False, fontsize=7)
+    return fig
+
+
+def _binned(edges: np.ndarray, r: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """(len(edges) - 1,) means of ``values`` whose r falls in each bin [edges[k], edges[k+1]), NaN where empty."""
+    k = np.searchsorted(edges, r, side="right") - 1
+    out = np.full(edges.size - 1, np.nan)
+    for j in np.unique(k[(k >= 0) & (k < out.size)]):
+        out[j] = values[k == j].mean()
+    return out
+
+
+def plot_stress(ds: xr.Dataset, results="results"):
+    study = ContractionStudy.from_study(ds, results)
+    by_eps: dict[float, list[str]] = {}
+    for matrix in MATRICES:
+        for case in _rigid_cases(study, matrix):
+            by_eps.setdefault(study.specs[case].contraction, []).append(case)
+    if not by_eps:
+        return None
+    fig, axes = figure(3.0 * len(by_eps), 2.8, ncols=len(by_eps), sharex=True)
+    for ax, eps in zip(axes[0], sorted(by_eps)):
+        for case in by_eps[eps]:
+            matrix = study.specs[case].matrix
+            a, edges = _edges(study, case)
+            centre = np.sqrt(edges[:-1] * edges[1:])
+            per_seed = np.array([_binned(edges, *element_stress_rr(study.run(case, seed)))
+                                 for seed in study.seeds(case)])
+            _band(ax, centre / a, np.abs(per_seed), MATRIX_COLOURS.get(matrix, "k"), "-",
+                  MATRIX_LABELS.get(matrix, matrix))
+            if matrix == "linear":
+                first = np.flatnonzero(np.isfinite(per_seed[0]))
+                if first.size:
+                    x0, y0 = centre[first[0]] / a, abs(per_seed[0, first[0]])
+                    x = np.geomspace(x0, centre[-1] / a, 20)
+                    ax.plot(x, y0 * (x / x0) ** -3.0, color="0.5", lw=0.8, ls=":", label="(a/r)$^3$")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_title(f"ε$_c$ = {100 * eps:g} %", loc="left")
+        ax.legend(frameon=False, fontsize=7, loc="lower left")
+    fig.supxlabel("element centroid distance / cell radius, r/a", fontsize=9)
+    axes[0][0].set_ylabel("radial stress |σ$_{rr}$| (kPa)")
     return fig
 
 

@@ -32,6 +32,7 @@ FIGURES = {
     # a contraction study (docs/contraction-study)
     "fig_contraction_profiles": "fig_contraction:plot_profiles",
     "fig_contraction_alignment": "fig_contraction:plot_alignment",
+    "fig_contraction_stress": "fig_contraction:plot_stress",
     "fig_contraction_traction": "fig_contraction:plot_traction",
 }
 
@@ -77,4 +78,4 @@ def _contraction_figures(specs) -> list[str]:
     names = ["fig_contraction_profiles"] if rigid else []
     if any(s.matrix == "network" for s in rigid):
         names.append("fig_contraction_alignment")
-    return names + (["fig_contraction_traction"] if rigid else [])
+    return names + (["fig_contraction_stress", "fig_contraction_traction"] if rigid else [])
