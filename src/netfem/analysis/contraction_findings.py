@@ -136,15 +136,16 @@ def _test_text(rows: list[dict], labels: list[str]) -> str:
 
 # -- the measures --------------------------------------------------------------------------------------------------
 
-def lame_exponent(a: float, b: float, G_kPa: float, nu: float) -> float:
-    """n of the Lamé field of a rigid cell (radius a) contracting in the shell a ≤ r ≤ b, outer fixed, fitted as
-    the runs are: at the centres of the fit bins over FIT_RANGE (the contraction's size does not enter)."""
+def lame_exponent(a: float, b: float, G_kPa: float, nu: float, outer: str = "fixed") -> float:
+    """n of the Lamé field of a rigid cell (radius a) contracting in the shell a ≤ r ≤ b, its outer surface
+    ``outer`` ("fixed" or "free"), fitted as the runs are: at the centres of the fit bins over FIT_RANGE (the
+    contraction's size does not enter)."""
     from netfem.theory.lame import moduli, rigid_contraction
 
     K, mu = moduli(G_kPa, nu)
     edges = fit_edges(a)
     r = np.sqrt(edges[:-1] * edges[1:])
-    n, _, _ = decay_exponent(r, rigid_contraction(a, b, SMALL, K, mu, "fixed").u_r(r), FIT_RANGE[0] * a,
+    n, _, _ = decay_exponent(r, rigid_contraction(a, b, SMALL, K, mu, outer).u_r(r), FIT_RANGE[0] * a,
                              FIT_RANGE[1] * a)
     return n
 
@@ -154,10 +155,10 @@ def _c1(study):
     m = study.measures(case)[study.seeds(case)[0]]
     n = _single(study, case, "n")
     spec = study.specs[case]
-    bounds = sorted(lame_exponent(m.cell_radius, b, spec.G_m_kPa, spec.nu_m)
+    bounds = sorted(lame_exponent(m.cell_radius, b, spec.G_m_kPa, spec.nu_m, spec.outer)
                     for b in (m.box_edge, math.sqrt(3) * m.box_edge))
     return Measured({"n": n, "lo": bounds[0], "hi": bounds[1]},
-                    f"n_Hookean = {n:.4f} ({case}); Lamé, outer fixed: n = {bounds[0]:.4f} (b = L) to "
+                    f"n_Hookean = {n:.4f} ({case}); Lamé, outer {spec.outer}: n = {bounds[0]:.4f} (b = L) to "
                     f"{bounds[1]:.4f} (b = √3 L), so {bounds[0] - C1_MESH_TOLERANCE:.4f}–"
                     f"{bounds[1] + C1_MESH_TOLERANCE:.4f} with the mesh's 0.02",
                     "— (a deterministic run against a closed form)")
