@@ -18,8 +18,8 @@ method that only drives the residual to zero lands on saddle points. So:
   the factorization of the converged K_ii (needed for the tangent anyway)
   counts negative pivots, and a saddle is escaped along the negative-curvature
   direction L^{-T} e_j of its most negative pivot, then re-solved.
-* With bending, the solve also ends when an undamped Newton step near convergence is at the
-  round-off of the positions (≤ 4 ulps of max |x|): the springs' stiffness at the shortest segments
+* With bending, the solve also ends when two undamped Newton steps in a row near convergence are at
+  the round-off of the positions (≤ 4 ulps of max |x|): the springs' stiffness at the shortest segments
   can hold the residual of every float64 state near the equilibrium above rtol max|F| + atol.
 * A factorization budget; then a residual ≤ loose_rtol · max|F| is accepted
   (status LOOSE); else sub-steps from the base state (4, then 16, then 16 with
@@ -78,14 +78,15 @@ _MU_BACKTRACK = 4.0  # μ ← 4μ after a step cut below 1/4 ...
 _MU_BT_MIN = 1e-8  # ... and at least this
 _NO_SEARCH = 1e-6  # full Newton steps without line search once |g| <= _NO_SEARCH * max|F|, μ = 0 ...
 _NO_SEARCH_STEP = 1e-6  # ... and the step moves no crosslink by more than this (fibers can be ~1e-3 short)
-# With bending, an undamped Newton step in that regime that moves no crosslink by more than this times
-# max |x| (4 ulps of the largest coordinate) ends the solve as converged: x is then the equilibrium to the
-# resolution of float64 positions. The springs at the shortest segments (stiffness k_p / l² up to ~5e5,
-# against ≤ ~1e3 for the fibers) put the residual of every float64 state near such an equilibrium at
-# |K| ulp(x) ~ 1e-12..1e-11, above rtol max|F| + atol at small strains, where the residual test alone
-# cannot be met and the solve used to jitter between neighbouring float64 states until its budget was
-# spent (LOOSE; docs/dev-notes/bending-cost.md). Not applied to the truss (bit for bit unchanged; its
-# floor, ≤ ~1e3 × ulp(x) ~ 1e-13, is below atol).
+# With bending, a second undamped Newton step in a row in that regime that moves no crosslink by more
+# than this times max |x| (4 ulps of the largest coordinate), the residual test still failing, ends the
+# solve as converged: x is then the equilibrium to the resolution of float64 positions. (One such step
+# is taken as usual, so a solve that meets the residual test after it is unchanged.) The springs at the
+# shortest segments (stiffness k_p / l² up to ~5e5, against ≤ ~1e3 for the fibers) put the residual of
+# every float64 state near such an equilibrium at |K| ulp(x) ~ 1e-12..1e-11, above rtol max|F| + atol
+# at small strains, where the residual test alone cannot be met and the solve used to jitter between
+# neighbouring float64 states until its budget was spent (LOOSE; docs/dev-notes/bending-cost.md). Not
+# applied to the truss (bit for bit unchanged; its floor, ≤ ~1e3 × ulp(x) ~ 1e-13, is below atol).
 _STEP_ROUNDOFF = 4.0 * 2.220446049250313e-16
 _ARMIJO = 1e-4
 _ROUNDOFF = 1e-13  # Armijo slack, relative to Σ_f |ΔW_f|
@@ -221,8 +222,9 @@ def _newton(n, net, x, fpar, budget, ws):
     ``ws.cnt`` accumulates iterations and factorizations (C_ITER, C_FACT); ``ws.out`` receives
     max|g| (O_RNORM), max|F| (O_FMAX) and the damping μ of the last step (O_MU; 0 means the undamped
     K was positive definite), all at the last assembly, which is at the returned ``x``.
-    Converged: max|g| <= rtol max|F| + atol or, with bending, an undamped Newton step in the asymptotic
-    regime that moves no crosslink by more than _STEP_ROUNDOFF max|x| (round-off of the positions).
+    Converged: max|g| <= rtol max|F| + atol or, with bending, a second undamped Newton step in a row in
+    the asymptotic regime that moves no crosslink by more than _STEP_ROUNDOFF max|x| (round-off of the
+    positions).
     Returns _CONVERGED, _NOT_CONVERGED (``budget`` factorizations spent) or _BAD_GEOMETRY.
     """
     fib_end = net.fib_end
@@ -241,6 +243,7 @@ def _newton(n, net, x, fpar, budget, ws):
     d_n = ws.dx[:n]
     mu = 0.0
     mu_ref = 0.0
+    at_roundoff = False  # the last step was an undamped Newton step at round-off (_STEP_ROUNDOFF)
     nfact0 = cnt[C_FACT]
     while True:
         fmax = assemble(fib_end, L0, net.fib_blk, x, xb, B, g_n, ws.rb, Kx, True)
@@ -303,6 +306,7 @@ def _newton(n, net, x, fpar, budget, ws):
             # Overflow in the solve (pivots at round-off of a singular direction): damp and retry.
             cnt[C_ITER] += 1
             mu = max(mu * 8.0, _MU_MIN)
+            at_roundoff = False
             continue
         if m > max_step:
             sc = max_step / m
@@ -316,19 +320,26 @@ def _newton(n, net, x, fpar, budget, ws):
         if not (slope < 0.0):
             # No descent left at this precision (g ~ round-off): raise the damping and retry.
             mu = max(mu * 8.0, _MU_MIN)
+            at_roundoff = False
             continue
         dxv = d_n[:, :, 0]
         alpha = 1.0
         if mu == 0.0 and rnorm <= _NO_SEARCH * fmax and m <= _NO_SEARCH_STEP:
             # Asymptotic regime of Newton's method on a positive definite K: full (tiny) steps.
             if m <= _STEP_ROUNDOFF * _max_abs(x, n) and _bending_on(net, fpar):
-                # The Newton correction is at the round-off of the positions (_STEP_ROUNDOFF): x is the
-                # equilibrium to float64 resolution; the last assembly is at x.
-                return _CONVERGED
+                if at_roundoff:
+                    # A second Newton correction in a row at the round-off of the positions, and the
+                    # residual test still fails: x is the equilibrium to float64 resolution and no
+                    # float64 state near it does better; the last assembly is at x.
+                    return _CONVERGED
+                at_roundoff = True
+            else:
+                at_roundoff = False
             for i in range(n):
                 for c in range(3):
                     x[i, c] += dxv[i, c]
             continue
+        at_roundoff = False
         dW, sl, aW = _line_energy(net, x, dxv, alpha, xb, fpar)
         if math.isfinite(dW) and dW <= _ARMIJO * alpha * slope + _ROUNDOFF * aW:
             # Expand while the energy keeps falling steeply (floppy, stiffening modes).

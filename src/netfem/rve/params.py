@@ -59,10 +59,10 @@ class RVEParams:
         but leaves RVE stress errors of ~1e-8, above the macroscopic Newton's residual tolerance
         (1e-10), which then loses its quadratic convergence (median order 1.0 instead of ≥ 1.5 in
         tests/test_multiscale.py::test_macroscopic_newton_converges_quadratically). With bending, a
-        solve also ends converged when an undamped Newton step near convergence moves no crosslink by
-        more than 4 ulps of max |x| (``netfem.rve.newton._STEP_ROUNDOFF``): the stiff springs of the
-        shortest segments can put the residual of every float64 state near the equilibrium above this
-        test (tests/test_rve_bending_roundoff.py).
+        solve also ends converged when two undamped Newton steps in a row near convergence move no
+        crosslink by more than 4 ulps of max |x| (``netfem.rve.newton._STEP_ROUNDOFF``): the stiff
+        springs of the shortest segments can put the residual of every float64 state near the
+        equilibrium above this test (tests/test_rve_bending_roundoff.py).
     atol : float
         Absolute floor of the residual tolerance, units of A (for F ≈ I, where
         every force is ~0).
