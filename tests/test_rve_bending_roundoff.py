@@ -133,7 +133,7 @@ def test_round_off_stalls_end_at_the_equilibrium_within_the_normal_budget(j):
     # the returned state is the equilibrium to the resolution of float64 positions
     assert float(np.abs(xl - x.astype(LD)).max()) <= 8 * EPS * np.abs(x).max()
     # ... and its residual is the one of its sub-ulp offset from it: g = H (x - x*) to 1/10 of the tolerance
-    # (measured 0.4-2.5 %), |g| within τ + |H| |x - x*| (measured |g| = 1.5-3 τ)
+    # (measured 0.3-2.5 %), |g| within τ + |H| |x - x*| (measured |g| = 1.5-3.3 τ)
     dx = (x.astype(LD) - xl).astype(np.float64).ravel()
     g = ref.gradient(x, F).ravel()
     assert np.abs(g - H @ dx).max() <= 0.1 * tau
