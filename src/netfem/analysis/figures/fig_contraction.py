@@ -181,5 +181,5 @@ def plot_traction(ds: xr.Dataset, results="results"):
         ax.set_xlabel("applied cell contraction ε$_c$ (%)")
         ax.set_xlim(0, None)
     axes[0][1].set_yscale("log")
-    axes[0][1].legend(frameon=False, fontsize=6.5, loc="upper left")
+    axes[0][1].legend(frameon=False, fontsize=6.5, loc="center right")   # between the continua (top) and the network
     return fig
