@@ -30,15 +30,23 @@ import numpy as np
 from netfem.fem.boundary import box_extent
 from netfem.fem.faces import face_quads, node_weights, vector_areas
 from netfem.mesh.model import HexMesh
+from netfem.theory.loading_modes import MODES, mode_ratios
 
 
 class CompositeProbe:
-    """Evaluates the composite quantities of one mesh from nodal displacements and forces."""
+    """Evaluates the composite quantities of one mesh from nodal displacements and forces, for the box's
+    loading ``mode`` (:data:`netfem.theory.loading_modes.MODES`; "uniaxial" is the paper's, Fig. 1b)."""
 
-    def __init__(self, mesh: HexMesh, small_strain: bool):
+    def __init__(self, mesh: HexMesh, small_strain: bool, mode: str = "uniaxial"):
         self.mesh = mesh
         self.small_strain = bool(small_strain)
         self.L = box_extent(mesh)
+        if mode not in MODES:
+            raise ValueError(f"unknown loading mode {mode!r} (known: {', '.join(MODES)})")
+        self.mode = mode
+        if mode != "uniaxial":
+            self._init_mode(mesh)
+            return
         self.x1_nodes = np.asarray(mesh.face_nodes["x1"], dtype=np.int64)
         self.x1_quads = face_quads(mesh.hexes, self.x1_nodes)
         if self.x1_quads.size == 0:
@@ -51,8 +59,48 @@ class CompositeProbe:
                 raise ValueError(f"mesh '{mesh.name}': no element face lies on the {key} face")
             self.weights[key] = node_weights(mesh.nodes, q)
 
+    def _init_mode(self, mesh: HexMesh) -> None:
+        stretched, held, free = MODES[self.mode]
+        self.faces = {}
+        for axis in range(3):
+            key = f"{'xyz'[axis]}1"
+            nodes = np.asarray(mesh.face_nodes[key], dtype=np.int64)
+            quads = face_quads(mesh.hexes, nodes)
+            if quads.size == 0:
+                raise ValueError(f"mesh '{mesh.name}': no element face lies on the {key} face")
+            self.faces[axis] = (nodes, quads, float(vector_areas(mesh.nodes, quads)[:, axis].sum()),
+                                node_weights(mesh.nodes, quads))
+
+    def _measure_mode(self, u: np.ndarray, f_int: np.ndarray, applied_stretch: float) -> dict:
+        """A non-uniaxial mode: the normal stress on every stretched or held face (its reaction force over its
+        reference area for small strain, its current area otherwise: Cauchy), the normal strain of every face
+        (engineering: λ - 1 on the stretched ones, 0 on the held, the mean normal displacement over L on the
+        free), and the ratios the mode defines (``loading_modes.mode_ratios``)."""
+        stretched, held, free = MODES[self.mode]
+        f = f_int.reshape(-1, 3)
+        strain, stress, out = np.zeros(3), np.full(3, np.nan), {}
+        for axis in range(3):
+            nodes, quads, area0, w = self.faces[axis]
+            if axis in free:
+                strain[axis] = float(w @ u[:, axis] / w.sum()) / self.L[axis]
+                stress[axis] = 0.0
+                continue
+            strain[axis] = applied_stretch - 1.0 if axis in stretched else 0.0
+            force = float(f[nodes, axis].sum())
+            area = area0 if self.small_strain else float(vector_areas(self.mesh.nodes + u, quads)[:, axis].sum())
+            stress[axis] = force / area
+            out[f"composite_stress_{axis + 1}{axis + 1}"] = stress[axis]
+        for axis in range(3):
+            out[f"composite_strain_{axis + 1}{axis + 1}"] = strain[axis]
+        out["engineering_strain"] = applied_stretch - 1.0
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out.update(mode_ratios(self.mode, strain, stress))
+        return out
+
     def measure(self, u: np.ndarray, f_int: np.ndarray, applied_stretch: float) -> dict:
         """Composite quantities for displacements ``u`` (n_nodes, 3) and nodal forces ``f_int`` (3 n_nodes,)."""
+        if self.mode != "uniaxial":
+            return self._measure_mode(u, f_int, applied_stretch)
         force = float(f_int.reshape(-1, 3)[self.x1_nodes, 0].sum())
         area = float(vector_areas(self.mesh.nodes + u, self.x1_quads)[:, 0].sum())
         strain = applied_stretch - 1.0

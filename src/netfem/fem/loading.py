@@ -5,9 +5,14 @@ A loading turns a mesh into the Dirichlet conditions (:class:`~netfem.fem.bounda
 :class:`~netfem.fem.assembly.MechanicalProblem`, and gives the load parameter at steps 0..n_steps
 (``loads()``, step 0 unloaded, equal increments). The load parameter is the loading's own magnitude:
 
-``FaceStretch`` (the paper's loading, Fig. 1b)
-    load = λ1 - 1: u1 = load · L1 on the face x1, u_i = 0 on the symmetry planes x_i = 0, y1 and z1
-    traction free; with ``rigid_cell`` every node of a cell element fixed (paper §2.2.1).
+``FaceStretch`` (the paper's loading, Fig. 1b, and the box's other modes)
+    load = λ - 1. ``mode`` "uniaxial" (the paper's): u1 = load · L1 on the face x1, u_i = 0 on the symmetry
+    planes x_i = 0, y1 and z1 traction free; with ``rigid_cell`` every node of a cell element fixed (paper
+    §2.2.1). The other modes (:data:`netfem.theory.loading_modes.MODES`, which has their closed forms on the
+    box without a cell) prescribe u_a = load · L_a on the faces a1 they stretch, hold u_a = 0 on the faces
+    they hold (tangential motion free, as on the symmetry planes) and leave the rest traction free:
+    ``equibiaxial`` (x1 and y1 stretched), ``plane_strain`` (x1 stretched, y1 held), ``confined_compression``
+    (z1 compressed, x1 and y1 held).
 ``CellContraction`` (a rigid contracting cell)
     load = ε_c: u = -ε_c X on every node of a cell element (the cell elements carry no material), the
     symmetry planes as above, the outer faces x1, y1, z1 fixed (u = 0) or traction free.
@@ -28,9 +33,10 @@ from typing import ClassVar
 
 import numpy as np
 
-from netfem.fem.boundary import Prescribed, paper_bcs
+from netfem.fem.boundary import Prescribed, box_extent, paper_bcs
 from netfem.fem.constraints import PrescribedCellStress
 from netfem.mesh.model import CELL, HexMesh
+from netfem.theory.loading_modes import MODES
 
 OUTER = ("fixed", "free")
 
@@ -77,17 +83,30 @@ def _cell_elements(mesh: HexMesh, what: str) -> np.ndarray:
 
 @dataclass(frozen=True)
 class FaceStretch:
-    """Uniaxial stretch of the x1 face to ``final_stretch`` in ``n_steps`` equal steps (Fig. 1b)."""
+    """The box's faces stretched to ``final_stretch`` λ in ``n_steps`` equal steps, by ``mode`` (module
+    docstring): uniaxial, the default, is Fig. 1b's stretch of the x1 face."""
 
     final_stretch: float
     n_steps: int
     rigid_cell: bool = False
+    mode: str = "uniaxial"
     kind: ClassVar[str] = "face_stretch"
 
     def __post_init__(self):
         _check_steps(self.n_steps)
         if not math.isfinite(self.final_stretch):
             raise ValueError(f"final_stretch must be finite, got {self.final_stretch!r}")
+        if self.mode not in MODES:
+            raise ValueError(f"unknown loading mode {self.mode!r} (known: {', '.join(MODES)})")
+        if self.mode != "uniaxial" and not self.final_stretch > 0:
+            raise ValueError(f"final_stretch must be > 0 (a stretch), got {self.final_stretch!r}")
+        if self.mode == "confined_compression" and not self.final_stretch < 1:
+            raise ValueError(f"confined_compression compresses: final_stretch must be < 1, got {self.final_stretch!r}")
+
+    @property
+    def axes(self) -> tuple[tuple[int, ...], tuple[int, ...], tuple[int, ...]]:
+        """(stretched, held, free) axes 0, 1, 2 of the faces x1, y1, z1."""
+        return MODES[self.mode]
 
     def stretches(self) -> np.ndarray:
         """Applied stretch λ1 at steps 0..n_steps (n_steps + 1,): 1 + (λ_final - 1) k / n_steps."""
@@ -98,7 +117,19 @@ class FaceStretch:
         return self.stretches() - 1.0
 
     def prescribed(self, mesh: HexMesh) -> Prescribed:
-        return paper_bcs(mesh, rigid_cell=self.rigid_cell)
+        if self.mode == "uniaxial":
+            return paper_bcs(mesh, rigid_cell=self.rigid_cell)
+        stretched, held, _ = self.axes
+        L = box_extent(mesh)
+        parts = _symmetry_and_outer(mesh, "free")
+        for axis in stretched:
+            parts.append((3 * _face(mesh, f"{'xyz'[axis]}1") + axis, float(L[axis])))
+        for axis in held:
+            parts.append((3 * _face(mesh, f"{'xyz'[axis]}1") + axis, 0.0))
+        if self.rigid_cell:
+            nodes = np.unique(np.asarray(mesh.hexes)[_cell_elements(mesh, "a rigid cell")])
+            parts.append(((3 * nodes[:, None] + np.arange(3)).ravel(), 0.0))
+        return Prescribed.combine(parts, 3 * mesh.n_nodes)
 
     def constraints(self, mesh: HexMesh, small_strain: bool) -> list:
         return []
