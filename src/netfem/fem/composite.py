@@ -73,7 +73,7 @@ class CompositeProbe:
 
     def _measure_mode(self, u: np.ndarray, f_int: np.ndarray, applied_stretch: float) -> dict:
         """A non-uniaxial mode: the normal stress on every stretched or held face (its reaction force over its
-        reference area for small strain, its current area otherwise: Cauchy), the normal strain of every face
+        reference area for small strain, its current area otherwise: Cauchy) with that area, the normal strain of every face
         (engineering: λ - 1 on the stretched ones, 0 on the held, the mean normal displacement over L on the
         free), and the ratios the mode defines (``loading_modes.mode_ratios``)."""
         stretched, held, free = MODES[self.mode]
@@ -90,6 +90,7 @@ class CompositeProbe:
             area = area0 if self.small_strain else float(vector_areas(self.mesh.nodes + u, quads)[:, axis].sum())
             stress[axis] = force / area
             out[f"composite_stress_{axis + 1}{axis + 1}"] = stress[axis]
+            out[f"{'xyz'[axis]}1_face_area"] = area
         for axis in range(3):
             out[f"composite_strain_{axis + 1}{axis + 1}"] = strain[axis]
         out["engineering_strain"] = applied_stretch - 1.0
