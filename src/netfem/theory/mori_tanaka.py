@@ -43,9 +43,9 @@ and column sums S_kkii = ν/(1 − ν) + (1 − 2ν)/(1 + ν) S_iikk; at ν = ½
 incompressible matrix passes the eigenstrain's dilatation on unchanged: S_kkij = δ_ij). Limits: α → ∞
 (cylinder) S1111 → 0, S2222 → (5 − 4ν)/(8(1 − ν)); α → 0 (penny) S1111 → 1, S1122 → ν/(1 − ν).
 
-Mori–Tanaka (Mori & Tanaka 1973, Acta Metall. 21, 571; Benveniste 1987, Mech. Mater. 6, 147). Inclusions of stiffness C_i at
-volume fraction c in a matrix C_m, strain concentration of the single inclusion (Eshelby's dilute tensor)
-A = [I + S C_m⁻¹ (C_i − C_m)]⁻¹, and
+Mori–Tanaka (Mori & Tanaka 1973, Acta Metall. 21, 571; Benveniste 1987, Mech. Mater. 6, 147). Inclusions of
+stiffness C_i at volume fraction c in a matrix C_m, strain concentration of the single inclusion (Eshelby's
+dilute tensor) A = [I + S C_m⁻¹ (C_i − C_m)]⁻¹, and
 
     C* = C_m + c (C_i − C_m) A [(1 − c) I + c A]⁻¹                          (`mori_tanaka`)
 
