@@ -98,7 +98,9 @@ def _validate(name, cell_fraction, n, m, k):
 
 
 # --------------------------------------------------------------------------- geometry
-def _points(r: float) -> dict[str, tuple[float, float, float]]:
+def _points(r: float, box=(1.0, 1.0, 1.0)) -> dict[str, tuple[float, float, float]]:
+    """Corner points of the 7 blocks: the ball of radius r in the box [0, box_x]x[0, box_y]x[0, box_z]."""
+    X, Y, Z = (float(v) for v in box)
     a, b, g = ALPHA * r, BETA * r, GAMMA * r
     s2, s3 = r / math.sqrt(2.0), r / math.sqrt(3.0)
     return {
@@ -111,10 +113,10 @@ def _points(r: float) -> dict[str, tuple[float, float, float]]:
         "Sx": (r, 0.0, 0.0), "Sy": (0.0, r, 0.0), "Sz": (0.0, 0.0, r),
         "Sxy": (s2, s2, 0.0), "Syz": (0.0, s2, s2), "Sxz": (s2, 0.0, s2),
         "Sxyz": (s3, s3, s3),
-        # cube
-        "Px": (1.0, 0.0, 0.0), "Py": (0.0, 1.0, 0.0), "Pz": (0.0, 0.0, 1.0),
-        "Pxy": (1.0, 1.0, 0.0), "Pyz": (0.0, 1.0, 1.0), "Pxz": (1.0, 0.0, 1.0),
-        "Pxyz": (1.0, 1.0, 1.0),
+        # cube (box)
+        "Px": (X, 0.0, 0.0), "Py": (0.0, Y, 0.0), "Pz": (0.0, 0.0, Z),
+        "Pxy": (X, Y, 0.0), "Pyz": (0.0, Y, Z), "Pxz": (X, 0.0, Z),
+        "Pxyz": (X, Y, Z),
     }
 
 
@@ -152,10 +154,12 @@ def _divisions(p: str, q: str, n: int, m: int, k: int) -> int:
     return n  # along a block edge
 
 
-def _build_geometry(r: float, n: int, m: int, k: int):
-    """Create the 7-block geo model; return (cell volumes, matrix volumes, face surfaces)."""
+def _build_geometry(r: float, n: int, m: int, k: int, box=(1.0, 1.0, 1.0), points=None):
+    """Create the 7-block geo model (the unit cube, or ``box``); return (cell volumes, matrix volumes,
+    face surfaces). ``points(r, box)`` -> (corner points, faces to fill as Coons patches) replaces
+    ``_points`` (netfem.mesh.spheroid_in_box: blocks aimed at the corners of a non-cubic box)."""
     geo = gmsh.model.geo
-    xyz = _points(r)
+    xyz, filled = (_points(r, box), frozenset()) if points is None else points(r, box)
     pt = {name: geo.addPoint(*p) for name, p in xyz.items()}
     curves: dict[frozenset, tuple[int, str, str]] = {}
 
@@ -178,6 +182,8 @@ def _build_geometry(r: float, n: int, m: int, k: int):
             loop = geo.addCurveLoop([curve(corners[i], corners[(i + 1) % 4]) for i in range(4)])
             if all(_kind(c) == "S" for c in corners):
                 surfaces[key] = geo.addSurfaceFilling([loop], sphereCenterTag=pt["O"])
+            elif key in filled:
+                surfaces[key] = geo.addSurfaceFilling([loop])  # a bilinear patch of 4 lines
             else:
                 surfaces[key] = geo.addPlaneSurface([loop])  # every other face is planar
         return surfaces[key]
@@ -208,7 +214,7 @@ def _build_geometry(r: float, n: int, m: int, k: int):
         for axis, label in enumerate("xyz"):
             if np.all(c[:, axis] == 0.0):
                 face_surfaces[f"{label}0"].append(tag)
-            elif np.all(c[:, axis] == 1.0):
+            elif np.all(c[:, axis] == float(box[axis])):
                 face_surfaces[f"{label}1"].append(tag)
     cell_vols = [volumes[b] for b in _CELL_BLOCKS]
     matrix_vols = [volumes[b] for b in _MATRIX_BLOCKS]
@@ -230,10 +236,11 @@ def _elements(dim: int, entities: list[int], gmsh_type: int, nnode: int) -> np.n
     return np.concatenate(blocks) if blocks else np.empty((0, nnode), dtype=np.int64)
 
 
-def _mesh_once(name, c, r, n, m, k) -> tuple[HexMesh, float]:
-    """Mesh with radius r; return the HexMesh and gmsh's min 'minSJ' (for reference)."""
+def _mesh_once(name, c, r, n, m, k, box=(1.0, 1.0, 1.0), points=None) -> tuple[HexMesh, float]:
+    """Mesh with radius r (in the unit cube, or ``box``); return the HexMesh and gmsh's min 'minSJ'
+    (for reference)."""
     with gmsh_session(name):
-        cell_vols, matrix_vols, face_surfaces = _build_geometry(r, n, m, k)
+        cell_vols, matrix_vols, face_surfaces = _build_geometry(r, n, m, k, box, points)
         gmsh.model.mesh.generate(3)
         tags, coords, _ = gmsh.model.mesh.getNodes()
         tags = np.asarray(tags, dtype=np.int64)
