@@ -31,14 +31,15 @@ the faceting error between them is O(h^2) (volume deficit before the rescaling a
 
 Fit: every semi-axis must leave a matrix layer, semi-axis_i <= ``FIT_MARGIN`` * X_i (0.9).
 E.g. aspect 4 at c = 0.02 in the unit cube has the long semi-axis 0.849 (fits); at c = 0.05 it is
-1.15 and needs X1 >= 1.28 (an elongated box).
+1.15 and needs X1 >= 1.45 (an elongated box; c is per box volume, so the cell grows with it).
 
 Cell-surface regions (Fig. 8): :func:`cell_surface_normals` gives each cell-surface quad the
 outward unit normal of the *spheroid* (the gradient (x_i / a_i^2) normalised, at the quad centre:
 the gradient of the quadratic form is homogeneous, so this is the spheroid's normal at the centre's
 radial projection), and :func:`cell_surface_regions` the region A/B/C of the axis its largest
 component points along -- the rule of :mod:`netfem.analysis.claims_cell`, which takes the quad's
-facet normal instead (the two agree to O(h); on a spheroid neither is the position vector).
+facet normal instead (the two normals differ by < 1 degree on the tested meshes, the regions only at
+near ties between two axes; on a spheroid neither is the position vector).
 """
 
 from __future__ import annotations
@@ -50,7 +51,6 @@ import time
 import gmsh
 import numpy as np
 
-from netfem.limits import MAX_CELL_FRACTION
 from netfem.mesh.model import CELL, HexMesh
 from netfem.mesh.quality import hex_volumes
 from netfem.mesh.sphere_in_box import (
