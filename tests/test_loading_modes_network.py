@@ -1,9 +1,6 @@
-"""The box's loading modes with a network matrix (FE², netfem.fem.materials.network).
+"""The box's loading modes with a network matrix (FE², netfem.fem.materials.network). (Under affine boundary
+conditions with each mode's deformation: the patch test of tests/test_multiscale.py, parametrized by mode.)
 
-* Affine boundary conditions u = s (F − I) X with each mode's deformation F = diag(λ1, λ2, λ3) on a distorted
-  mesh: the FE solution is homogeneous (hex8 reproduces affine fields), so every Gauss point carries the
-  stress of one RVE loaded along the same path (``netfem.rve.solve_deformation_path``) — the patch test of
-  tests/test_multiscale.py, per mode.
 * The mode's own conditions (FaceStretch ``mode``: stretched faces, held faces, free faces) on a uniform
   mesh of one network: a single network is anisotropic and frictionless symmetry planes cannot carry its
   shear stresses, so the FE field need not be homogeneous; what is backed is the energy bound. The
@@ -17,7 +14,6 @@ import numpy as np
 import pytest
 
 from netfem.fem.assembly import MechanicalProblem
-from netfem.fem.boundary import affine_bcs
 from netfem.fem.composite import CompositeProbe
 from netfem.fem.loading import FaceStretch
 from netfem.fem.materials import Section
@@ -28,9 +24,6 @@ from netfem.network import generate_pool
 from netfem.rve import RVEParams, prepare_networks, solve_deformation_path
 from netfem.theory.loading_modes import MODES
 
-#: each mode's deformation for the patch test (the free stretches a plausible lateral contraction)
-MODE_F = {"equibiaxial": np.diag([1.05, 1.05, 0.95]), "plane_strain": np.diag([1.06, 1.0, 0.97]),
-          "confined_compression": np.diag([1.0, 1.0, 0.94]), "uniaxial": np.diag([1.06, 0.98, 0.98])}
 FINAL = {"equibiaxial": 1.06, "plane_strain": 1.08, "confined_compression": 0.94, "uniaxial": 1.08}
 
 
@@ -44,26 +37,6 @@ def _start(problem, unit):
     problem.linearize(x0, 0.0)
     problem.accept()
     return PathState(0, 0.0, x0), (lambda s: s * unit)
-
-
-@pytest.mark.parametrize("mode", sorted(MODES))
-def test_affine_conditions_of_each_mode_give_the_single_rve_path(prepared, mode):
-    mesh = box_mesh((2, 2, 2), distortion=0.2, seed=4)
-    F = MODE_F[mode]
-    mat = NetworkMaterial(prepared, np.full(mesh.n_elements, 1), RVEParams())
-    problem = MechanicalProblem(mesh.nodes, mesh.hexes, [Section(mat, np.arange(mesh.n_elements))],
-                                affine_bcs(mesh, F))
-    affine = (mesh.nodes @ (F - np.eye(3)).T).ravel()[problem.free_dofs]
-    state, guess = _start(problem, affine)
-    stresses = []
-    solve_path(problem, np.linspace(0.0, 1.0, 4), state=state, predictor=True, first_guess=guess,
-               on_step=lambda k, x, rec: stresses.append(problem.gauss_cauchy().copy()))
-    np.testing.assert_allclose(state.x, affine, rtol=0, atol=1e-10)      # homogeneous
-    ref = solve_deformation_path(prepared, [1], F, steps=3)
-    scale = prepared.stress_scale_kPa()[1]
-    for s, sig in enumerate(stresses, start=1):
-        expect = ref.sigma[s, 0] * scale
-        assert np.abs(sig - expect).max() <= 1e-8 * np.abs(expect).max(), f"{mode} step {s}"
 
 
 @pytest.mark.parametrize("mode", ["equibiaxial", "plane_strain", "confined_compression"])

@@ -15,6 +15,7 @@ import gmsh
 import meshio
 import numpy as np
 import pytest
+from mesh_checks import interface_faces
 
 from netfem.cli import main as cli_main
 from netfem.mesh import CELL, FACE_SETS, MATRIX
@@ -207,16 +208,6 @@ def test_element_counts(meshes, name):
 
 
 # --------------------------------------------------------------------------- physical groups
-def _interface_faces(mesh) -> set[tuple[int, ...]]:
-    """Brute force: faces shared by a cell and a matrix element."""
-    owner: dict[tuple[int, ...], list[int]] = {}
-    for e, h in enumerate(mesh.hexes):
-        for f in HEX_FACES:
-            owner.setdefault(tuple(sorted(h[f])), []).append(e)
-    return {key for key, els in owner.items()
-            if len(els) == 2 and {mesh.element_region[e] for e in els} == {CELL, MATRIX}}
-
-
 @pytest.mark.parametrize("name", ALL)
 def test_face_sets_are_exact_planes(meshes, name):
     mesh = meshes[name]
@@ -240,7 +231,7 @@ def test_cell_surface(meshes, name):
     dist = np.linalg.norm(mesh.nodes[np.unique(quads)], axis=1)
     np.testing.assert_allclose(dist, r, rtol=1e-13)
     # Exactly the cell/matrix interface, each quad a face of its (cell) owner.
-    assert {tuple(sorted(q)) for q in quads} == _interface_faces(mesh)
+    assert {tuple(sorted(q)) for q in quads} == interface_faces(mesh)
     assert np.all(mesh.element_region[owner] == CELL)
     for q, e in zip(quads, owner):
         assert set(q) <= set(mesh.hexes[e])

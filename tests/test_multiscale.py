@@ -88,13 +88,22 @@ def test_network_assignment_is_seeded_case_independent_and_with_replacement():
 
 
 # ----------------------------------------------------------------------------- patch test
-def test_patch_test_every_gauss_point_follows_the_single_rve_path(prepared):
-    # Every element holds network 1, every boundary node follows u = s (F - I) X (shear included),
-    # on a distorted mesh: the FE solution is homogeneous (hex8 reproduces affine fields), so every
-    # Gauss point must carry the stress of one RVE loaded along the same path F_s = I + s (F - I)
-    # (netfem.rve.solve_deformation_path, 4 equal increments).
+#: the patch test's deformations: a general F (shear included), and the deformation of each loading mode of the
+#: box (netfem.theory.loading_modes: equibiaxial, plane strain, confined compression; the free stretches a
+#: plausible lateral contraction)
+PATCH_F = {"general": np.array([[1.06, 0.03, 0.00], [0.01, 0.97, 0.02], [0.00, -0.01, 0.98]]),
+           "equibiaxial": np.diag([1.05, 1.05, 0.95]), "plane_strain": np.diag([1.06, 1.0, 0.97]),
+           "confined_compression": np.diag([1.0, 1.0, 0.94])}
+
+
+@pytest.mark.parametrize("which", sorted(PATCH_F))
+def test_patch_test_every_gauss_point_follows_the_single_rve_path(prepared, which):
+    # Every element holds network 1, every boundary node follows u = s (F - I) X, on a distorted mesh: the FE
+    # solution is homogeneous (hex8 reproduces affine fields), so every Gauss point must carry the stress of
+    # one RVE loaded along the same path F_s = I + s (F - I) (netfem.rve.solve_deformation_path, 4 equal
+    # increments).
     mesh = box_mesh((3, 3, 3), distortion=0.2, seed=4)
-    F = np.array([[1.06, 0.03, 0.00], [0.01, 0.97, 0.02], [0.00, -0.01, 0.98]])
+    F = PATCH_F[which]
     mat = NetworkMaterial(prepared, np.full(mesh.n_elements, 1), RVEParams())
     problem = MechanicalProblem(mesh.nodes, mesh.hexes, [Section(mat, np.arange(mesh.n_elements))],
                                 affine_bcs(mesh, F))

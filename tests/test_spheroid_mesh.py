@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from mesh_checks import interface_faces
 
 from netfem.analysis.claims_cell import surface_regions
 from netfem.analysis.dataset import cell_quad_geometry
@@ -17,7 +18,6 @@ from netfem.mesh.sphere_in_box import PAPER_MESHES, _points, build_cell_mesh, ex
 from netfem.mesh.spheroid_in_box import (
     FIT_MARGIN, build_spheroid_mesh, cell_surface_normals, cell_surface_regions, semi_axes, spheroid_normals,
 )
-from netfem.mesh.topology import HEX_FACES
 
 #: name -> (cell_fraction, aspect, axis, box, floor of the min scaled Jacobian at n = 4: the measured value
 #: rounded down; at n = 6 it is the same or higher). The sphere's bounds (tests/test_mesh.py): 1/sqrt3 overall
@@ -152,15 +152,6 @@ def test_face_sets_are_exact_planes(meshes, name):
     assert np.all(mesh.nodes >= 0) and np.all(mesh.nodes <= np.array(box))
 
 
-def _interface_faces(mesh) -> set[tuple[int, ...]]:
-    owner: dict[tuple[int, ...], list[int]] = {}
-    for e, h in enumerate(mesh.hexes):
-        for f in HEX_FACES:
-            owner.setdefault(tuple(sorted(h[f])), []).append(e)
-    return {key for key, els in owner.items()
-            if len(els) == 2 and {mesh.element_region[e] for e in els} == {CELL, MATRIX}}
-
-
 @pytest.mark.parametrize("name", CASES)
 def test_cell_surface_on_the_spheroid(meshes, name):
     mesh = meshes[name]
@@ -172,7 +163,7 @@ def test_cell_surface_on_the_spheroid(meshes, name):
     np.testing.assert_allclose(q, 1.0, atol=5e-15)
     assert mesh.metadata["spheroid_max_residual"] < 5e-15
     # Exactly the cell/matrix interface, each quad a face of its cell owner, normal out of the cell.
-    assert {tuple(sorted(x)) for x in quads} == _interface_faces(mesh)
+    assert {tuple(sorted(x)) for x in quads} == interface_faces(mesh)
     assert np.all(mesh.element_region[owner] == CELL)
     facet, _ = cell_quad_geometry(mesh.nodes, quads)
     exact = cell_surface_normals(mesh)

@@ -85,6 +85,15 @@ def plot_profiles(ds: xr.Dataset, results="results"):
     return fig
 
 
+def _binned(edges: np.ndarray, r: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """(len(edges) - 1,) means of ``values`` whose r falls in each bin [edges[k], edges[k+1]), NaN where empty."""
+    k = np.searchsorted(edges, r, side="right") - 1
+    out = np.full(edges.size - 1, np.nan)
+    for j in np.unique(k[(k >= 0) & (k < out.size)]):
+        out[j] = values[k == j].mean()
+    return out
+
+
 def plot_alignment(ds: xr.Dataset, results="results"):
     study = ContractionStudy.from_study(ds, results)
     cases = [c for c in _rigid_cases(study, "network")]
@@ -97,12 +106,7 @@ def plot_alignment(ds: xr.Dataset, results="results"):
     for ls, case in zip(("-", "--", ":"), cases):
         a, edges = _edges(study, case)
         centre = np.sqrt(edges[:-1] * edges[1:])
-        per_seed = np.full((len(study.seeds(case)), centre.size), np.nan)
-        for i, seed in enumerate(study.seeds(case)):
-            r, om = element_omega_rr(study.run(case, seed))
-            k = np.searchsorted(edges, r, side="right") - 1
-            for j in np.unique(k[(k >= 0) & (k < centre.size)]):
-                per_seed[i, j] = om[k == j].mean()
+        per_seed = np.array([_binned(edges, *element_omega_rr(study.run(case, seed))) for seed in study.seeds(case)])
         _band(ax, centre / a, per_seed, MATRIX_COLOURS["network"], ls,
               f"{case}, ε$_c$ = {100 * largest:g} % ({per_seed.shape[0]} seeds)")
     ax.axhline(1 / 3, color="0.5", lw=0.8, ls=":", label="isotropic, 1/3")
@@ -113,15 +117,6 @@ def plot_alignment(ds: xr.Dataset, results="results"):
     ax.set_ylabel("radial fiber alignment Ω$_{rr}$")
     ax.legend(frameon=False, fontsize=7)
     return fig
-
-
-def _binned(edges: np.ndarray, r: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """(len(edges) - 1,) means of ``values`` whose r falls in each bin [edges[k], edges[k+1]), NaN where empty."""
-    k = np.searchsorted(edges, r, side="right") - 1
-    out = np.full(edges.size - 1, np.nan)
-    for j in np.unique(k[(k >= 0) & (k < out.size)]):
-        out[j] = values[k == j].mean()
-    return out
 
 
 def plot_stress(ds: xr.Dataset, results="results"):
