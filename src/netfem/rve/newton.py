@@ -326,7 +326,7 @@ def _newton(n, net, x, fpar, budget, ws):
         alpha = 1.0
         if mu == 0.0 and rnorm <= _NO_SEARCH * fmax and m <= _NO_SEARCH_STEP:
             # Asymptotic regime of Newton's method on a positive definite K: full (tiny) steps.
-            if m <= _STEP_ROUNDOFF * _max_abs(x, n) and _bending_on(net, fpar):
+            if _bending_on(net, fpar) and m <= _STEP_ROUNDOFF * _max_abs(x, n):  # the truss skips the O(n) max
                 if at_roundoff:
                     # A second Newton correction in a row at the round-off of the positions, and the
                     # residual test still fails: x is the equilibrium to float64 resolution and no
